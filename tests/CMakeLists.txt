@@ -20,3 +20,10 @@ foreach(dir ${MRNAV_TEST_DIRS})
     endif()
   endif()
 endforeach()
+
+# Command-line behaviour of build/bin/mrnav (exit status 2 and located messages on bad input).
+if(TARGET mrnav_cli)
+  add_test(NAME cli.behaviour COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_cli.sh
+           $<TARGET_FILE:mrnav_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.behaviour PROPERTIES LABELS cli TIMEOUT 120)
+endif()

@@ -13,7 +13,7 @@ constexpr TimeNs kNsPerSecond = 1'000'000'000;
 
 /// Seconds -> nanoseconds, rounded to the nearest nanosecond.
 inline TimeNs seconds_to_ns(double s) { return static_cast<TimeNs>(std::llround(s * 1e9)); }
-/// Nanoseconds -> seconds.
-constexpr double ns_to_seconds(TimeNs t) { return static_cast<double>(t) * 1e-9; }
+/// Nanoseconds -> seconds (a division, so whole seconds convert exactly).
+constexpr double ns_to_seconds(TimeNs t) { return static_cast<double>(t) / 1e9; }
 
 }  // namespace mrnav

@@ -1,0 +1,212 @@
+// The on-board stack of one robot (DESIGN §1 data flow): desired trajectory (from LH) ->
+// reference trajectory (MH, or the desired one when MH is off) -> reference sample -> Lee
+// controller's desired acceleration -> SH filter (or pass-through) -> safe acceleration -> attitude,
+// thrust, torques, rotor speeds. The ablation switches are run-time options (robot/modules.hpp).
+// Also the robot's side of the LH protocol: which assignment it holds, when its task is done,
+// when it is deadlocked.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "mrnav/comm/messages.hpp"
+#include "mrnav/control/lee_controller.hpp"
+#include "mrnav/core/box.hpp"
+#include "mrnav/core/fields.hpp"
+#include "mrnav/core/piecewise_curve.hpp"
+#include "mrnav/core/time.hpp"
+#include "mrnav/lh/desired_trajectory.hpp"
+#include "mrnav/model/vehicle.hpp"
+#include "mrnav/robot/modules.hpp"
+#include "mrnav/sh/safety_filter.hpp"
+
+namespace mrnav::robot {
+
+using Trajectory3 = PiecewiseCurve<double, 3>;
+
+/// A trajectory and the simulated time of its t = 0.
+struct TimedTrajectory {
+  Trajectory3 curve;
+  TimeNs start_ns = 0;
+  bool empty() const { return curve.empty(); }
+  double local_time(TimeNs now) const { return ns_to_seconds(now - start_ns); }
+};
+
+/// Parameters of the on-board stack (besides the vehicle's).
+struct OnboardParams {
+  double state_report_period_s = 1.0;  ///< period of the robot's state reports to LH [s], > 0
+  double task_done_resend_s = 1.0;     ///< while waiting for a new task, re-send TaskDone this often [s], > 0
+  lh::DeadlockDetectorParams deadlock;  ///< when the robot asks LH to re-plan
+  sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("state_report_period_s", state_report_period_s, "period of the state reports to LH [s]",
+            range::positive());
+    v.field("task_done_resend_s", task_done_resend_s, "re-send period of TaskDone while no new task arrives [s]",
+            range::positive());
+    v.field("deadlock", deadlock, "robot-side deadlock detection (asks LH for a re-plan)");
+    v.field("sh", sh, "SH safety filter (max_accel_mps2, max_speed_mps and control_period_s are "
+                      "overwritten by the vehicle's figures and the control period)");
+  }
+};
+
+/// What the robot perceives at a control tick, in the filter's terms (filled by the simulator's
+/// sensing or by a user's perception; reused between ticks so nothing allocates).
+struct Perception {
+  std::vector<sh::Agent<double, 3>> teammates;
+  std::vector<sh::Agent<double, 3>> dynamic_obstacles;
+  std::vector<AlignedBox<double, 3>> static_boxes;
+  void clear() {
+    teammates.clear();
+    dynamic_obstacles.clear();
+    static_boxes.clear();
+  }
+};
+
+/// Everything one control tick computed (recorded in the event log).
+struct ControlTick {
+  control::ReferenceSample reference;
+  Eigen::Vector3d desired_acceleration = Eigen::Vector3d::Zero();
+  Eigen::Vector3d safe_acceleration = Eigen::Vector3d::Zero();
+  sh::Outcome sh_outcome = sh::Outcome::Unchanged;
+  control::ControlOutput output;
+};
+
+/// Hooks around the SH filter call (the simulator reads its wall clock here for
+/// timing.sh_solve_us; the library never does).
+class FilterObserver {
+ public:
+  virtual ~FilterObserver() = default;
+  virtual void on_filter_begin(int /*robot*/) {}
+  virtual void on_filter_end(int /*robot*/) {}
+};
+
+class OnboardStack {
+ public:
+  /// `params.sh` is completed here from the vehicle (α, v_max) and `control_period_s`.
+  OnboardStack(int id, const model::VehicleParams& vehicle, const OnboardParams& params, Modules modules,
+               double control_period_s, double gravity_mps2 = 9.81)
+      : id_(id),
+        vehicle_(vehicle),
+        params_(params),
+        modules_(modules),
+        controller_(vehicle, gravity_mps2),
+        filter_(complete(params.sh, vehicle, control_period_s)),
+        deadlock_(params.deadlock) {
+    half_extents_ = vehicle.box_size_m / 2.0;
+  }
+
+  void set_filter_observer(FilterObserver* observer) { observer_ = observer; }
+  int id() const { return id_; }
+  const Modules& modules() const { return modules_; }
+  const model::VehicleParams& vehicle() const { return vehicle_; }
+  Eigen::Vector3d half_extents() const { return half_extents_; }
+
+  /// Hover at `p` until the first assignment arrives.
+  void hold(const Eigen::Vector3d& p, TimeNs now) {
+    reference_.curve = Trajectory3::piecewise_linear({p}, {});
+    reference_.start_ns = now;
+  }
+
+  /// An assignment arrived over the channel at `now`. Taken only when its plan id is newer than
+  /// the one held (late, duplicated or re-ordered copies are ignored); the trajectory is re-timed
+  /// to start at `now` (the robot cannot have flown it before it arrived). Returns true if taken.
+  bool accept(const comm::TaskAssignment& a, TimeNs now) {
+    if (a.plan_id <= plan_id_ || a.desired_trajectory.empty()) return false;
+    const bool new_task = a.task_id != task_id_;
+    task_id_ = a.task_id;
+    plan_id_ = a.plan_id;
+    goal_ = a.goal;
+    desired_.curve = a.desired_trajectory;
+    desired_.start_ns = now;
+    if (!modules_.mh) reference_ = desired_;
+    if (new_task) reached_ = false;
+    deadlock_.reset(now);
+    return true;
+  }
+
+  /// One control tick: reference sample, desired acceleration, SH, attitude/thrust/rotor speeds.
+  const ControlTick& control(TimeNs now, const model::QuadState& state, const Perception& perception) {
+    ControlTick& t = tick_;
+    const double s = reference_.local_time(now);
+    t.reference.p = reference_.curve.eval(s, 0);
+    t.reference.v = reference_.curve.eval(s, 1);
+    t.reference.a = reference_.curve.eval(s, 2);
+    t.desired_acceleration = controller_.desired_acceleration(state, t.reference);
+    if (modules_.sh) {
+      sh::SafetyFilterInput<double, 3> in;
+      in.desired_acceleration = t.desired_acceleration;
+      in.position = state.p;
+      in.velocity = state.v;
+      in.half_extents = half_extents_;
+      in.teammates = perception.teammates;
+      in.dynamic_obstacles = perception.dynamic_obstacles;
+      in.static_boxes = perception.static_boxes;
+      if (observer_) observer_->on_filter_begin(id_);
+      const auto out = filter_.filter(in);
+      if (observer_) observer_->on_filter_end(id_);
+      t.safe_acceleration = out.safe_acceleration;
+      t.sh_outcome = out.outcome;
+    } else {
+      t.safe_acceleration = t.desired_acceleration;
+      t.sh_outcome = sh::Outcome::Unchanged;
+    }
+    t.output = controller_.finish(state, t.reference, t.safe_acceleration);
+    return t;
+  }
+
+  /// True once per task when the robot is within `tolerance_m` of its goal.
+  bool check_arrival(const Eigen::Vector3d& p, double tolerance_m) {
+    if (task_id_ == 0 || reached_) return false;
+    if ((p - goal_).norm() > tolerance_m) return false;
+    reached_ = true;
+    return true;
+  }
+  /// True when the robot should report a deadlock to LH now (no progress along the desired
+  /// trajectory for a while, see lh::DeadlockDetector).
+  bool check_deadlock(TimeNs now, const Eigen::Vector3d& p) {
+    if (task_id_ == 0 || reached_ || desired_.empty()) return false;
+    return deadlock_.update(now, desired_.curve, p);
+  }
+
+  comm::TaskId task_id() const { return task_id_; }
+  comm::PlanId plan_id() const { return plan_id_; }
+  bool reached() const { return reached_; }
+  const Eigen::Vector3d& goal() const { return goal_; }
+  const TimedTrajectory& desired() const { return desired_; }
+  const TimedTrajectory& reference() const { return reference_; }
+  const sh::SafetyFilter<double, 3>& filter() const { return filter_; }
+  const control::LeeController& controller() const { return controller_; }
+  /// The SH parameters in force (after completion from the vehicle).
+  const sh::SafetyFilterParams& sh_params() const { return filter_.params(); }
+
+  /// The filter parameters with α and v_max from the vehicle and Δt from the control loop.
+  static sh::SafetyFilterParams complete(sh::SafetyFilterParams p, const model::VehicleParams& v,
+                                         double control_period_s) {
+    p.max_accel_mps2 = v.max_accel_mps2;
+    p.max_speed_mps = v.max_speed_mps;
+    p.control_period_s = control_period_s;
+    return p;
+  }
+
+ private:
+  int id_;
+  model::VehicleParams vehicle_;
+  OnboardParams params_;
+  Modules modules_;
+  control::LeeController controller_;
+  sh::SafetyFilter<double, 3> filter_;
+  lh::DeadlockDetector deadlock_;
+  Eigen::Vector3d half_extents_;
+  TimedTrajectory desired_;
+  TimedTrajectory reference_;
+  comm::TaskId task_id_ = 0;
+  comm::PlanId plan_id_ = 0;
+  Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
+  bool reached_ = false;
+  ControlTick tick_;
+  FilterObserver* observer_ = nullptr;
+};
+
+}  // namespace mrnav::robot

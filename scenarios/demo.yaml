@@ -1,0 +1,17 @@
+# A quick demo: four Hummingbirds in a small forest with a few rotating boxes, one simulated minute.
+# Run: build/bin/mrnav run scenarios/demo.yaml --out runs/demo
+name: demo
+seed: 1
+duration_s: 60
+robots: 4
+vehicle: hummingbird
+modules: lh,sh          # the medium-horizon planner (mh) is not in this build yet
+world:
+  kind: forest
+  workspace_min: [-8, -8, 0]
+  workspace_max: [8, 8, 4]
+  forest:
+    num_pillars: 16
+  dynamic:
+    count: 10
+    max_diagonal_m: 1.4

@@ -1,0 +1,101 @@
+// A scenario: everything one run needs, as one parameter struct loaded from a YAML file (every key
+// optional, defaults below and in the nested structs; docs/scenario-reference.md lists them all).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "mrnav/core/fields.hpp"
+#include "mrnav/lh/coordinator.hpp"
+#include "mrnav/robot/onboard_stack.hpp"
+#include "mrnav/sim/channel.hpp"
+#include "mrnav/sim/collision.hpp"
+#include "mrnav/sim/metrics.hpp"
+#include "mrnav/sim/sensing.hpp"
+#include "mrnav/sim/world.hpp"
+
+namespace mrnav::sim {
+
+/// Clocks of the loop (DESIGN §5).
+struct TimingParams {
+  double physics_step_s = 0.001;     ///< ODE step [s], > 0
+  double control_period_s = 0.005;   ///< controller + SH period [s], a multiple of physics_step_s
+  int collision_every_steps = 1;     ///< ground-truth collision check every this many physics steps, >= 1
+  int clearance_every_steps = 20;    ///< clearance (min_clearance_m) every this many physics steps, >= 1
+  double clearance_cutoff_m = 2.0;   ///< clearances are clipped at this distance [m], > 0
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("physics_step_s", physics_step_s, "physics (ODE) step [s]", range::positive());
+    v.field("control_period_s", control_period_s, "controller + SH period, a multiple of physics_step_s [s]",
+            range::positive());
+    v.field("collision_every_steps", collision_every_steps, "collision check every this many physics steps",
+            range::at_least(1));
+    v.field("clearance_every_steps", clearance_every_steps, "clearance query every this many physics steps",
+            range::at_least(1));
+    v.field("clearance_cutoff_m", clearance_cutoff_m, "clearances are clipped at this distance [m]",
+            range::positive());
+  }
+};
+
+/// What goes into the event log.
+struct RecorderParams {
+  double state_period_s = 0.1;     ///< robot state lines every this long [s], > 0
+  double obstacle_period_s = 1.0;  ///< dynamic obstacle position lines every this long [s]; 0 = never
+  bool messages = true;            ///< one line per message sent (with its fate)
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("state_period_s", state_period_s, "period of the robot state lines [s]", range::positive());
+    v.field("obstacle_period_s", obstacle_period_s, "period of the dynamic obstacle lines [s], 0 = never",
+            range::non_negative());
+    v.field("messages", messages, "log every message sent and its fate");
+  }
+};
+
+struct ScenarioParams {
+  std::string name = "scenario";     ///< label used in summaries and tables
+  std::uint64_t seed = 1;            ///< every random stream of the run derives from it
+  double duration_s = 300.0;         ///< simulated time [s], > 0
+  int robots = 8;                    ///< number of robots, >= 1
+  std::string vehicle = "hummingbird";  ///< vehicle preset: hummingbird, firefly, crazyflie2
+  std::string modules = "lh,mh,sh";  ///< ablation switches: any of lh, mh, sh ("lh,sh"), or none
+  WorldParams world;
+  PlacementParams placement;         ///< robot_size_m is overwritten by the vehicle's box
+  TimingParams timing;
+  SensingParams sensing;
+  ChannelParams channel;             ///< the robot <-> LH link
+  lh::CoordinatorParams lh;
+  robot::OnboardParams robot;
+  TaskParams tasks;
+  CollisionParams collision;
+  RecorderParams recorder;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("name", name, "scenario label");
+    v.field("seed", seed, "seed of every random stream");
+    v.field("duration_s", duration_s, "simulated duration [s]", range::positive());
+    v.field("robots", robots, "number of robots", range::at_least(1));
+    v.field("vehicle", vehicle, "vehicle preset: hummingbird, firefly or crazyflie2");
+    v.field("modules", modules, "modules on: any of lh, mh, sh joined by ',' (e.g. 'lh,sh'), or 'none'");
+    v.field("world", world, "static and dynamic obstacles");
+    v.field("placement", placement, "start and goal placement (robot_size_m: taken from the vehicle)");
+    v.field("timing", timing, "clocks of the simulation loop");
+    v.field("sensing", sensing, "on-board sensing of teammates and dynamic obstacles");
+    v.field("channel", channel, "the lossy robot <-> LH link");
+    v.field("lh", lh, "long-horizon planner and coordinator");
+    v.field("robot", robot, "on-board stack (deadlock detection, SH filter)");
+    v.field("tasks", tasks, "task and deadlock metrics");
+    v.field("collision", collision, "ground-truth collision checking");
+    v.field("recorder", recorder, "event log contents");
+  }
+  /// Cross-field checks (module names, vehicle name, clocks). @throws std::invalid_argument.
+  void validate() const;
+};
+
+/// Loads a scenario file (YAML). @throws mrnav::ConfigError naming file, line, key and what was
+/// expected.
+ScenarioParams load_scenario(const std::string& path);
+
+}  // namespace mrnav::sim

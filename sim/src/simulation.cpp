@@ -1,0 +1,570 @@
+// The simulation loop (see simulation.hpp and DESIGN §5).
+#include "mrnav/sim/simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <variant>
+
+#include <nlohmann/json.hpp>
+
+#include "mrnav/comm/messages.hpp"
+#include "mrnav/lh/coordinator.hpp"
+#include "mrnav/map/static_map.hpp"
+#include "mrnav/robot/onboard_stack.hpp"
+#include "mrnav/sim/channel.hpp"
+#include "mrnav/sim/collision.hpp"
+#include "mrnav/sim/quadrotor_dynamics.hpp"
+#include "mrnav/sim/recorder.hpp"
+#include "mrnav/sim/sensing.hpp"
+
+namespace mrnav::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using LhMessage = std::variant<comm::TaskAssignment, comm::TaskDone, comm::DeadlockReport, comm::StateReport>;
+
+const char* message_kind(const LhMessage& m) {
+  switch (m.index()) {
+    case 0: return "assignment";
+    case 1: return "task_done";
+    case 2: return "deadlock";
+    case 3: return "state";
+  }
+  return "?";
+}
+
+double elapsed_us(Clock::time_point since) {
+  return std::chrono::duration<double, std::micro>(Clock::now() - since).count();
+}
+
+/// Measures the coordinator's planner calls (wall time, for timing.lh_plan_ms only).
+class LhTimer : public lh::PlanObserver {
+ public:
+  explicit LhTimer(LatencyHistogram& h) : h_(h) {}
+  void on_plan_begin(int) override { start_ = Clock::now(); }
+  void on_plan_end(int, const lh::LongHorizonResult&) override { h_.add(elapsed_us(start_) / 1000.0); }
+
+ private:
+  LatencyHistogram& h_;
+  Clock::time_point start_;
+};
+
+/// Measures the SH filter calls (wall time, for timing.sh_solve_us only).
+class ShTimer : public robot::FilterObserver {
+ public:
+  explicit ShTimer(LatencyHistogram& h) : h_(h) {}
+  void on_filter_begin(int) override { start_ = Clock::now(); }
+  void on_filter_end(int) override { h_.add(elapsed_us(start_)); }
+
+ private:
+  LatencyHistogram& h_;
+  Clock::time_point start_;
+};
+
+}  // namespace
+
+struct Simulation::Impl {
+  ScenarioParams sc;
+  RunOptions options;
+  robot::Modules modules;
+  model::VehicleParams vehicle;
+  Rng rng;
+  World world;
+  map::StaticMap true_map;
+  map::StaticMap prior_map;
+  QuadrotorDynamics dynamics;
+  DynamicObstacleSet obstacles;
+  Sensor sensor;
+  CollisionChecker checker;
+  ContactTracker tracker;
+  Channel<LhMessage> lh_channel;
+  std::unique_ptr<lh::Coordinator> coordinator;
+  std::vector<robot::OnboardStack> stacks;
+  TaskBook tasks;
+  Recorder recorder;
+
+  // clocks
+  TimeNs dt_ns = 0;
+  int control_every = 1;
+  std::int64_t step = 0;
+  TimeNs end_ns = 0;
+  TimeNs state_period_ns = 0, obstacle_period_ns = 0;
+
+  // per robot
+  std::vector<TimeNs> next_state_report;
+  std::vector<TimeNs> next_done_resend;
+  std::vector<RobotKinematics> kinematics;
+  std::vector<RobotBody> bodies;
+  std::vector<robot::ControlTick> last_tick;
+  int coordinator_id = 0;
+
+  // scratch
+  SensedScene scene;
+  robot::Perception perception;
+  std::vector<Contact> contacts, entered;
+  std::vector<double> clearances;
+  std::vector<comm::TaskAssignment> out;
+
+  // metrics
+  int collisions[3] = {0, 0, 0};
+  double min_clearance;
+  std::uint64_t deadlock_reports = 0;
+  LatencyHistogram h_lh_ms, h_sh_us, h_control_us, h_physics_us, h_collision_us;
+  LhTimer lh_timer{h_lh_ms};
+  ShTimer sh_timer{h_sh_us};
+  double wall_s = 0;
+
+  Impl(const ScenarioParams& s, const RunOptions& o);
+  void start();
+  void run_until(TimeNs t);
+  void step_once();
+  void deliver(TimeNs now);
+  void control_tick(TimeNs now);
+  void check_collisions(TimeNs now);
+  void record_states(TimeNs now);
+  void record_obstacles(TimeNs now);
+  void send(TimeNs now, int from, int to, LhMessage m);
+  void send_assignments(TimeNs now);
+  void on_assignment(int robot, const comm::TaskAssignment& a, TimeNs now);
+};
+
+namespace {
+
+robot::Modules parse_modules(const std::string& s) { return robot::Modules::parse(s); }
+
+std::string events_path(const RunOptions& o) {
+  if (o.out_dir.empty() || !o.write_log) return {};
+  std::filesystem::create_directories(o.out_dir);
+  return (std::filesystem::path(o.out_dir) / "events.log").string();
+}
+
+map::StaticMap build_true_map(const World& w) {
+  const double res = w.static_resolution_m > 0 ? w.static_resolution_m : 0.2;
+  return map::StaticMap::from_boxes(w.static_boxes, res);
+}
+
+}  // namespace
+
+Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
+    : sc(s),
+      options(o),
+      modules(parse_modules(s.modules)),
+      vehicle(model::preset(s.vehicle)),
+      rng(s.seed),
+      world(generate_world(s.world, rng.stream("world"))),
+      true_map(build_true_map(world)),
+      prior_map(true_map.resolution()),
+      dynamics(QuadrotorDynamicsParams{}),
+      obstacles(world.dynamic_obstacles),
+      sensor(s.sensing, static_cast<std::size_t>(s.robots), rng.stream("sensing")),
+      checker(world.static_boxes.empty() ? nullptr : &true_map.octree(), s.collision),
+      lh_channel(s.channel, rng.stream("lh_channel")),
+      tasks(s.robots, s.tasks),
+      recorder(events_path(o)),
+      min_clearance(s.timing.clearance_cutoff_m) {
+  sc.validate();
+  if (modules.mh)
+    throw ConfigError("modules: 'mh' (the medium-horizon planner, DREAM) is not available in this build yet; "
+                      "run with --modules lh,sh, sh, lh or none");
+  if (modules.lh) prior_map = true_map;
+  dt_ns = seconds_to_ns(sc.timing.physics_step_s);
+  control_every = static_cast<int>(std::llround(sc.timing.control_period_s / sc.timing.physics_step_s));
+  end_ns = seconds_to_ns(sc.duration_s);
+  state_period_ns = seconds_to_ns(sc.recorder.state_period_s);
+  obstacle_period_ns = seconds_to_ns(sc.recorder.obstacle_period_s);
+  coordinator_id = sc.robots;
+  sc.placement.robot_size_m = vehicle.box_size_m;
+  start();
+}
+
+void Simulation::Impl::start() {
+  const int n = sc.robots;
+  // Header: the scenario in short, the world's boxes.
+  recorder.comment("mrnav event log v1");
+  recorder.comment("scenario " + sc.name);
+  recorder.comment("seed " + std::to_string(sc.seed));
+  recorder.comment("modules " + modules.to_string());
+  recorder.comment("robots " + std::to_string(n));
+  {
+    std::ostringstream ws;
+    ws.precision(17);
+    ws << "workspace " << world.workspace.min.transpose() << " " << world.workspace.max.transpose();
+    recorder.comment(ws.str());
+    std::ostringstream rs;
+    rs.precision(17);
+    rs << "robot_size " << vehicle.box_size_m.transpose();
+    recorder.comment(rs.str());
+  }
+  for (std::size_t i = 0; i < world.static_boxes.size(); ++i) {
+    const auto& b = world.static_boxes[i];
+    recorder.begin('W').add(static_cast<std::int64_t>(i));
+    for (int k = 0; k < 3; ++k) recorder.add(b.min[k]);
+    for (int k = 0; k < 3; ++k) recorder.add(b.max[k]);
+    recorder.end();
+  }
+
+  const auto starts = sample_starts(world, static_cast<std::size_t>(n), sc.placement, rng.stream("placement"));
+  stacks.reserve(static_cast<std::size_t>(n));
+  kinematics.resize(static_cast<std::size_t>(n));
+  bodies.resize(static_cast<std::size_t>(n));
+  last_tick.resize(static_cast<std::size_t>(n));
+  next_state_report.assign(static_cast<std::size_t>(n), 0);
+  next_done_resend.assign(static_cast<std::size_t>(n), std::numeric_limits<TimeNs>::max());
+  const model::RotorArray hover = [&] {
+    model::RotorArray r{};
+    r.fill(model::hover_rotor_speed(vehicle));
+    return r;
+  }();
+  for (int i = 0; i < n; ++i) {
+    dynamics.add(vehicle, starts[static_cast<std::size_t>(i)], 0.0);
+    dynamics.set_rotor_speeds(i, hover);
+    dynamics.set_rotor_commands(i, hover);
+    stacks.emplace_back(i, vehicle, sc.robot, modules, sc.timing.control_period_s, dynamics.gravity_mps2());
+    stacks.back().hold(starts[static_cast<std::size_t>(i)], 0);
+    stacks.back().set_filter_observer(&sh_timer);
+    // Stagger the periodic reports so that robots do not all talk in the same tick.
+    next_state_report[static_cast<std::size_t>(i)] =
+        seconds_to_ns(sc.robot.state_report_period_s * (1.0 + static_cast<double>(i) / n));
+  }
+  scene.reserve(static_cast<std::size_t>(n), obstacles.size());
+  perception.teammates.reserve(static_cast<std::size_t>(n));
+  perception.dynamic_obstacles.reserve(obstacles.size());
+  perception.static_boxes.reserve(static_cast<std::size_t>(std::max(16, sc.robot.sh.max_static_boxes)));
+  lh_channel.reserve(static_cast<std::size_t>(4 * n + 16));
+
+  coordinator = std::make_unique<lh::Coordinator>(prior_map, true_map, world.workspace, sc.lh, rng.stream("lh"));
+  coordinator->set_plan_observer(&lh_timer);
+  const map::Box3 robot_box = map::Box3::from_center_size(Eigen::Vector3d::Zero(), vehicle.box_size_m);
+  for (int i = 0; i < n; ++i) {
+    out.clear();
+    coordinator->add_robot(i, robot_box, starts[static_cast<std::size_t>(i)], 0, out);
+    send_assignments(0);
+  }
+  record_states(0);
+  if (obstacle_period_ns > 0) record_obstacles(0);
+}
+
+void Simulation::Impl::send(TimeNs now, int from, int to, LhMessage m) {
+  const char* kind = message_kind(m);
+  const SendFate fate = lh_channel.send(now, from, to, std::move(m));
+  if (sc.recorder.messages)
+    recorder.begin('M').add(now).add(kind).add(from).add(to).add(to_string(fate)).end();
+}
+
+void Simulation::Impl::send_assignments(TimeNs now) {
+  for (auto& a : out) send(now, coordinator_id, a.robot, a);
+  out.clear();
+}
+
+void Simulation::Impl::on_assignment(int robot, const comm::TaskAssignment& a, TimeNs now) {
+  auto& stack = stacks[static_cast<std::size_t>(robot)];
+  const comm::TaskId previous_task = stack.task_id();
+  if (!stack.accept(a, now)) return;
+  recorder.begin('P').add(now).add(robot).add("lh").add("accepted").add(static_cast<std::int64_t>(a.task_id))
+      .add(static_cast<std::int64_t>(a.plan_id)).add(a.desired_trajectory.duration()).end();
+  if (a.task_id != previous_task) {
+    // A task runs from LH's assignment (the plan's start time) to the arrival.
+    if (tasks.has_task(robot)) tasks.reach(robot, now);  // cannot happen with a sane LH; keep the book consistent
+    tasks.assign(robot, static_cast<int>(a.task_id), a.start_time, a.desired_trajectory.duration());
+    next_done_resend[static_cast<std::size_t>(robot)] = std::numeric_limits<TimeNs>::max();
+    recorder.begin('T').add(now).add(robot).add(static_cast<std::int64_t>(a.task_id)).add("assigned")
+        .add(a.goal.x()).add(a.goal.y()).add(a.goal.z()).end();
+  }
+}
+
+void Simulation::Impl::deliver(TimeNs now) {
+  while (auto e = lh_channel.pop_due(now)) {
+    if (e->to == coordinator_id) {
+      out.clear();
+      std::visit(
+          [&](const auto& m) {
+            using M = std::decay_t<decltype(m)>;
+            if constexpr (!std::is_same_v<M, comm::TaskAssignment>) coordinator->handle(m, now, out);
+          },
+          e->message);
+      send_assignments(now);
+    } else if (const auto* a = std::get_if<comm::TaskAssignment>(&e->message)) {
+      on_assignment(e->to, *a, now);
+    }
+  }
+}
+
+void Simulation::Impl::control_tick(TimeNs now) {
+  const int n = sc.robots;
+  for (int i = 0; i < n; ++i) {
+    const model::QuadState s = dynamics.state(i);
+    kinematics[static_cast<std::size_t>(i)] = RobotKinematics{s.p, s.v, vehicle.box_size_m};
+  }
+  for (int i = 0; i < n; ++i) {
+    const auto iu = static_cast<std::size_t>(i);
+    auto& stack = stacks[iu];
+    const model::QuadState s = dynamics.state(i);
+
+    // Robot side of the LH protocol.
+    if (stack.check_arrival(s.p, sc.tasks.goal_tolerance_m)) {
+      tasks.reach(i, now);
+      recorder.begin('T').add(now).add(i).add(static_cast<std::int64_t>(stack.task_id())).add("reached")
+          .add(s.p.x()).add(s.p.y()).add(s.p.z()).end();
+      send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
+      next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
+    } else if (stack.reached() && now >= next_done_resend[iu]) {
+      send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
+      next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
+    }
+    if (stack.check_deadlock(now, s.p)) {
+      ++deadlock_reports;
+      recorder.begin('P').add(now).add(i).add("robot").add("deadlock_report")
+          .add(static_cast<std::int64_t>(stack.task_id())).add(static_cast<std::int64_t>(stack.plan_id())).end();
+      send(now, i, coordinator_id, comm::DeadlockReport{i, stack.task_id(), stack.plan_id(), s.p, now});
+    }
+    if (now >= next_state_report[iu]) {
+      send(now, i, coordinator_id, comm::StateReport{i, stack.task_id(), stack.plan_id(), s.p, s.v, now});
+      next_state_report[iu] += seconds_to_ns(sc.robot.state_report_period_s);
+    }
+
+    // Perception (only SH reads it).
+    perception.clear();
+    if (modules.sh) {
+      sensor.sense(iu, kinematics, obstacles, scene);
+      for (const auto& t : scene.teammates)
+        perception.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle.max_accel_mps2});
+      for (const auto& o : scene.obstacles)
+        perception.dynamic_obstacles.push_back({o.position, o.velocity, o.box.half_extents(), 0.0});
+      const double radius = sh::static_query_radius<double, 3>(stack.sh_params(), s.v.norm(), stack.half_extents());
+      true_map.nearest_boxes(s.p, radius, static_cast<std::size_t>(stack.sh_params().max_static_boxes),
+                             perception.static_boxes);
+    }
+
+    const auto t0 = Clock::now();
+    const robot::ControlTick& tick = stack.control(now, s, perception);
+    const double us = elapsed_us(t0);
+    h_control_us.add(us);
+    last_tick[iu] = tick;
+    dynamics.set_rotor_commands(i, tick.output.rotor_speed_cmd);
+  }
+}
+
+void Simulation::Impl::check_collisions(TimeNs now) {
+  const int n = sc.robots;
+  for (int i = 0; i < n; ++i) {
+    const model::QuadState s = dynamics.state(i);
+    bodies[static_cast<std::size_t>(i)] = RobotBody{s.p, s.rotation(), vehicle.box_size_m};
+  }
+  const auto t0 = Clock::now();
+  checker.check(bodies, obstacles.boxes(), contacts);
+  tracker.update(contacts, entered);
+  h_collision_us.add(elapsed_us(t0));
+  for (const Contact& c : entered) {
+    tasks.collision(static_cast<int>(c.robot));
+    ++collisions[static_cast<int>(c.kind)];
+    const Eigen::Vector3d& p = bodies[c.robot].position;
+    recorder.begin('C').add(now).add(static_cast<std::int64_t>(c.robot)).add(to_string(c.kind))
+        .add(static_cast<std::int64_t>(c.other)).add(p.x()).add(p.y()).add(p.z()).end();
+  }
+  if (step % sc.timing.clearance_every_steps == 0) {
+    checker.clearances(bodies, obstacles.boxes(), sc.timing.clearance_cutoff_m, clearances);
+    for (double c : clearances) min_clearance = std::min(min_clearance, c);
+  }
+}
+
+void Simulation::Impl::record_states(TimeNs now) {
+  for (int i = 0; i < sc.robots; ++i) {
+    const model::QuadState s = dynamics.state(i);
+    const auto& tick = last_tick[static_cast<std::size_t>(i)];
+    recorder.begin('S').add(now).add(i);
+    for (int k = 0; k < 3; ++k) recorder.add(s.p[k]);
+    for (int k = 0; k < 3; ++k) recorder.add(s.v[k]);
+    recorder.add(s.q.w()).add(s.q.x()).add(s.q.y()).add(s.q.z());
+    for (int k = 0; k < 3; ++k) recorder.add(tick.desired_acceleration[k]);
+    for (int k = 0; k < 3; ++k) recorder.add(tick.safe_acceleration[k]);
+    recorder.end();
+  }
+}
+
+void Simulation::Impl::record_obstacles(TimeNs now) {
+  const auto& boxes = obstacles.boxes();
+  for (std::size_t j = 0; j < boxes.size(); ++j) {
+    const Eigen::Vector3d c = boxes[j].center(), sz = boxes[j].size();
+    recorder.begin('O').add(now).add(static_cast<std::int64_t>(j));
+    for (int k = 0; k < 3; ++k) recorder.add(c[k]);
+    for (int k = 0; k < 3; ++k) recorder.add(sz[k]);
+    recorder.end();
+  }
+}
+
+void Simulation::Impl::step_once() {
+  const TimeNs now = step * dt_ns;
+  deliver(now);
+  if (step % control_every == 0) control_tick(now);
+  const auto t0 = Clock::now();
+  dynamics.step(sc.timing.physics_step_s);
+  obstacles.step(sc.timing.physics_step_s);
+  h_physics_us.add(elapsed_us(t0));
+  ++step;
+  const TimeNs after = step * dt_ns;
+  if (step % sc.timing.collision_every_steps == 0) check_collisions(after);
+  if (after % state_period_ns == 0) record_states(after);
+  if (obstacle_period_ns > 0 && after % obstacle_period_ns == 0) record_obstacles(after);
+}
+
+void Simulation::Impl::run_until(TimeNs t) {
+  const auto t0 = Clock::now();
+  const TimeNs until = std::min(t, end_ns);
+  while (step * dt_ns < until) step_once();
+  recorder.flush();
+  wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// ---- Simulation -------------------------------------------------------------------------------
+
+Simulation::Simulation(const ScenarioParams& scenario, const RunOptions& options)
+    : impl_(std::make_unique<Impl>(scenario, options)) {}
+Simulation::~Simulation() = default;
+
+void Simulation::run_until(TimeNs t) { impl_->run_until(t); }
+TimeNs Simulation::now() const { return impl_->step * impl_->dt_ns; }
+TimeNs Simulation::end_time() const { return impl_->end_ns; }
+const ScenarioParams& Simulation::scenario() const { return impl_->sc; }
+const World& Simulation::world() const { return impl_->world; }
+int Simulation::num_robots() const { return impl_->sc.robots; }
+model::QuadState Simulation::robot_state(int i) const { return impl_->dynamics.state(i); }
+const TaskBook& Simulation::task_book() const { return impl_->tasks; }
+double Simulation::min_clearance_m() const { return impl_->min_clearance; }
+std::string Simulation::log_hash() const { return impl_->recorder.hash_hex(); }
+
+namespace {
+TimingSummary timing_of(const std::string& name, const LatencyHistogram& h) {
+  return TimingSummary{name, h.quantile(0.5), h.quantile(0.99), h.max(), h.mean(), h.count()};
+}
+}  // namespace
+
+RunSummary Simulation::summary() const {
+  const Impl& m = *impl_;
+  RunSummary s;
+  s.scenario = m.sc.name;
+  s.seed = m.sc.seed;
+  s.modules = m.modules.to_string();
+  s.sim_time_s = ns_to_seconds(now());
+  s.wall_time_s = m.wall_s;
+  s.real_time_factor = m.wall_s > 0 ? s.sim_time_s / m.wall_s : 0.0;
+  s.tasks = m.tasks.summarize(now());
+  s.collisions_static = m.collisions[0];
+  s.collisions_dynamic = m.collisions[1];
+  s.collisions_teammate = m.collisions[2];
+  s.collisions_outside_tasks = m.tasks.collisions_outside_tasks();
+  s.min_clearance_m = m.min_clearance;
+  s.log_hash = m.recorder.hash_hex();
+  s.log_lines = m.recorder.lines();
+  s.timing = {timing_of("lh_plan_ms", m.h_lh_ms), timing_of("sh_solve_us", m.h_sh_us),
+              timing_of("control_us", m.h_control_us), timing_of("physics_us", m.h_physics_us),
+              timing_of("collision_us", m.h_collision_us)};
+  const ChannelStats& cs = m.lh_channel.stats();
+  s.messages_sent = cs.sent;
+  s.messages_dropped = cs.dropped;
+  s.messages_delivered = cs.delivered;
+  s.messages_reordered = cs.reordered;
+  for (const auto& st : m.stacks) {
+    const auto& c = st.filter().counters();
+    s.sh_calls += c.calls;
+    s.sh_interventions += c.interventions;
+    s.sh_infeasible += c.infeasible;
+    s.sh_fallbacks += c.fallbacks();
+    s.sh_braking += c.braking;
+    s.sh_intervention_max_mps2 = std::max(s.sh_intervention_max_mps2, c.intervention_max_mps2);
+    s.sh_intervention_mean_mps2 += c.intervention_sum_mps2;
+  }
+  if (s.sh_calls) s.sh_intervention_mean_mps2 /= static_cast<double>(s.sh_calls);
+  const auto& ls = m.coordinator->stats();
+  s.lh_tasks_assigned = ls.tasks_assigned;
+  s.lh_replans = ls.replans;
+  s.lh_plan_failures = ls.plan_failures;
+  s.lh_resends = ls.resends;
+  s.deadlock_reports = m.deadlock_reports;
+  s.peak_rss_mb = peak_rss_mb();
+  return s;
+}
+
+std::string RunSummary::to_json() const {
+  nlohmann::ordered_json j;
+  j["scenario"] = scenario;
+  j["seed"] = seed;
+  j["modules"] = modules;
+  j["sim_time_s"] = sim_time_s;
+  j["wall_time_s"] = wall_time_s;
+  j["real_time_factor"] = real_time_factor;
+  j["robots"] = tasks.robots;
+  j["tasks"] = tasks.tasks;
+  j["tasks_collided"] = tasks.tasks_collided;
+  j["tasks_completed"] = tasks.tasks_completed;
+  j["tasks_unfinished"] = tasks.tasks_unfinished;
+  j["tasks_unfinished_collided"] = tasks.tasks_unfinished_collided;
+  j["robots_deadlocked"] = tasks.robots_deadlocked;
+  j["avg_navigation_duration_s"] = tasks.avg_navigation_duration_s;
+  j["collisions"] = {{"static", collisions_static},
+                     {"dynamic", collisions_dynamic},
+                     {"teammate", collisions_teammate},
+                     {"outside_tasks", collisions_outside_tasks}};
+  j["min_clearance_m"] = min_clearance_m;
+  j["log_hash"] = log_hash;
+  j["log_lines"] = log_lines;
+  nlohmann::ordered_json t = nlohmann::ordered_json::object();
+  for (const auto& x : timing)
+    t[x.name] = {{"p50", x.p50}, {"p99", x.p99}, {"max", x.max}, {"mean", x.mean}, {"count", x.count}};
+  j["timing"] = t;
+  j["messages"] = {{"sent", messages_sent},
+                   {"dropped", messages_dropped},
+                   {"delivered", messages_delivered},
+                   {"reordered", messages_reordered}};
+  j["sh"] = {{"calls", sh_calls},
+             {"interventions", sh_interventions},
+             {"infeasible", sh_infeasible},
+             {"fallbacks", sh_fallbacks},
+             {"braking", sh_braking},
+             {"intervention_mean_mps2", sh_intervention_mean_mps2},
+             {"intervention_max_mps2", sh_intervention_max_mps2}};
+  j["lh"] = {{"tasks_assigned", lh_tasks_assigned},
+             {"replans", lh_replans},
+             {"plan_failures", lh_plan_failures},
+             {"resends", lh_resends},
+             {"deadlock_reports", deadlock_reports}};
+  j["peak_rss_mb"] = peak_rss_mb;
+  return j.dump(2) + "\n";
+}
+
+std::string RunSummary::to_text() const {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "scenario %s  seed %llu  modules %s\n"
+                "simulated %.1f s in %.1f s wall: %.1fx real time, peak memory %.0f MB\n"
+                "tasks %d: completed %d, collided %d; unfinished %d; deadlocked robots %d/%d\n"
+                "avg navigation duration %.2f s; collisions static %d, dynamic %d, teammate %d; "
+                "min clearance %.3f m\n"
+                "log hash %s\n",
+                scenario.c_str(), static_cast<unsigned long long>(seed), modules.c_str(), sim_time_s, wall_time_s,
+                real_time_factor, peak_rss_mb, tasks.tasks, tasks.tasks_completed, tasks.tasks_collided,
+                tasks.tasks_unfinished, tasks.robots_deadlocked, tasks.robots, tasks.avg_navigation_duration_s,
+                collisions_static, collisions_dynamic, collisions_teammate, min_clearance_m, log_hash.c_str());
+  return buf;
+}
+
+double peak_rss_mb() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) {
+      std::istringstream is(line.substr(6));
+      double kb = 0;
+      is >> kb;
+      return kb / 1024.0;
+    }
+  }
+  return 0.0;
+}
+
+}  // namespace mrnav::sim

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Command-line behaviour of the mrnav program: bad input exits with status 2 and a message naming
+# the file, line and key; a short run writes summary.json with the documented keys.
+# Usage: check_cli.sh MRNAV_BINARY SOURCE_DIR
+set -u
+mrnav=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+
+expect() {  # expect NAME STATUS PATTERN -- command...
+  local name=$1 status=$2 pattern=$3
+  shift 4
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [[ $rc -ne $status ]]; then
+    echo "FAIL $name: exit status $rc, expected $status; output:"; echo "$out"; failures=$((failures + 1)); return
+  fi
+  if [[ -n $pattern ]] && ! grep -qE -- "$pattern" <<<"$out"; then
+    echo "FAIL $name: output does not match /$pattern/:"; echo "$out"; failures=$((failures + 1)); return
+  fi
+  echo "ok   $name"
+}
+
+printf 'name: t\nrobts: 3\n' > "$tmp/unknown.yaml"
+expect unknown-key 2 "unknown.yaml:2:1: unknown key 'robts'.*did you mean 'robots'" -- "$mrnav" run "$tmp/unknown.yaml"
+
+printf 'name: t\nworld:\n  dynamic:\n    count: many\n' > "$tmp/type.yaml"
+expect wrong-type 2 "type.yaml:4:12: key 'world.dynamic.count': expected an integer" -- "$mrnav" run "$tmp/type.yaml"
+
+printf 'duration_s: -5\n' > "$tmp/range.yaml"
+expect out-of-range 2 "range.yaml:1:13: key 'duration_s': expected a number > 0" -- "$mrnav" run "$tmp/range.yaml"
+
+printf 'world: [1, 2\n' > "$tmp/syntax.yaml"
+expect yaml-syntax 2 "syntax.yaml:" -- "$mrnav" run "$tmp/syntax.yaml"
+
+expect missing-file 2 "no_such_file.yaml" -- "$mrnav" run "$tmp/no_such_file.yaml"
+expect bad-modules 2 "unknown module 'xh'" -- "$mrnav" run "$src/scenarios/demo.yaml" --modules lh,xh
+printf 'vehicle: blimp\n' > "$tmp/vehicle.yaml"
+expect bad-vehicle 2 "blimp" -- "$mrnav" run "$tmp/vehicle.yaml"
+expect no-command 2 "" -- "$mrnav"
+expect help 0 "run" -- "$mrnav" --help
+
+expect short-run 0 "log hash" -- "$mrnav" run "$src/scenarios/demo.yaml" --duration 2 --robots 2 --out "$tmp/run"
+for key in scenario seed modules sim_time_s wall_time_s real_time_factor robots tasks tasks_collided \
+           tasks_completed tasks_unfinished robots_deadlocked avg_navigation_duration_s collisions \
+           min_clearance_m log_hash timing messages; do
+  if ! grep -q "\"$key\":" "$tmp/run/summary.json" 2>/dev/null; then
+    echo "FAIL summary.json has no key '$key'"; failures=$((failures + 1))
+  fi
+done
+[[ -s $tmp/run/events.log && -s $tmp/run/scenario.yaml ]] || { echo "FAIL run files missing"; failures=$((failures + 1)); }
+# The effective scenario written next to the run loads back and reproduces the run's log.
+expect rerun-from-saved-scenario 0 "" -- "$mrnav" run "$tmp/run/scenario.yaml" --out "$tmp/run2" --quiet
+h1=$(grep -o '"log_hash": "[0-9a-f]*"' "$tmp/run/summary.json")
+h2=$(grep -o '"log_hash": "[0-9a-f]*"' "$tmp/run2/summary.json" 2>/dev/null)
+if [[ "$h1" != "$h2" || -z "$h1" ]]; then echo "FAIL saved scenario reproduces the log: '$h1' vs '$h2'"; failures=$((failures + 1)); else echo "ok   same log hash from the saved scenario"; fi
+
+echo "$failures failure(s)"
+exit $((failures > 0))

@@ -1,0 +1,70 @@
+// Determinism of the whole simulator: the same scenario and seed give the same event-log hash on
+// repeated runs in one process, and the hash equals a golden value recorded once, so that
+// separate processes and Debug (-O0, sanitizers) vs Release (-O3) builds are compared in CI.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "mrnav/sim/config.hpp"
+#include "mrnav/sim/scenario.hpp"
+#include "mrnav/sim/simulation.hpp"
+
+namespace mrnav::sim {
+namespace {
+
+// A short scene exercising every part of the loop: pillars, rotating boxes, LH over a lossy
+// channel, SH, collisions (modules none would collide; lh,sh mostly avoids).
+const char* kScenario = R"(
+name: golden
+seed: 7
+duration_s: 4
+robots: 4
+modules: lh,sh
+world:
+  kind: forest
+  workspace_min: [-6, -6, 0]
+  workspace_max: [6, 6, 3]
+  forest: {num_pillars: 8}
+  dynamic: {count: 12}
+channel:
+  drop_probability: 0.2
+  delay_min_s: 0.0
+  delay_max_s: 0.3
+sensing:
+  position_noise_std_m: 0.01
+  velocity_noise_std_mps: 0.01
+)";
+
+std::string run_hash(const std::string& text, const std::string& modules = {}) {
+  ScenarioParams sc = load_yaml_string<ScenarioParams>(text, "golden");
+  if (!modules.empty()) sc.modules = modules;
+  Simulation sim(sc);
+  sim.run();
+  return sim.log_hash();
+}
+
+TEST(Determinism, RepeatedRunsInOneProcessGiveTheSameLog) {
+  const std::string a = run_hash(kScenario);
+  const std::string b = run_hash(kScenario);
+  EXPECT_EQ(a, b);
+}
+
+TEST(Determinism, DifferentSeedsGiveDifferentLogs) {
+  std::string other = kScenario;
+  other.replace(other.find("seed: 7"), 7, "seed: 8");
+  EXPECT_NE(run_hash(kScenario), run_hash(other));
+}
+
+// The golden hash: recorded from a Release build and checked in every build type (CI runs this
+// test in the Release build and in the Debug ASan+UBSan build). If a change alters the simulated
+// behaviour on purpose, update the value and say so in the commit message.
+TEST(Determinism, GoldenHash) {
+  EXPECT_EQ(run_hash(kScenario), "70c44bc3fc69af62");
+}
+
+TEST(Determinism, GoldenHashWithoutSafetyFilter) {
+  EXPECT_EQ(run_hash(kScenario, "none"), "c0be57ed97398c52");
+}
+
+}  // namespace
+}  // namespace mrnav::sim
