@@ -69,6 +69,15 @@ bool TaskBook::reach(int robot, TimeNs now) {
   return true;
 }
 
+bool TaskBook::abandon(int robot, TimeNs now) {
+  if (current_[robot] < 0) return false;
+  TaskRecord& r = records_[current_[robot]];
+  r.ended_ns = now;
+  r.abandoned = true;
+  current_[robot] = -1;
+  return true;
+}
+
 void TaskBook::collision(int robot) {
   if (current_[robot] < 0) {
     ++collisions_outside_tasks_;
@@ -89,7 +98,9 @@ TaskSummary TaskBook::summarize(TimeNs now) const {
   s.robots = static_cast<int>(current_.size());
   double sum = 0;
   for (const auto& r : records_) {
-    if (r.ended()) {
+    if (r.abandoned) {
+      ++s.tasks_abandoned;
+    } else if (r.ended()) {
       ++s.tasks;
       if (r.collisions > 0) {
         ++s.tasks_collided;

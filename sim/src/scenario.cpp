@@ -13,6 +13,9 @@ namespace mrnav::sim {
 void ScenarioParams::validate() const {
   robot::Modules::parse(modules);  // throws with the bad word
   model::preset(vehicle);          // throws naming the valid presets
+  if (!script.empty() && static_cast<int>(script.size()) != robots)
+    throw std::invalid_argument("script: " + std::to_string(script.size()) + " scripted robots for " +
+                                std::to_string(robots) + " robots; give one entry per robot");
   const double ratio = timing.control_period_s / timing.physics_step_s;
   if (std::abs(ratio - std::round(ratio)) > 1e-9 || std::round(ratio) < 1)
     throw std::invalid_argument("timing.control_period_s must be a whole multiple of timing.physics_step_s");

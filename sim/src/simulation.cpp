@@ -209,7 +209,12 @@ void Simulation::Impl::start() {
     recorder.end();
   }
 
-  const auto starts = sample_starts(world, static_cast<std::size_t>(n), sc.placement, rng.stream("placement"));
+  std::vector<Eigen::Vector3d> starts;
+  if (sc.script.empty()) {
+    starts = sample_starts(world, static_cast<std::size_t>(n), sc.placement, rng.stream("placement"));
+  } else {
+    for (const auto& r : sc.script) starts.push_back(r.start);
+  }
   stacks.reserve(static_cast<std::size_t>(n));
   kinematics.resize(static_cast<std::size_t>(n));
   bodies.resize(static_cast<std::size_t>(n));
@@ -243,7 +248,8 @@ void Simulation::Impl::start() {
   const map::Box3 robot_box = map::Box3::from_center_size(Eigen::Vector3d::Zero(), vehicle.box_size_m);
   for (int i = 0; i < n; ++i) {
     out.clear();
-    coordinator->add_robot(i, robot_box, starts[static_cast<std::size_t>(i)], 0, out);
+    coordinator->add_robot(i, robot_box, starts[static_cast<std::size_t>(i)], 0, out,
+                           sc.script.empty() ? nullptr : &sc.script[static_cast<std::size_t>(i)].goals);
     send_assignments(0);
   }
   record_states(0);
@@ -270,7 +276,10 @@ void Simulation::Impl::on_assignment(int robot, const comm::TaskAssignment& a, T
       .add(static_cast<std::int64_t>(a.plan_id)).add(a.desired_trajectory.duration()).end();
   if (a.task_id != previous_task) {
     // A task runs from LH's assignment (the plan's start time) to the arrival.
-    if (tasks.has_task(robot)) tasks.reach(robot, now);  // cannot happen with a sane LH; keep the book consistent
+    if (tasks.has_task(robot)) {  // LH replaced an unreached goal (deadlock resolution)
+      tasks.abandon(robot, now);
+      recorder.begin('T').add(now).add(robot).add(static_cast<std::int64_t>(previous_task)).add("abandoned").end();
+    }
     tasks.assign(robot, static_cast<int>(a.task_id), a.start_time, a.desired_trajectory.duration());
     next_done_resend[static_cast<std::size_t>(robot)] = std::numeric_limits<TimeNs>::max();
     recorder.begin('T').add(now).add(robot).add(static_cast<std::int64_t>(a.task_id)).add("assigned")
@@ -504,6 +513,7 @@ std::string RunSummary::to_json() const {
   j["tasks_completed"] = tasks.tasks_completed;
   j["tasks_unfinished"] = tasks.tasks_unfinished;
   j["tasks_unfinished_collided"] = tasks.tasks_unfinished_collided;
+  j["tasks_abandoned"] = tasks.tasks_abandoned;
   j["robots_deadlocked"] = tasks.robots_deadlocked;
   j["avg_navigation_duration_s"] = tasks.avg_navigation_duration_s;
   j["collisions"] = {{"static", collisions_static},

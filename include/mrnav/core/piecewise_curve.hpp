@@ -76,7 +76,9 @@ class PiecewiseCurve {
       if (order > 0) return Vector::Zero();
       return pieces_.back().eval(pieces_.back().duration());
     }
-    if (t <= T(0)) return pieces_.front().eval(T(0), order);
+    // Derivatives at the start come from the first piece that lasts: a zero-duration first piece
+    // (a repeated waypoint) has none (its derivative control points divide by zero).
+    if (t <= T(0)) return order == 0 ? pieces_.front().eval(T(0)) : pieces_[piece_index(T(0))].eval(T(0), order);
     const std::size_t i = piece_index(t);
     return pieces_[i].eval(t - piece_start(i), order);
   }

@@ -41,9 +41,10 @@ class Rng {
     std::uint64_t h = fnv1a64(name, seed_ ^ 0x6a09e667f3bcc909ULL);
     return Rng(splitmix64(h));
   }
-  /// Child stream identified by a name and an index (e.g. "robot", 3).
+  /// Child stream identified by a name and an index (e.g. "robot", 3). Index 0 differs from
+  /// stream(name) too (hence index + 1).
   Rng stream(std::string_view name, std::uint64_t index) const {
-    std::uint64_t h = fnv1a64(name, seed_ ^ 0x6a09e667f3bcc909ULL) ^ (index * 0x9e3779b97f4a7c15ULL);
+    std::uint64_t h = fnv1a64(name, seed_ ^ 0x6a09e667f3bcc909ULL) ^ ((index + 1) * 0x9e3779b97f4a7c15ULL);
     return Rng(splitmix64(h));
   }
 

@@ -44,7 +44,8 @@ struct TaskRecord {
   TimeNs ended_ns = -1;            ///< -1 while running
   int collisions = 0;              ///< collision episodes during the task
   double desired_duration_s = 0;   ///< duration of the desired trajectory when assigned
-  bool ended() const { return ended_ns >= 0; }
+  bool abandoned = false;          ///< LH replaced the goal before it was reached (ended_ns: when)
+  bool ended() const { return ended_ns >= 0 && !abandoned; }
   double duration_s() const { return ns_to_seconds(ended_ns - assigned_ns); }
 };
 
@@ -69,6 +70,7 @@ struct TaskSummary {
   int tasks_completed = 0;   ///< ended tasks without collision
   int tasks_unfinished = 0;  ///< tasks still running at the end
   int tasks_unfinished_collided = 0;
+  int tasks_abandoned = 0;   ///< goals LH replaced before they were reached (deadlock resolution)
   int robots = 0;
   int robots_deadlocked = 0;
   double avg_navigation_duration_s = 0;  ///< mean duration of completed (collision-free) tasks
@@ -82,6 +84,9 @@ class TaskBook {
   void assign(int robot, int task_id, TimeNs now, double desired_duration_s);
   /// The robot reached its goal: its current task ends. Returns false if it had none.
   bool reach(int robot, TimeNs now);
+  /// LH gave the robot a new goal before it reached the current one: the task ends unreached
+  /// (counted apart from the rates). Returns false if it had none.
+  bool abandon(int robot, TimeNs now);
   /// A collision episode started for `robot` (counted in its current task, if any).
   void collision(int robot);
   bool has_task(int robot) const { return current_[robot] >= 0; }

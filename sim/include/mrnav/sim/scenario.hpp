@@ -53,13 +53,25 @@ struct RecorderParams {
   }
 };
 
+/// A robot whose start and goals are given instead of drawn (scripted scenes and tests).
+struct ScriptedRobot {
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< start position [m]
+  std::vector<Eigen::Vector3d> goals;               ///< goals in order [m]; after the last one the robot holds
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("start", start, "start position [m]");
+    v.field("goals", goals, "goals in order [m]; after the last one no new task is assigned");
+  }
+};
+
 struct ScenarioParams {
   std::string name = "scenario";     ///< label used in summaries and tables
   std::uint64_t seed = 1;            ///< every random stream of the run derives from it
   double duration_s = 300.0;         ///< simulated time [s], > 0
   int robots = 8;                    ///< number of robots, >= 1
   std::string vehicle = "hummingbird";  ///< vehicle preset: hummingbird, firefly, crazyflie2
-  std::string modules = "lh,mh,sh";  ///< ablation switches: any of lh, mh, sh ("lh,sh"), or none
+  std::string modules = "lh,sh";     ///< ablation switches: any of lh, mh, sh ("lh,sh"), or none (mh: not in this build yet)
   WorldParams world;
   PlacementParams placement;         ///< robot_size_m is overwritten by the vehicle's box
   TimingParams timing;
@@ -70,6 +82,7 @@ struct ScenarioParams {
   TaskParams tasks;
   CollisionParams collision;
   RecorderParams recorder;
+  std::vector<ScriptedRobot> script;  ///< if given: one entry per robot, replacing drawn starts and goals
 
   template <class V>
   void visit_fields(V& v) {
@@ -89,6 +102,7 @@ struct ScenarioParams {
     v.field("tasks", tasks, "task and deadlock metrics");
     v.field("collision", collision, "ground-truth collision checking");
     v.field("recorder", recorder, "event log contents");
+    v.field("script", script, "scripted robots (one per robot): start and goals instead of drawn ones");
   }
   /// Cross-field checks (module names, vehicle name, clocks). @throws std::invalid_argument.
   void validate() const;

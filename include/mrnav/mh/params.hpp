@@ -1,0 +1,172 @@
+// Parameters and shared vocabulary of the medium-horizon planner (MH-NDM, DREAM's pipeline:
+// goal selection -> spatio-temporal discrete search -> Bézier QP; DESIGN §6.2, docs/mh-planner.md).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mrnav/core/box.hpp"
+#include "mrnav/core/fields.hpp"
+#include "mrnav/core/types.hpp"
+
+namespace mrnav::mh {
+
+/// Read-only view of a contiguous array (the caller owns the storage; nothing is copied).
+template <typename E>
+struct View {
+  const E* data = nullptr;
+  std::size_t size = 0;
+  View() = default;
+  View(const E* d, std::size_t n) : data(d), size(n) {}
+  View(const std::vector<E>& v) : data(v.data()), size(v.size()) {}  // NOLINT: implicit on purpose
+  const E& operator[](std::size_t i) const { return data[i]; }
+  const E* begin() const { return data; }
+  const E* end() const { return data + size; }
+  bool empty() const { return size == 0; }
+};
+
+/// How the velocity and acceleration limits bound the derivative control points.
+enum class LimitMode {
+  PerAxis,  ///< |v_k| <= max_velocity_mps on every axis (the norm may reach √DIM times that)
+  Norm,     ///< |v_k| <= max_velocity_mps / √DIM on every axis, so |v| <= max_velocity_mps
+};
+
+inline const EnumNames<LimitMode>& limit_mode_names() {
+  static const EnumNames<LimitMode> names = enum_names<LimitMode>({{LimitMode::PerAxis, "per_axis"}, {LimitMode::Norm, "norm"}});
+  return names;
+}
+
+/// The planner's stages (for per-stage timing hooks and failure reports).
+enum class Stage { Goal, Search, Optimize };
+
+constexpr const char* to_string(Stage s) {
+  switch (s) {
+    case Stage::Goal: return "goal";
+    case Stage::Search: return "search";
+    case Stage::Optimize: return "optimize";
+  }
+  return "unknown";
+}
+
+/// Parameters of the medium-horizon planner. Defaults are for the Hummingbird-sized robot
+/// (0.5 x 0.5 x 0.3 m box, planning limits 3 m/s, 3 m/s²) flying desired trajectories at 1 m/s.
+struct MediumHorizonParams {
+  // ---- cadence ----
+  double replan_period_s = 0.2;  ///< re-planning period (used by the caller); the first piece lasts at least this [s], > 0
+
+  // ---- goal selection ----
+  double lookahead_s = 2.5;         ///< goal = desired(t_now + lookahead) when safe [s], > 0
+  double goal_search_step_s = 0.05; ///< step when moving an unsafe goal along the desired trajectory [s], > 0
+  double planning_radius_m = 5.0;   ///< half width of the planning region (box around the robot) the static boxes must cover [m], > 0
+
+  // ---- obstacles ----
+  double obstacle_margin_m = 0.1;  ///< clearance kept from static obstacles (boxes grown by this) [m], >= 0
+  double teammate_margin_m = 0.2;  ///< clearance kept from teammates' current boxes [m], >= 0
+
+  // ---- discrete search ----
+  double grid_step_m = 0.5;                  ///< lattice step of the search (anchored at the robot) [m], > 0
+  double min_speed_mps = 0.5;                ///< least nominal search speed [m/s], > 0
+  double max_speed_mps = 1.6;                ///< largest nominal search speed [m/s], >= min_speed_mps
+  int max_expansions = 3000;                 ///< search budget (the time budget, as an expansion count), >= 1
+  bool planar_if_extruded = true;            ///< search without vertical moves when every obstacle spans the workspace's height (DIM 3)
+  double max_collision_probability = 0.999;  ///< a path whose collision probability exceeds this is a failure, in [0, 1]
+
+  // ---- trajectory optimisation ----
+  int degree = 7;                     ///< Bézier degree of every piece, in [4, 12]
+  int min_pieces = 2;                 ///< split the longest segments until there are this many pieces, >= 1
+  int max_pieces = 5;                 ///< keep at most this many segments (the path is truncated), >= min_pieces
+  double min_piece_duration_s = 0.1;  ///< shortest piece [s], > 0
+  double weight_velocity = 1.0;       ///< weight of ∫|v|² [s/m²·…], >= 0
+  double weight_acceleration = 0.2;   ///< weight of ∫|a|², >= 0
+  double weight_jerk = 0.02;          ///< weight of ∫|j|², >= 0 (one of the three must be > 0)
+  double endpoint_weight = 10.0;      ///< θ_0: weight of |piece end - segment end|² of the first piece [1/m²·…], >= 0
+  double endpoint_weight_growth = 2.0;  ///< θ_i = θ_0 · growth^i, >= 1
+  double terminal_weight = 20.0;      ///< weight of |v_end|² + |a_end|² when the goal is the end of the desired trajectory, >= 0
+  LimitMode limit_mode = LimitMode::PerAxis;  ///< how the limits bound the derivative control points
+  double max_velocity_mps = 1.7;      ///< velocity limit (per axis or norm, see limit_mode) [m/s], > 0
+  double max_acceleration_mps2 = 2.0; ///< acceleration limit (per axis or norm) [m/s²], > 0
+  double corridor_margin_m = 1.0;     ///< each piece stays in its segment's box grown by this; obstacles outside get no rows [m], > 0 (inf: no corridor)
+  bool eliminate_equalities = true;   ///< substitute initial-state and continuity equalities (free control points only) instead of passing them to the QP
+  bool soft_retry = true;             ///< when the hard QP fails, retry with slack on the obstacle rows
+  double soft_weight = 1e4;           ///< weight of the squared slack of each (piece, obstacle) row group, > 0
+  int max_duration_rescales = 2;      ///< extra hard attempts with durations scaled by duration_rescale_factor, >= 0
+  double duration_rescale_factor = 1.5;  ///< > 1
+  double qp_feasibility_tol = 1e-9;   ///< qp::Options::feasibility_tol (absolute, × max(1,|x|)), > 0
+  int qp_max_iterations = 2000;       ///< qp::Options::max_iterations, >= 1
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("replan_period_s", replan_period_s, "re-planning period; the first piece lasts at least this [s]", range::positive());
+    v.field("lookahead_s", lookahead_s, "goal = desired trajectory at now + lookahead when safe [s]", range::positive());
+    v.field("goal_search_step_s", goal_search_step_s, "step when moving an unsafe goal along the desired trajectory [s]", range::positive());
+    v.field("planning_radius_m", planning_radius_m, "half width of the planning region around the robot (static boxes must cover it) [m]", range::positive());
+    v.field("obstacle_margin_m", obstacle_margin_m, "clearance kept from static obstacles [m]", range::non_negative());
+    v.field("teammate_margin_m", teammate_margin_m, "clearance kept from teammates' current boxes [m]", range::non_negative());
+    v.field("grid_step_m", grid_step_m, "lattice step of the discrete search [m]", range::positive());
+    v.field("min_speed_mps", min_speed_mps, "least nominal search speed [m/s]", range::positive());
+    v.field("max_speed_mps", max_speed_mps, "largest nominal search speed [m/s]", range::positive());
+    v.field("max_expansions", max_expansions, "search budget (expansions)", range::at_least(1));
+    v.field("planar_if_extruded", planar_if_extruded, "no vertical moves when every obstacle spans the workspace height");
+    v.field("max_collision_probability", max_collision_probability, "paths with a larger collision probability fail", range::probability());
+    v.field("degree", degree, "Bézier degree of every piece", range::in(4, 12));
+    v.field("min_pieces", min_pieces, "split the longest segments until there are this many pieces", range::at_least(1));
+    v.field("max_pieces", max_pieces, "at most this many pieces (the path is truncated)", range::at_least(1));
+    v.field("min_piece_duration_s", min_piece_duration_s, "shortest piece [s]", range::positive());
+    v.field("weight_velocity", weight_velocity, "weight of the integrated squared velocity", range::non_negative());
+    v.field("weight_acceleration", weight_acceleration, "weight of the integrated squared acceleration", range::non_negative());
+    v.field("weight_jerk", weight_jerk, "weight of the integrated squared jerk", range::non_negative());
+    v.field("endpoint_weight", endpoint_weight, "weight of the first piece's end-point deviation", range::non_negative());
+    v.field("endpoint_weight_growth", endpoint_weight_growth, "end-point weight growth factor per piece", range::at_least(1.0));
+    v.field("terminal_weight", terminal_weight, "weight of the final velocity and acceleration when stopping at the desired end", range::non_negative());
+    v.field("limit_mode", limit_mode, "velocity/acceleration limits per axis or on the norm", limit_mode_names());
+    v.field("max_velocity_mps", max_velocity_mps, "velocity limit [m/s]", range::positive());
+    v.field("max_acceleration_mps2", max_acceleration_mps2, "acceleration limit [m/s²]", range::positive());
+    v.field("corridor_margin_m", corridor_margin_m, "pieces stay within their segment's box grown by this [m]", range::positive());
+    v.field("eliminate_equalities", eliminate_equalities, "substitute the equalities instead of passing them to the QP");
+    v.field("soft_retry", soft_retry, "retry with slack on the obstacle rows when the hard QP fails");
+    v.field("soft_weight", soft_weight, "weight of the squared slack per (piece, obstacle)", range::positive());
+    v.field("max_duration_rescales", max_duration_rescales, "extra hard attempts with longer durations", range::non_negative());
+    v.field("duration_rescale_factor", duration_rescale_factor, "duration scale of each extra attempt", range::greater_than(1.0));
+    v.field("qp_feasibility_tol", qp_feasibility_tol, "QP feasibility tolerance", range::positive());
+    v.field("qp_max_iterations", qp_max_iterations, "QP iteration limit", range::at_least(1));
+  }
+
+  /// Cross-field checks. @throws std::invalid_argument.
+  void validate() const {
+    if (max_speed_mps < min_speed_mps) throw std::invalid_argument("mh: max_speed_mps < min_speed_mps");
+    if (max_pieces < min_pieces) throw std::invalid_argument("mh: max_pieces < min_pieces");
+    if (degree < 4 || degree > 12) throw std::invalid_argument("mh: degree must be in [4, 12]");
+    if (!(weight_velocity > 0 || weight_acceleration > 0 || weight_jerk > 0))
+      throw std::invalid_argument("mh: one of weight_velocity, weight_acceleration, weight_jerk must be > 0");
+  }
+};
+
+/// Where an obstacle of the planner came from.
+enum class ObstacleSource : std::uint8_t { Static, Teammate };
+
+/// An obstacle as the planner sees it: its box grown by the clearance, and the probability that
+/// it exists. `source_index` indexes the input array it came from.
+template <typename T, unsigned DIM>
+struct PlanningObstacle {
+  AlignedBox<T, DIM> box;
+  T probability = T(1);
+  ObstacleSource source = ObstacleSource::Static;
+  std::uint32_t source_index = 0;
+};
+
+/// Contact tolerance: boxes closer than this count as colliding, so that every pair the planner
+/// calls free has a separating hyperplane (separator.hpp needs a gap above 1e-9 m) [m].
+constexpr double kContactTolerance = 1e-6;
+
+/// True when the closed boxes a and b come within kContactTolerance of each other.
+template <typename T, unsigned DIM>
+inline bool boxes_touch(const AlignedBox<T, DIM>& a, const AlignedBox<T, DIM>& b) {
+  for (unsigned k = 0; k < DIM; ++k)
+    if (a.min[k] > b.max[k] + T(kContactTolerance) || b.min[k] > a.max[k] + T(kContactTolerance)) return false;
+  return true;
+}
+
+}  // namespace mrnav::mh

@@ -1,0 +1,335 @@
+// The medium-horizon planner MH-NDM (DREAM's pipeline, DESIGN §6.2; docs/mh-planner.md): goal
+// selection on the desired trajectory -> spatio-temporal A* over the static obstacles (and, in
+// part 1, the sensed teammates as boxes at their current positions) -> piecewise Bézier QP. The
+// output is the reference trajectory; on any failure the caller keeps its previous one.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "mrnav/core/box.hpp"
+#include "mrnav/core/fields.hpp"
+#include "mrnav/core/piecewise_curve.hpp"
+#include "mrnav/core/status.hpp"
+#include "mrnav/mh/bezier_qp.hpp"
+#include "mrnav/mh/goal_selection.hpp"
+#include "mrnav/mh/params.hpp"
+#include "mrnav/mh/search.hpp"
+#include "mrnav/qp/dual_active_set.hpp"
+#include "mrnav/qp/solver.hpp"
+
+namespace mrnav::mh {
+
+/// A sensed teammate (part 1 treats it as an obstacle box at its current position).
+template <typename T, unsigned DIM>
+struct Teammate {
+  VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();      ///< box centre [m]
+  VectorDIM<T, DIM> velocity = VectorDIM<T, DIM>::Zero();      ///< [m/s] (unused in part 1)
+  VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Zero();  ///< [m]
+};
+
+/// One planning request. Views and pointers are the caller's and must stay valid during plan().
+template <typename T, unsigned DIM>
+struct MediumHorizonInput {
+  const PiecewiseCurve<T, DIM>* desired = nullptr;  ///< desired trajectory (LH, piecewise linear), not empty
+  T desired_time = T(0);  ///< now, as a time along the desired trajectory [s]
+  VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();      ///< sensed state: the new plan's initial state [m]
+  VectorDIM<T, DIM> velocity = VectorDIM<T, DIM>::Zero();      ///< [m/s]
+  VectorDIM<T, DIM> acceleration = VectorDIM<T, DIM>::Zero();  ///< [m/s²]
+  VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Zero();  ///< robot box [m], >= 0
+  AlignedBox<T, DIM> workspace;            ///< the robot's box stays inside
+  View<AlignedBox<T, DIM>> static_boxes;   ///< static obstacles covering planning_region() (StaticMap::boxes_in)
+  View<T> static_probabilities;            ///< existence probability per box (empty: all 1)
+  View<Teammate<T, DIM>> teammates;        ///< sensed teammates
+  const PiecewiseCurve<T, DIM>* previous = nullptr;  ///< previous reference (may be null; unused in part 1)
+};
+
+template <typename T, unsigned DIM>
+struct SearchStats {
+  Status status = Status::Skipped;
+  std::size_t expansions = 0;
+  std::size_t generated = 0;
+  SearchCost<T> cost;      ///< of the found path
+  T speed = T(0);          ///< nominal speed of the moves [m/s]
+  bool planar = false;     ///< searched without vertical moves
+  int raw_segments = 0;    ///< segments after merging, before splitting / truncation
+  bool truncated = false;  ///< more than max_pieces segments: the plan ends before the goal
+};
+
+template <typename T, unsigned DIM>
+struct MediumHorizonOutput {
+  Status status = Status::Skipped;  ///< Ok: `reference` is the new reference trajectory
+  Stage failed_stage = Stage::Goal; ///< the stage that failed (status != Ok)
+  PiecewiseCurve<T, DIM> reference; ///< starts at the input state at t = 0 (now)
+  VectorDIM<T, DIM> goal = VectorDIM<T, DIM>::Zero();
+  T goal_time = T(0);   ///< along the desired trajectory [s]
+  T horizon_s = T(0);   ///< goal_time - desired_time [s]
+  GoalSelection<T, DIM> goal_selection;
+  SearchStats<T, DIM> search;
+  OptimizationStats optimization;
+  std::vector<PathSegment<T, DIM>> path;             ///< the pieces' segments (durations before rescaling)
+  std::vector<PlanningObstacle<T, DIM>> obstacles;   ///< obstacles as planned against (grown by the margins)
+  std::vector<PiecePlane<T, DIM>> planes;            ///< the obstacle planes of the reference
+  int start_overlaps = 0;  ///< obstacles the robot's box already touched at the start (ignored)
+  int margin_dropped = 0;  ///< obstacles planned against without their margin (the start was inside it)
+};
+
+/// Per-stage hooks (the caller reads its wall clock here; the library never does) and, through
+/// QpObserver, every QP solved.
+class PlanObserver : public QpObserver {
+ public:
+  virtual void on_stage_begin(Stage /*stage*/) {}
+  virtual void on_stage_end(Stage /*stage*/, Status /*status*/) {}
+};
+
+template <typename T, unsigned DIM>
+class MediumHorizonPlanner {
+ public:
+  using Vector = VectorDIM<T, DIM>;
+  using Box = AlignedBox<T, DIM>;
+
+  /// `solver` (not owned, must outlive the planner) defaults to an owned DualActiveSetSolver.
+  /// @throws ConfigError / std::invalid_argument for invalid parameters.
+  explicit MediumHorizonPlanner(const MediumHorizonParams& params, qp::Solver* solver = nullptr)
+      : params_(checked(params)), optimizer_(params_) {
+    if (solver) {
+      solver_ = solver;
+    } else {
+      own_solver_ = std::make_unique<qp::DualActiveSetSolver>();
+      solver_ = own_solver_.get();
+    }
+  }
+
+  void set_observer(PlanObserver* observer) { observer_ = observer; }
+  const MediumHorizonParams& params() const { return params_; }
+  qp::Solver& solver() { return *solver_; }
+
+  /// The region the static boxes of the input must cover: the box of half width
+  /// planning_radius_m around `position`, within the workspace. The plan's robot box stays in it.
+  static Box planning_region(const MediumHorizonParams& params, const Vector& position, const Box& workspace) {
+    Box r(position.array() - static_cast<T>(params.planning_radius_m), position.array() + static_cast<T>(params.planning_radius_m));
+    r.min = r.min.cwiseMax(workspace.min);
+    r.max = r.max.cwiseMin(workspace.max);
+    return r;
+  }
+  Box planning_region(const Vector& position, const Box& workspace) const {
+    return planning_region(params_, position, workspace);
+  }
+
+  /// One plan. Nothing throws. On success out.status == Ok and out.reference is the new
+  /// reference; otherwise out.failed_stage tells where it failed and the caller keeps its
+  /// previous reference (out.reference is then empty).
+  Status plan(const MediumHorizonInput<T, DIM>& in, MediumHorizonOutput<T, DIM>& out) {
+    out.status = Status::Skipped;
+    out.reference.clear();
+    out.path.clear();
+    out.planes.clear();
+    out.obstacles.clear();
+    out.search = SearchStats<T, DIM>{};
+    out.optimization = OptimizationStats{};
+    out.goal_selection = GoalSelection<T, DIM>{};
+    out.start_overlaps = 0;
+    out.margin_dropped = 0;
+    if (!valid(in)) return fail(out, Stage::Goal, Status::InvalidInput);
+
+    const Vector h = in.half_extents;
+    const Box region = planning_region(in.position, in.workspace);
+    Box bounds(region.min + h, region.max - h);
+    for (unsigned k = 0; k < DIM; ++k)
+      if (bounds.min[k] > bounds.max[k]) bounds.min[k] = bounds.max[k] = (region.min[k] + region.max[k]) / T(2);
+    collect_obstacles(in, region, out);
+    const View<PlanningObstacle<T, DIM>> obstacles(out.obstacles);
+
+    // ---- 1. goal ----
+    begin(Stage::Goal);
+    out.goal_selection = select_goal<T, DIM>(*in.desired, in.desired_time, static_cast<T>(params_.lookahead_s),
+                                             static_cast<T>(params_.goal_search_step_s), h, bounds, obstacles);
+    end(Stage::Goal, out.goal_selection.status);
+    if (out.goal_selection.status != Status::Ok) return fail(out, Stage::Goal, out.goal_selection.status);
+    out.goal = out.goal_selection.goal;
+    out.goal_time = out.goal_selection.goal_time;
+    out.horizon_s = out.goal_selection.horizon_s;
+
+    // ---- 2. search ----
+    begin(Stage::Search);
+    const Status ss = run_search(in, bounds, obstacles, out);
+    end(Stage::Search, ss);
+    if (ss != Status::Ok) return fail(out, Stage::Search, ss);
+
+    // ---- 3. optimisation ----
+    begin(Stage::Optimize);
+    OptimizationRequest<T, DIM> rq;
+    rq.position = in.position;
+    rq.velocity = in.velocity;
+    rq.acceleration = in.acceleration;
+    rq.half_extents = h;
+    rq.position_bounds = bounds;
+    rq.segments = View<PathSegment<T, DIM>>(out.path);
+    rq.obstacles = obstacles;
+    rq.stop_at_end = out.goal_selection.at_end && !out.search.truncated;
+    const Status os = optimizer_.optimize(rq, *solver_, out.reference, out.optimization, observer_);
+    end(Stage::Optimize, os);
+    if (os != Status::Ok) {
+      out.reference.clear();
+      return fail(out, Stage::Optimize, os);
+    }
+    out.planes = optimizer_.planes();
+    out.status = Status::Ok;
+    return Status::Ok;
+  }
+
+  /// The last QP the optimiser built.
+  const qp::Problem& last_problem() const { return optimizer_.last_problem(); }
+
+ private:
+  static MediumHorizonParams checked(const MediumHorizonParams& p) {
+    check_fields(p, "mh");
+    p.validate();
+    return p;
+  }
+
+  static bool valid(const MediumHorizonInput<T, DIM>& in) {
+    if (!in.desired || in.desired->empty() || !std::isfinite(in.desired_time)) return false;
+    if (!in.position.allFinite() || !in.velocity.allFinite() || !in.acceleration.allFinite()) return false;
+    if (!in.half_extents.allFinite() || (in.half_extents.array() < T(0)).any()) return false;
+    if (!in.workspace.min.allFinite() || !in.workspace.max.allFinite() || in.workspace.is_empty()) return false;
+    if (!in.static_probabilities.empty() && in.static_probabilities.size != in.static_boxes.size) return false;
+    return true;
+  }
+
+  Status fail(MediumHorizonOutput<T, DIM>& out, Stage stage, Status s) {
+    out.status = s == Status::Ok ? Status::Numerical : s;
+    out.failed_stage = stage;
+    return out.status;
+  }
+  void begin(Stage s) {
+    if (observer_) observer_->on_stage_begin(s);
+  }
+  void end(Stage s, Status st) {
+    if (observer_) observer_->on_stage_end(s, st);
+  }
+
+  // Static boxes and teammates -> planning obstacles, grown by their margins. An obstacle whose
+  // grown box the robot already touches is kept without the margin; one the robot's own box
+  // touches cannot be avoided by any plan and is ignored (counted).
+  void collect_obstacles(const MediumHorizonInput<T, DIM>& in, const Box& region, MediumHorizonOutput<T, DIM>& out) {
+    const Box robot(in.position - in.half_extents, in.position + in.half_extents);
+    auto add = [&](const Box& raw, T margin, T probability, ObstacleSource src, std::uint32_t index) {
+      if (!(probability > T(0)) || raw.is_empty()) return;
+      Box grown = raw.inflated(margin);
+      if (!boxes_touch(grown, region)) return;  // the robot's box stays inside the region
+      if (boxes_touch(robot, grown)) {
+        if (boxes_touch(robot, raw)) {
+          ++out.start_overlaps;
+          return;
+        }
+        grown = raw;
+        ++out.margin_dropped;
+      }
+      PlanningObstacle<T, DIM> o;
+      o.box = grown;
+      o.probability = std::min(probability, T(1));
+      o.source = src;
+      o.source_index = index;
+      out.obstacles.push_back(o);
+    };
+    for (std::size_t i = 0; i < in.static_boxes.size; ++i)
+      add(in.static_boxes[i], static_cast<T>(params_.obstacle_margin_m),
+          in.static_probabilities.empty() ? T(1) : in.static_probabilities[i], ObstacleSource::Static,
+          static_cast<std::uint32_t>(i));
+    for (std::size_t i = 0; i < in.teammates.size; ++i) {
+      const auto& tm = in.teammates[i];
+      add(Box(tm.position - tm.half_extents, tm.position + tm.half_extents), static_cast<T>(params_.teammate_margin_m),
+          T(1), ObstacleSource::Teammate, static_cast<std::uint32_t>(i));
+    }
+  }
+
+  bool extruded(const MediumHorizonInput<T, DIM>& in, View<PlanningObstacle<T, DIM>> obstacles) const {
+    if constexpr (DIM != 3) {
+      return false;
+    } else {
+      for (const auto& o : obstacles) {
+        if (o.source != ObstacleSource::Static) continue;
+        const Box& raw = in.static_boxes[o.source_index];
+        if (raw.min[2] > in.workspace.min[2] || raw.max[2] < in.workspace.max[2]) return false;
+      }
+      return true;
+    }
+  }
+
+  Status run_search(const MediumHorizonInput<T, DIM>& in, const Box& bounds, View<PlanningObstacle<T, DIM>> obstacles,
+                    MediumHorizonOutput<T, DIM>& out) {
+    SearchStats<T, DIM>& st = out.search;
+    const T distance = (out.goal - in.position).norm();
+    const T horizon = std::max(out.horizon_s, static_cast<T>(params_.replan_period_s));
+    st.speed = std::clamp(distance / horizon, static_cast<T>(params_.min_speed_mps), static_cast<T>(params_.max_speed_mps));
+    st.planar = params_.planar_if_extruded && extruded(in, obstacles);
+
+    SearchRequest<T, DIM> rq;
+    rq.start = in.position;
+    rq.goal = out.goal;
+    rq.bounds = bounds;
+    rq.step = static_cast<T>(params_.grid_step_m);
+    rq.speed = st.speed;
+    rq.planar = st.planar;
+    rq.max_expansions = params_.max_expansions;
+    evaluator_.reset(obstacles, in.half_extents);
+    search_.search(rq, evaluator_, result_);
+    st.status = result_.status;
+    st.expansions = result_.expansions;
+    st.generated = result_.generated;
+    st.cost = result_.cost;
+    if (result_.status != Status::Ok) return result_.status;
+    if (result_.cost.collision_probability() > static_cast<T>(params_.max_collision_probability)) {
+      st.status = Status::NoPath;
+      return Status::NoPath;
+    }
+    merge_segments<T, DIM>(result_.waypoints, evaluator_, out.path, scratch_a_, scratch_b_);
+    st.raw_segments = static_cast<int>(out.path.size());
+    if (out.path.empty()) return st.status = Status::NoPath;
+
+    // Pieces: at most max_pieces (truncate), at least min_pieces (halve the longest).
+    if (static_cast<int>(out.path.size()) > params_.max_pieces) {
+      out.path.resize(static_cast<std::size_t>(params_.max_pieces));
+      st.truncated = true;
+    }
+    while (static_cast<int>(out.path.size()) < params_.min_pieces) {
+      std::size_t longest = 0;
+      for (std::size_t i = 1; i < out.path.size(); ++i)
+        if ((out.path[i].to - out.path[i].from).squaredNorm() > (out.path[longest].to - out.path[longest].from).squaredNorm())
+          longest = i;
+      PathSegment<T, DIM> second = out.path[longest];
+      PathSegment<T, DIM>& first = out.path[longest];
+      const Vector mid = (first.from + first.to) / T(2);
+      first.to = mid;
+      first.duration /= T(2);
+      second.from = mid;
+      second.duration = first.duration;
+      evaluator_.hits(first.from, first.to, first.hits);
+      evaluator_.hits(second.from, second.to, second.hits);
+      out.path.insert(out.path.begin() + static_cast<std::ptrdiff_t>(longest) + 1, second);
+    }
+    // Durations: every piece at least min_piece_duration_s, the first at least one re-planning
+    // period (the part of the plan flown before the next plan starts lies in the first piece).
+    for (auto& s : out.path) s.duration = std::max(s.duration, static_cast<T>(params_.min_piece_duration_s));
+    out.path.front().duration = std::max(out.path.front().duration, static_cast<T>(params_.replan_period_s));
+    return Status::Ok;
+  }
+
+  MediumHorizonParams params_;
+  TrajectoryOptimizer<T, DIM> optimizer_;
+  std::unique_ptr<qp::DualActiveSetSolver> own_solver_;
+  qp::Solver* solver_ = nullptr;
+  PlanObserver* observer_ = nullptr;
+  StaticObstacleEvaluator<T, DIM> evaluator_;
+  SpatioTemporalSearch<T, DIM> search_;
+  SearchResult<T, DIM> result_;
+  std::vector<std::uint32_t> scratch_a_, scratch_b_;
+};
+
+extern template class MediumHorizonPlanner<double, 3>;
+extern template class MediumHorizonPlanner<double, 2>;
+
+}  // namespace mrnav::mh

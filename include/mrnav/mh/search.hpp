@@ -1,0 +1,523 @@
+// MH discrete search (DREAM's spatio-temporal cost-algebraic A*, DESIGN §6.2 step 2): states are
+// (lattice cell, direction, time) on a lattice anchored at the robot; actions are FORWARD (one
+// step along a direction; a change of direction counts one rotation — ROTATE and FORWARD as one
+// macro action) and REACHGOAL (straight to the goal). The cost is SearchCost (lexicographic);
+// the probability / violation terms come from an EdgeEvaluator, so later parts add dynamic
+// obstacles and DSHTs by adding evaluators, without touching the search.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "mrnav/core/box.hpp"
+#include "mrnav/core/status.hpp"
+#include "mrnav/geometry/swept_box.hpp"
+#include "mrnav/mh/cost.hpp"
+#include "mrnav/mh/params.hpp"
+
+namespace mrnav::mh {
+
+/// A straight move of the robot's centre from `from` at t0 to `to` at t1 (times since the plan's start).
+template <typename T, unsigned DIM>
+struct SearchSegment {
+  VectorDIM<T, DIM> from = VectorDIM<T, DIM>::Zero();
+  VectorDIM<T, DIM> to = VectorDIM<T, DIM>::Zero();
+  T t0 = T(0), t1 = T(0);
+};
+
+/// The non-additive cost terms of a path: probabilities of collision, violation counts. A path's
+/// node carries an opaque annotation (e.g. the set of obstacles already hit, so that none is
+/// counted twice) that the evaluator owns and interprets.
+template <typename T, unsigned DIM>
+class EdgeEvaluator {
+ public:
+  virtual ~EdgeEvaluator() = default;
+  /// Starts a search; returns the start node's annotation.
+  virtual std::uint32_t begin_search() = 0;
+  /// `cost` holds the cost of the path up to the parent (annotation `parent`) plus the edge's
+  /// additive terms; update its probability / violation terms for the edge `segment` and return
+  /// the child's annotation. Terms must never decrease (A*'s order relies on it).
+  virtual std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& segment, SearchCost<T>& cost) = 0;
+  /// True when extend() depends on the segment's times (moving obstacles): the search then keeps
+  /// time in its state key (cells reached at different times are different states).
+  virtual bool time_dependent() const { return false; }
+};
+
+/// Static obstacles with existence probabilities: a segment hits an obstacle when the robot's box
+/// swept along it (the box around the robot's boxes at both ends, DREAM/RLSS) touches the
+/// obstacle's box; the path's static probability is 1 - Π(1 - p_o) over the distinct obstacles
+/// it hits (the annotation is the hit set, a persistent list shared between nodes).
+template <typename T, unsigned DIM>
+class StaticObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
+ public:
+  using Vector = VectorDIM<T, DIM>;
+  using Box = AlignedBox<T, DIM>;
+
+  /// The obstacles (the view must stay valid while the evaluator is used) and the robot box.
+  void reset(View<PlanningObstacle<T, DIM>> obstacles, const Vector& half_extents) {
+    obstacles_ = obstacles;
+    shape_ = Box(-half_extents, half_extents);
+  }
+
+  std::uint32_t begin_search() override {
+    pool_.clear();
+    return 0;
+  }
+
+  std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost) override {
+    const Box swept = swept_box<T, DIM>(shape_, s.from, s.to);
+    T p = cost.static_probability;
+    std::uint32_t list = parent;
+    for (std::uint32_t i = 0; i < obstacles_.size && p < T(1); ++i) {
+      const auto& o = obstacles_[i];
+      if (!(o.probability > T(0)) || !boxes_touch(swept, o.box) || contains(list, i)) continue;
+      p = combine_probability(p, o.probability);
+      if (p < T(1)) {  // at 1 nothing more can change: stop recording
+        pool_.push_back({i, list});
+        list = static_cast<std::uint32_t>(pool_.size());
+      }
+    }
+    cost.static_probability = p;
+    return list;
+  }
+
+  /// The robot's swept box from `from` to `to`.
+  Box swept(const Vector& from, const Vector& to) const { return swept_box<T, DIM>(shape_, from, to); }
+
+  /// Indices of the obstacles (with p > 0) that the robot's box swept from `from` to `to`
+  /// touches, ascending.
+  void hits(const Vector& from, const Vector& to, std::vector<std::uint32_t>& out) const {
+    out.clear();
+    const Box s = swept(from, to);
+    for (std::uint32_t i = 0; i < obstacles_.size; ++i)
+      if (obstacles_[i].probability > T(0) && boxes_touch(s, obstacles_[i].box)) out.push_back(i);
+  }
+
+  View<PlanningObstacle<T, DIM>> obstacles() const { return obstacles_; }
+
+ private:
+  struct Cell {
+    std::uint32_t obstacle;
+    std::uint32_t next;  ///< 0: end of list, else index + 1 into pool_
+  };
+  bool contains(std::uint32_t list, std::uint32_t obstacle) const {
+    while (list != 0) {
+      const Cell& c = pool_[list - 1];
+      if (c.obstacle == obstacle) return true;
+      list = c.next;
+    }
+    return false;
+  }
+
+  View<PlanningObstacle<T, DIM>> obstacles_;
+  Box shape_;
+  std::vector<Cell> pool_;
+};
+
+enum class SearchAction : std::uint8_t { Start, Forward, ReachGoal };
+
+/// One vertex of the found path: where the robot's centre is, when, and how it got there.
+template <typename T, unsigned DIM>
+struct SearchWaypoint {
+  VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();
+  T time = T(0);
+  int direction = -1;  ///< index of the lattice direction of the move (-1: start / reach-goal)
+  SearchAction action = SearchAction::Start;
+};
+
+template <typename T, unsigned DIM>
+struct SearchRequest {
+  VectorDIM<T, DIM> start = VectorDIM<T, DIM>::Zero();  ///< robot centre at t = 0 (lattice origin) [m]
+  VectorDIM<T, DIM> goal = VectorDIM<T, DIM>::Zero();   ///< [m]
+  AlignedBox<T, DIM> bounds;  ///< lattice points must lie in this box (the start need not)
+  T step = T(0.5);            ///< lattice step [m], > 0
+  T speed = T(1);             ///< speed of every move [m/s], > 0
+  bool planar = false;        ///< DIM 3: no moves along the last axis
+  int max_expansions = 1000;  ///< budget, >= 1
+  T time_resolution_s = T(0.1);  ///< time bucket of the state key when the evaluator is time dependent [s]
+};
+
+template <typename T, unsigned DIM>
+struct SearchResult {
+  Status status = Status::Skipped;  ///< Ok, NoPath (open list empty), IterationLimit, InvalidInput
+  SearchCost<T> cost;               ///< of the returned path (Ok)
+  std::vector<SearchWaypoint<T, DIM>> waypoints;  ///< start first, goal last (Ok)
+  std::size_t expansions = 0;
+  std::size_t generated = 0;
+};
+
+/// A* over (cell, direction[, time]) with FORWARD / REACHGOAL moves. Scratch (nodes, heap, hash
+/// table) is kept between searches, so nothing allocates after warm-up for budgets seen before.
+template <typename T, unsigned DIM>
+class SpatioTemporalSearch {
+ public:
+  using Vector = VectorDIM<T, DIM>;
+  using Cell = Eigen::Matrix<int, static_cast<int>(DIM), 1>;
+
+  /// Runs the search; the result's probabilities come from `evaluator`. The search stops at the
+  /// first goal node popped (optimal for the lexicographic cost on this lattice), after
+  /// max_expansions expansions (IterationLimit), or when the open list is empty (NoPath).
+  Status search(const SearchRequest<T, DIM>& rq, EdgeEvaluator<T, DIM>& evaluator, SearchResult<T, DIM>& out) {
+    out.status = Status::Skipped;
+    out.waypoints.clear();
+    out.expansions = 0;
+    out.generated = 0;
+    out.cost = SearchCost<T>{};
+    if (!(rq.step > T(0)) || !(rq.speed > T(0)) || rq.max_expansions < 1 || !rq.start.allFinite() ||
+        !rq.goal.allFinite() || rq.bounds.is_empty()) {
+      return out.status = Status::InvalidInput;
+    }
+    setup_directions(rq.planar);
+    setup_lattice(rq);
+    time_dependent_ = evaluator.time_dependent();
+    time_resolution_ = rq.time_resolution_s > T(0) ? rq.time_resolution_s : T(0.1);
+    const std::size_t max_nodes = static_cast<std::size_t>(rq.max_expansions) * (dirs_.size() + 1) + 2;
+    prepare_table(max_nodes);
+    nodes_.clear();
+    heap_.clear();
+    const T inv_speed = T(1) / rq.speed;
+
+    Node root;
+    root.cell = Cell::Zero();
+    root.dir = -1;
+    root.action = SearchAction::Start;
+    root.time = T(0);
+    root.annotation = evaluator.begin_search();
+    root.key = key_of(root.cell, -1, T(0));
+    nodes_.push_back(root);
+    table_insert(root.key, 0);
+    push(0, rq);
+    std::int32_t best_goal = -1;
+    Status status = Status::NoPath;
+
+    while (!heap_.empty()) {
+      std::pop_heap(heap_.begin(), heap_.end(), HeapGreater{});
+      const std::int32_t id = heap_.back().node;
+      heap_.pop_back();
+      Node& n = nodes_[static_cast<std::size_t>(id)];
+      if (n.closed) continue;
+      if (n.action == SearchAction::ReachGoal) {
+        if (id != best_goal) continue;  // superseded by a cheaper goal node
+        status = Status::Ok;
+        break;
+      }
+      if (table_find(n.key) != id) continue;  // stale entry
+      if (out.expansions >= static_cast<std::size_t>(rq.max_expansions)) {
+        status = Status::IterationLimit;
+        break;
+      }
+      n.closed = true;
+      ++out.expansions;
+      // Copies: nodes_ may reallocate below.
+      const Cell cell = n.cell;
+      const int dir = n.dir;
+      const T time = n.time;
+      const SearchCost<T> g = n.g;
+      const std::uint32_t annotation = n.annotation;
+      const Vector p = position(cell);
+
+      // REACHGOAL
+      {
+        const Vector delta = rq.goal - p;
+        const T len = delta.norm();
+        SearchCost<T> c = g;
+        c.distance_nm += to_nanometres(static_cast<double>(len));
+        c.duration_ns += to_nanoseconds(static_cast<double>(len * inv_speed));
+        if (dir >= 0 && len > T(0) && !(delta.dot(units_[static_cast<std::size_t>(dir)]) >= len * (T(1) - T(1e-12))))
+          c.rotations += 1;
+        if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) {
+          SearchSegment<T, DIM> s{p, rq.goal, time, time + len * inv_speed};
+          const std::uint32_t a = evaluator.extend(annotation, s, c);
+          if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) {
+            Node gn;
+            gn.cell = cell;
+            gn.dir = -1;
+            gn.action = SearchAction::ReachGoal;
+            gn.time = s.t1;
+            gn.g = c;
+            gn.annotation = a;
+            gn.parent = id;
+            best_goal = static_cast<std::int32_t>(nodes_.size());
+            nodes_.push_back(gn);
+            ++out.generated;
+            heap_.push_back({c, best_goal});
+            std::push_heap(heap_.begin(), heap_.end(), HeapGreater{});
+          }
+        }
+      }
+      // FORWARD along every direction (a change of direction is one rotation)
+      for (std::size_t d = 0; d < dirs_.size(); ++d) {
+        const Cell nc = cell + dirs_[d];
+        if (!in_lattice(nc)) continue;
+        const Vector np = position(nc);
+        if (!rq.bounds.contains(np)) continue;
+        SearchCost<T> c = g;
+        c.distance_nm += lengths_nm_[d];
+        const T t1 = time + lengths_[d] * inv_speed;
+        c.duration_ns += to_nanoseconds(static_cast<double>(lengths_[d] * inv_speed));
+        if (dir >= 0 && dir != static_cast<int>(d)) c.rotations += 1;
+        const std::uint64_t key = key_of(nc, static_cast<int>(d), t1);
+        const std::int32_t existing = table_find(key);
+        // c is a lower bound of the child's cost (the evaluator only adds): prune early.
+        if (existing >= 0 && (nodes_[static_cast<std::size_t>(existing)].closed ||
+                              nodes_[static_cast<std::size_t>(existing)].g <= c))
+          continue;
+        if (nodes_.size() >= max_nodes) continue;
+        SearchSegment<T, DIM> s{p, np, time, t1};
+        const std::uint32_t a = evaluator.extend(annotation, s, c);
+        if (existing >= 0 && nodes_[static_cast<std::size_t>(existing)].g <= c) continue;
+        Node child;
+        child.cell = nc;
+        child.dir = static_cast<std::int16_t>(d);
+        child.action = SearchAction::Forward;
+        child.time = t1;
+        child.g = c;
+        child.annotation = a;
+        child.parent = id;
+        child.key = key;
+        const std::int32_t cid = static_cast<std::int32_t>(nodes_.size());
+        nodes_.push_back(child);
+        table_insert(key, cid);
+        ++out.generated;
+        push(cid, rq);
+      }
+    }
+
+    out.status = status;
+    if (status != Status::Ok) return status;
+    out.cost = nodes_[static_cast<std::size_t>(best_goal)].g;
+    for (std::int32_t id = best_goal; id >= 0; id = nodes_[static_cast<std::size_t>(id)].parent) {
+      const Node& n = nodes_[static_cast<std::size_t>(id)];
+      SearchWaypoint<T, DIM> w;
+      w.position = n.action == SearchAction::ReachGoal ? rq.goal : position(n.cell);
+      w.time = n.time;
+      w.direction = n.dir;
+      w.action = n.action;
+      out.waypoints.push_back(w);
+    }
+    std::reverse(out.waypoints.begin(), out.waypoints.end());
+    return status;
+  }
+
+  /// Number of lattice directions of the last search (3^DIM - 1, or 8 when planar in 3-D).
+  std::size_t num_directions() const { return dirs_.size(); }
+  /// Offset (in lattice steps) of direction d of the last search.
+  const Cell& direction(std::size_t d) const { return dirs_[d]; }
+
+ private:
+  struct Node {
+    Cell cell = Cell::Zero();
+    SearchCost<T> g;
+    T time = T(0);
+    std::uint64_t key = 0;
+    std::int32_t parent = -1;
+    std::uint32_t annotation = 0;
+    std::int16_t dir = -1;
+    SearchAction action = SearchAction::Start;
+    bool closed = false;
+  };
+  struct HeapEntry {
+    SearchCost<T> f;
+    std::int32_t node;
+  };
+  struct HeapGreater {  // min-heap on f, ties by creation order
+    bool operator()(const HeapEntry& a, const HeapEntry& b) const {
+      if (a.f < b.f) return false;
+      if (b.f < a.f) return true;
+      return a.node > b.node;
+    }
+  };
+  struct Slot {
+    std::uint64_t key = 0;
+    std::int32_t node = -1;
+    std::uint32_t stamp = 0;
+  };
+
+  void setup_directions(bool planar) {
+    dirs_.clear();
+    units_.clear();
+    Cell c = Cell::Constant(-1);
+    for (;;) {
+      const bool zero = (c.array() == 0).all();
+      const bool vertical = planar && DIM == 3 && c[DIM - 1] != 0;
+      if (!zero && !vertical) {
+        dirs_.push_back(c);
+        units_.push_back(c.template cast<T>().normalized());
+      }
+      unsigned k = 0;
+      while (k < DIM && c[k] == 1) c[k++] = -1;
+      if (k == DIM) break;
+      ++c[k];
+    }
+  }
+
+  void setup_lattice(const SearchRequest<T, DIM>& rq) {
+    step_ = rq.step;
+    origin_ = rq.start;
+    lengths_.clear();
+    lengths_nm_.clear();
+    for (const auto& d : dirs_) {
+      const T len = d.template cast<T>().norm() * step_;
+      lengths_.push_back(len);
+      lengths_nm_.push_back(to_nanometres(static_cast<double>(len)));
+    }
+    for (unsigned k = 0; k < DIM; ++k) {
+      const T lo = std::ceil((rq.bounds.min[k] - rq.start[k]) / step_);
+      const T hi = std::floor((rq.bounds.max[k] - rq.start[k]) / step_);
+      // Bounded lattice (keys must fit); the start cell 0 is always inside.
+      lo_[k] = static_cast<int>(std::max(T(-100000), std::min(lo, T(0))));
+      hi_[k] = static_cast<int>(std::min(T(100000), std::max(hi, T(0))));
+      span_[k] = static_cast<std::uint64_t>(hi_[k] - lo_[k] + 1);
+    }
+  }
+
+  bool in_lattice(const Cell& c) const {
+    for (unsigned k = 0; k < DIM; ++k)
+      if (c[k] < lo_[k] || c[k] > hi_[k]) return false;
+    return true;
+  }
+  Vector position(const Cell& c) const { return origin_ + step_ * c.template cast<T>(); }
+
+  std::uint64_t key_of(const Cell& c, int dir, T time) const {
+    std::uint64_t idx = 0;
+    for (int k = static_cast<int>(DIM) - 1; k >= 0; --k)
+      idx = idx * span_[static_cast<unsigned>(k)] + static_cast<std::uint64_t>(c[k] - lo_[static_cast<unsigned>(k)]);
+    idx = idx * (dirs_.size() + 1) + static_cast<std::uint64_t>(dir + 1);
+    if (time_dependent_) idx = (idx << 24) | (static_cast<std::uint64_t>(std::llround(time / time_resolution_)) & 0xFFFFFFu);
+    return idx;
+  }
+
+  void push(std::int32_t id, const SearchRequest<T, DIM>& rq) {
+    const Node& n = nodes_[static_cast<std::size_t>(id)];
+    const T h = (rq.goal - position(n.cell)).norm();
+    // Floors keep the heuristic admissible despite the rounding of each edge.
+    const std::int64_t h_nm = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(static_cast<double>(h) * 1e9)) - 1);
+    const std::int64_t h_ns = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::floor(static_cast<double>(h / rq.speed) * 1e9)) - 1);
+    heap_.push_back({with_heuristic(n.g, h_nm, h_ns), id});
+    std::push_heap(heap_.begin(), heap_.end(), HeapGreater{});
+  }
+
+  // Open addressing, linear probing; a generation stamp empties the table in O(1).
+  void prepare_table(std::size_t max_nodes) {
+    std::size_t cap = 1024;
+    while (cap < 2 * max_nodes) cap <<= 1;
+    if (table_.size() < cap) {
+      table_.assign(cap, Slot{});
+      stamp_ = 0;
+    }
+    mask_ = table_.size() - 1;
+    if (++stamp_ == 0) {  // wrapped: clear for real
+      std::fill(table_.begin(), table_.end(), Slot{});
+      stamp_ = 1;
+    }
+  }
+  static std::uint64_t mix(std::uint64_t x) {
+    x ^= x >> 33;
+    x *= 0xff51afd7ed558ccdULL;
+    x ^= x >> 33;
+    return x;
+  }
+  std::int32_t table_find(std::uint64_t key) const {
+    for (std::size_t i = mix(key) & mask_;; i = (i + 1) & mask_) {
+      const Slot& s = table_[i];
+      if (s.stamp != stamp_) return -1;
+      if (s.key == key) return s.node;
+    }
+  }
+  void table_insert(std::uint64_t key, std::int32_t node) {
+    for (std::size_t i = mix(key) & mask_;; i = (i + 1) & mask_) {
+      Slot& s = table_[i];
+      if (s.stamp != stamp_ || s.key == key) {
+        s.key = key;
+        s.node = node;
+        s.stamp = stamp_;
+        return;
+      }
+    }
+  }
+
+  std::vector<Cell> dirs_;
+  std::vector<Vector> units_;
+  std::vector<T> lengths_;
+  std::vector<std::int64_t> lengths_nm_;
+  T step_ = T(0.5);
+  Vector origin_ = Vector::Zero();
+  int lo_[DIM] = {};
+  int hi_[DIM] = {};
+  std::uint64_t span_[DIM] = {};
+  bool time_dependent_ = false;
+  T time_resolution_ = T(0.1);
+  std::vector<Node> nodes_;
+  std::vector<HeapEntry> heap_;
+  std::vector<Slot> table_;
+  std::size_t mask_ = 0;
+  std::uint32_t stamp_ = 0;
+};
+
+/// One piece-to-be of the trajectory: a straight move with its duration, and the obstacles its
+/// swept box touches (the search could not avoid them: they get no rows).
+template <typename T, unsigned DIM>
+struct PathSegment {
+  VectorDIM<T, DIM> from = VectorDIM<T, DIM>::Zero();
+  VectorDIM<T, DIM> to = VectorDIM<T, DIM>::Zero();
+  T duration = T(0);
+  std::vector<std::uint32_t> hits;  ///< indices into the planner's obstacles, ascending
+};
+
+/// Merges consecutive FORWARD moves of the same direction into one segment as long as the merged
+/// swept box touches no obstacle that its moves did not already touch (so every segment's box
+/// keeps a separating hyperplane from every obstacle its moves avoided), and turns the
+/// REACHGOAL move into the last segment (dropped when it has zero length and is not alone).
+/// `scratch` vectors avoid allocations. Segments' hit lists are filled.
+template <typename T, unsigned DIM>
+void merge_segments(const std::vector<SearchWaypoint<T, DIM>>& w, const StaticObstacleEvaluator<T, DIM>& ev,
+                    std::vector<PathSegment<T, DIM>>& out, std::vector<std::uint32_t>& scratch_a,
+                    std::vector<std::uint32_t>& scratch_b) {
+  std::size_t used = 0;
+  auto next_segment = [&]() -> PathSegment<T, DIM>& {
+    if (out.size() <= used) out.emplace_back();
+    return out[used++];
+  };
+  auto subset = [](const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
+    return std::includes(b.begin(), b.end(), a.begin(), a.end());
+  };
+  int cur_dir = -2;
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    const auto& prev = w[i - 1];
+    const auto& wp = w[i];
+    const T dt = wp.time - prev.time;
+    if (wp.action == SearchAction::Forward && used > 0 && wp.direction == cur_dir) {
+      PathSegment<T, DIM>& s = out[used - 1];
+      ev.hits(s.from, wp.position, scratch_a);  // merged
+      ev.hits(prev.position, wp.position, scratch_b);  // this move
+      // Union of the moves' hits so far (s.hits) and this move's.
+      std::vector<std::uint32_t>& uni = scratch_b;
+      for (auto h : s.hits)
+        if (!std::binary_search(uni.begin(), uni.end(), h)) uni.insert(std::upper_bound(uni.begin(), uni.end(), h), h);
+      if (subset(scratch_a, uni)) {
+        s.to = wp.position;
+        s.duration += dt;
+        s.hits = scratch_a;
+        continue;
+      }
+    }
+    if (wp.action == SearchAction::ReachGoal && used > 0 && (wp.position - prev.position).squaredNorm() == T(0)) continue;
+    PathSegment<T, DIM>& s = next_segment();
+    s.from = prev.position;
+    s.to = wp.position;
+    s.duration = dt;
+    ev.hits(s.from, s.to, s.hits);
+    cur_dir = wp.action == SearchAction::Forward ? wp.direction : -2;
+  }
+  out.resize(used);
+}
+
+extern template class StaticObstacleEvaluator<double, 3>;
+extern template class StaticObstacleEvaluator<double, 2>;
+extern template class SpatioTemporalSearch<double, 3>;
+extern template class SpatioTemporalSearch<double, 2>;
+
+}  // namespace mrnav::mh

@@ -1,0 +1,154 @@
+// Ground-truth collision checking for the metrics (DESIGN §5) with FCL: each robot's true
+// oriented box against the static octree, the dynamic obstacles' boxes and the teammates' oriented
+// boxes; contact episodes (one collision per entering contact); clearance queries for
+// min_clearance_m. FCL stays inside collision.cpp (this header does not include it).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "mrnav/core/box.hpp"
+#include "mrnav/core/fields.hpp"
+
+namespace octomap {
+class OcTree;
+}
+
+namespace mrnav::sim {
+
+/// A robot's true body: an oriented box.
+struct RobotBody {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();              ///< box centre [m]
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();          ///< body-to-world rotation
+  Eigen::Vector3d size = Eigen::Vector3d(0.5, 0.5, 0.3);           ///< edge lengths in the body frame [m]
+
+  /// The world-frame axis-aligned box around the oriented box.
+  AlignedBox<double, 3> aabb() const {
+    const Eigen::Vector3d h = rotation.cwiseAbs() * (size / 2);
+    return AlignedBox<double, 3>(position - h, position + h);
+  }
+};
+
+enum class ContactKind : std::uint8_t { Static, Dynamic, Teammate };
+constexpr const char* to_string(ContactKind k) {
+  switch (k) {
+    case ContactKind::Static: return "static";
+    case ContactKind::Dynamic: return "dynamic";
+    case ContactKind::Teammate: return "teammate";
+  }
+  return "unknown";
+}
+
+/// Robot `robot` touches an object: the static map (other = 0), dynamic obstacle `other` or
+/// teammate `other`. Ordered by (robot, kind, other).
+struct Contact {
+  std::uint32_t robot = 0;
+  ContactKind kind = ContactKind::Static;
+  std::uint32_t other = 0;
+
+  bool operator==(const Contact& o) const { return robot == o.robot && kind == o.kind && other == o.other; }
+  bool operator!=(const Contact& o) const { return !(*this == o); }
+  bool operator<(const Contact& o) const {
+    if (robot != o.robot) return robot < o.robot;
+    if (kind != o.kind) return kind < o.kind;
+    return other < o.other;
+  }
+};
+
+struct CollisionParams {
+  /// Skip the octree query for a robot while a certified collision-free ball around an earlier
+  /// position still contains its whole box (exact: the skipped queries could not have hit).
+  bool static_certificates = true;
+  double certificate_cutoff_m = 1.0;  ///< distance cutoff of a certificate query [m], > 0
+  double certificate_min_m = 0.05;    ///< smaller certified clearances are not used [m], > 0
+  int recertify_every = 25;           ///< after a failed certificate, octree checks before trying again, >= 1
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("static_certificates", static_certificates, "skip octree checks inside certified free balls");
+    v.field("certificate_cutoff_m", certificate_cutoff_m, "distance cutoff of a certificate query [m]",
+            range::positive());
+    v.field("certificate_min_m", certificate_min_m, "smallest certified clearance used [m]", range::positive());
+    v.field("recertify_every", recertify_every, "octree checks between certificate attempts near obstacles",
+            range::at_least(1));
+  }
+};
+
+/// Counters of the work done (for benchmarks and the run summary).
+struct CollisionStats {
+  std::uint64_t checks = 0;               ///< check() calls
+  std::uint64_t static_queries = 0;       ///< FCL box-vs-octree collide calls
+  std::uint64_t static_skipped = 0;       ///< robot checks skipped by a certificate
+  std::uint64_t certificate_queries = 0;  ///< FCL sphere-vs-octree distance calls
+  std::uint64_t dynamic_narrow = 0;       ///< FCL box-box calls against dynamic obstacles
+  std::uint64_t teammate_narrow = 0;      ///< FCL box-box calls between robots
+};
+
+/// Collision and clearance queries. The octree (may be null: no static obstacles) must outlive the
+/// checker. Broad phase: sweep and prune on x over the obstacles' boxes, AABB tests for teammates;
+/// FCL narrow phase (box-box, box-octree) for the candidates only. Not thread-safe (scratch state).
+/// Allocation: none in a contact-free check after warm-up; FCL's box-box narrow phase allocates
+/// (3 small blocks) for each pair that does touch, and its GJK distance (clearances) 2 per pair.
+class CollisionChecker {
+ public:
+  explicit CollisionChecker(const octomap::OcTree* octree, const CollisionParams& params = {});
+  ~CollisionChecker();
+  CollisionChecker(CollisionChecker&&) noexcept;
+  CollisionChecker& operator=(CollisionChecker&&) noexcept;
+  CollisionChecker(const CollisionChecker&) = delete;
+  CollisionChecker& operator=(const CollisionChecker&) = delete;
+
+  /// All current contacts of `robots` with the static map, the dynamic obstacles `obstacles`
+  /// (index = id) and each other (both directions), sorted, into `contacts` (cleared first).
+  /// Exactly touching boxes are decided by FCL's tolerances (measure zero in practice).
+  void check(const std::vector<RobotBody>& robots, const std::vector<AlignedBox<double, 3>>& obstacles,
+             std::vector<Contact>& contacts);
+  std::vector<Contact> check(const std::vector<RobotBody>& robots, const std::vector<AlignedBox<double, 3>>& obstacles);
+
+  /// Per robot, the distance from its oriented box to the nearest static voxel, dynamic obstacle or
+  /// teammate, clipped at cutoff_m (0 when in contact), into `per_robot` (resized).
+  void clearances(const std::vector<RobotBody>& robots, const std::vector<AlignedBox<double, 3>>& obstacles,
+                  double cutoff_m, std::vector<double>& per_robot);
+  /// The smallest of clearances() (cutoff_m when there are no robots).
+  double min_clearance(const std::vector<RobotBody>& robots, const std::vector<AlignedBox<double, 3>>& obstacles,
+                       double cutoff_m);
+
+  /// Static obstacles as boxes whose union is exactly the octree's occupied voxels (e.g.
+  /// map::StaticMap::known_boxes()). clearances() then measures static distances against these
+  /// boxes (FCL box-box on the boxes near each robot, ~10x faster than FCL's octree distance);
+  /// check() keeps using the octree.
+  void set_static_boxes(std::vector<AlignedBox<double, 3>> boxes);
+
+  /// Forgets the static certificates (call after teleporting robots or changing the map).
+  void reset_certificates();
+  const CollisionStats& stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Turns per-step contacts into contact episodes: a contact is reported when it begins (it was
+/// not present at the previous update) and not again until it has ended.
+class ContactTracker {
+ public:
+  /// `current` sorted as CollisionChecker::check returns it; the contacts that begin now go to
+  /// `entered` (cleared first). Allocates nothing once the buffers have grown.
+  void update(const std::vector<Contact>& current, std::vector<Contact>& entered);
+  /// Contacts present at the last update.
+  const std::vector<Contact>& active() const { return active_; }
+  /// Episodes begun since construction or reset().
+  std::uint64_t episodes() const { return episodes_; }
+  void reset() {
+    active_.clear();
+    episodes_ = 0;
+  }
+
+ private:
+  std::vector<Contact> active_;
+  std::uint64_t episodes_ = 0;
+};
+
+}  // namespace mrnav::sim

@@ -1,0 +1,84 @@
+// On-board sensing in the simulator (DESIGN §5): within a range, each robot senses its teammates'
+// and the dynamic obstacles' position, velocity and box, with optional seeded Gaussian noise,
+// into preallocated buffers in creation order.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "mrnav/core/box.hpp"
+#include "mrnav/core/fields.hpp"
+#include "mrnav/core/rng.hpp"
+#include "mrnav/sim/world.hpp"
+
+namespace mrnav::sim {
+
+struct SensingParams {
+  double range_m = 5.0;                 ///< objects whose box is this close to the robot's centre are sensed [m], >= 0
+  double position_noise_std_m = 0.0;    ///< std of the Gaussian noise on each position component [m], >= 0
+  double velocity_noise_std_mps = 0.0;  ///< std of the Gaussian noise on each velocity component [m/s], >= 0
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("range_m", range_m, "sensing range (robot centre to the object's box) [m]", range::non_negative());
+    v.field("position_noise_std_m", position_noise_std_m, "std of the position noise per axis [m]",
+            range::non_negative());
+    v.field("velocity_noise_std_mps", velocity_noise_std_mps, "std of the velocity noise per axis [m/s]",
+            range::non_negative());
+  }
+};
+
+/// A sensed object. The box has the object's true size, centred at the sensed position.
+struct SensedObject {
+  std::uint32_t id = 0;                                ///< teammate index or obstacle id
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< centre [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< [m/s]
+  AlignedBox<double, 3> box;
+};
+
+/// What one robot senses at one instant, ids ascending. Reuse it: sensing clears and refills it
+/// without allocating once it has grown.
+struct SensedScene {
+  std::vector<SensedObject> teammates;
+  std::vector<SensedObject> obstacles;
+  void reserve(std::size_t robots, std::size_t dynamic_obstacles) {
+    teammates.reserve(robots);
+    obstacles.reserve(dynamic_obstacles);
+  }
+};
+
+/// A robot as its teammates see it: centre, velocity, planning box size.
+struct RobotKinematics {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();     ///< [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();     ///< [m/s]
+  Eigen::Vector3d size = Eigen::Vector3d(0.5, 0.5, 0.3);  ///< box edges [m]
+};
+
+/// The sensors of all robots. Robot r draws its noise from stream ("sensing", r) of the seed, so
+/// one robot's draws never shift another's.
+class Sensor {
+ public:
+  Sensor(const SensingParams& params, std::size_t num_robots, const Rng& rng);
+
+  const SensingParams& params() const { return params_; }
+
+  /// Robot `robot`'s view of the other robots and of the obstacles given as boxes and velocities
+  /// (same length; the position is the box centre).
+  void sense(std::size_t robot, const std::vector<RobotKinematics>& robots,
+             const std::vector<AlignedBox<double, 3>>& obstacle_boxes,
+             const std::vector<Eigen::Vector3d>& obstacle_velocities, SensedScene& out);
+  void sense(std::size_t robot, const std::vector<RobotKinematics>& robots, const DynamicObstacleSet& obstacles,
+             SensedScene& out) {
+    sense(robot, robots, obstacles.boxes(), obstacles.velocities(), out);
+  }
+
+ private:
+  SensedObject observe(std::uint32_t id, const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                       const Eigen::Vector3d& size, Rng& rng) const;
+  SensingParams params_;
+  std::vector<Rng> rngs_;
+};
+
+}  // namespace mrnav::sim

@@ -1,0 +1,334 @@
+// World generators (DESIGN §5): forest pillars by spaced rejection sampling, a maze from a random
+// spanning tree of grid cells with doors (dead-end cells are the U-traps), and dynamic obstacles
+// rotating at constant speed about a vertical axis.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "mrnav/core/error.hpp"
+#include "mrnav/sim/world.hpp"
+
+namespace mrnav::sim {
+
+const char* to_string(WorldKind k) {
+  switch (k) {
+    case WorldKind::Forest: return "forest";
+    case WorldKind::Maze: return "maze";
+  }
+  return "unknown";
+}
+
+const char* to_string(RotationDirection d) {
+  switch (d) {
+    case RotationDirection::CounterClockwise: return "ccw";
+    case RotationDirection::Clockwise: return "cw";
+    case RotationDirection::Random: return "random";
+  }
+  return "unknown";
+}
+
+void ForestParams::validate() const {
+  if (max_width_m < min_width_m) throw std::invalid_argument("max_width_m < min_width_m");
+}
+
+void DynamicObstacleParams::validate() const {
+  if (max_diagonal_m < min_diagonal_m) throw std::invalid_argument("max_diagonal_m < min_diagonal_m");
+  if (max_speed_mps < min_speed_mps) throw std::invalid_argument("max_speed_mps < min_speed_mps");
+}
+
+void WorldParams::validate() const {
+  if (!(workspace_max.array() > workspace_min.array()).all())
+    throw std::invalid_argument("workspace_max must exceed workspace_min on every axis");
+}
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Rounds x to the nearest multiple of res (res = 0: unchanged).
+double snap(double x, double res) { return res > 0.0 ? std::round(x / res) * res : x; }
+double snap_down(double x, double res) { return res > 0.0 ? std::floor(x / res + 1e-9) * res : x; }
+double snap_up(double x, double res) { return res > 0.0 ? std::ceil(x / res - 1e-9) * res : x; }
+
+/// Snaps every face to the grid (keeping at least one cell per axis) and clips to the workspace.
+/// Returns false when nothing is left.
+bool snap_and_clip(Box3& b, const Box3& ws, double res) {
+  for (int k = 0; k < 3; ++k) {
+    double lo = snap(b.min[k], res), hi = snap(b.max[k], res);
+    if (res > 0.0 && hi - lo < res * 0.5) hi = lo + res;
+    b.min[k] = std::max(lo, ws.min[k]);
+    b.max[k] = std::min(hi, ws.max[k]);
+    if (!(b.max[k] > b.min[k])) return false;
+  }
+  return true;
+}
+
+/// Euclidean distance between the xy footprints of two boxes (0 when they overlap).
+double xy_gap(const Box3& a, const Box3& b) {
+  const double dx = std::max({0.0, a.min.x() - b.max.x(), b.min.x() - a.max.x()});
+  const double dy = std::max({0.0, a.min.y() - b.max.y(), b.min.y() - a.max.y()});
+  return std::sqrt(dx * dx + dy * dy);
+}
+
+/// Fisher-Yates shuffle with the project's RNG.
+template <class Vec>
+void shuffle(Vec& v, Rng& rng) {
+  for (std::size_t i = v.size(); i > 1; --i) {
+    const auto j = static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(i - 1)));
+    std::swap(v[i - 1], v[j]);
+  }
+}
+
+std::vector<Box3> generate_forest(const WorldParams& wp, const Box3& ws, const Rng& rng) {
+  const ForestParams& fp = wp.forest;
+  const double res = wp.static_resolution_m;
+  Rng r = rng.stream("forest");
+  std::vector<Box3> pillars;
+  pillars.reserve(static_cast<std::size_t>(fp.num_pillars));
+  // Snapped widths stay within [min, max] when the grid allows it.
+  const double w_lo = res > 0.0 ? std::ceil(fp.min_width_m / res - 1e-9) : 0.0;
+  const double w_hi = res > 0.0 ? std::floor(fp.max_width_m / res + 1e-9) : 0.0;
+  int attempts = 0;
+  while (static_cast<int>(pillars.size()) < fp.num_pillars && attempts < fp.max_attempts) {
+    ++attempts;
+    double w = r.uniform(fp.min_width_m, fp.max_width_m);
+    if (res > 0.0) {
+      double cells = std::round(w / res);
+      if (w_lo <= w_hi) cells = std::clamp(cells, w_lo, w_hi);
+      w = std::max(1.0, cells) * res;
+    }
+    const double lo_x = ws.min.x() + fp.border_margin_m + w / 2, hi_x = ws.max.x() - fp.border_margin_m - w / 2;
+    const double lo_y = ws.min.y() + fp.border_margin_m + w / 2, hi_y = ws.max.y() - fp.border_margin_m - w / 2;
+    if (hi_x < lo_x || hi_y < lo_y)
+      throw ConfigError("forest: a pillar of width " + std::to_string(w) + " m does not fit inside the border margin");
+    const double cx = r.uniform(lo_x, hi_x), cy = r.uniform(lo_y, hi_y);
+    const double x0 = snap(cx - w / 2, res), y0 = snap(cy - w / 2, res);
+    Box3 b(Eigen::Vector3d(x0, y0, ws.min.z()), Eigen::Vector3d(x0 + w, y0 + w, ws.max.z()));
+    // Snapping may have moved the pillar into the margin.
+    const double eps = 1e-9;
+    if (b.min.x() < ws.min.x() + fp.border_margin_m - eps || b.max.x() > ws.max.x() - fp.border_margin_m + eps ||
+        b.min.y() < ws.min.y() + fp.border_margin_m - eps || b.max.y() > ws.max.y() - fp.border_margin_m + eps)
+      continue;
+    bool ok = true;
+    for (const Box3& o : pillars)
+      if (xy_gap(b, o) < fp.min_gap_m - eps) {
+        ok = false;
+        break;
+      }
+    if (ok) pillars.push_back(b);
+  }
+  if (static_cast<int>(pillars.size()) < fp.num_pillars)
+    throw ConfigError("forest: placed only " + std::to_string(pillars.size()) + " of " +
+                      std::to_string(fp.num_pillars) + " pillars with min_gap_m = " + std::to_string(fp.min_gap_m) +
+                      " in " + std::to_string(fp.max_attempts) + " attempts; lower the count or the gap");
+  return pillars;
+}
+
+// ---- maze ---------------------------------------------------------------------------------------
+
+struct Edge {
+  int a = 0, b = 0;      ///< cell ids (b is the +x or +y neighbour of a)
+  bool vertical = true;  ///< wall parallel to y (between x-neighbours)
+};
+
+int find_root(std::vector<int>& parent, int x) {
+  while (parent[static_cast<std::size_t>(x)] != x) {
+    parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+    x = parent[static_cast<std::size_t>(x)];
+  }
+  return x;
+}
+
+void generate_maze(const WorldParams& wp, const Box3& ws, const Rng& rng, World& world) {
+  const MazeParams& mp = wp.maze;
+  const double res = wp.static_resolution_m;
+  const double t = mp.wall_thickness_m;
+  const int nx = std::max(1, static_cast<int>(std::lround((ws.max.x() - ws.min.x()) / mp.cell_size_m)));
+  const int ny = std::max(1, static_cast<int>(std::lround((ws.max.y() - ws.min.y()) / mp.cell_size_m)));
+  const double cx = (ws.max.x() - ws.min.x()) / nx, cy = (ws.max.y() - ws.min.y()) / ny;
+  const int ncells = nx * ny;
+  auto cell_x = [&](int i) { return ws.min.x() + i * cx; };
+  auto cell_y = [&](int j) { return ws.min.y() + j * cy; };
+
+  std::vector<Edge> edges;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) edges.push_back({j * nx + i, j * nx + i + 1, true});
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i < nx; ++i) edges.push_back({j * nx + i, (j + 1) * nx + i, false});
+  const std::size_t ne = edges.size();
+
+  std::vector<char> open(ne, 0);
+  std::vector<int> degree(static_cast<std::size_t>(ncells), 0);
+  std::vector<char> is_protected(static_cast<std::size_t>(ncells), 0);
+  Rng r = rng.stream("maze");
+  bool found = false;
+  for (int attempt = 0; attempt < mp.max_attempts && !found; ++attempt) {
+    r = rng.stream("maze", static_cast<std::uint64_t>(attempt));
+    // Randomised Kruskal: a uniform-looking spanning tree with many dead ends.
+    std::vector<std::size_t> order(ne);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    shuffle(order, r);
+    std::vector<int> parent(static_cast<std::size_t>(ncells));
+    std::iota(parent.begin(), parent.end(), 0);
+    std::fill(open.begin(), open.end(), 0);
+    std::fill(degree.begin(), degree.end(), 0);
+    std::fill(is_protected.begin(), is_protected.end(), 0);
+    std::vector<std::size_t> closed;
+    for (std::size_t e : order) {
+      const int ra = find_root(parent, edges[e].a), rb = find_root(parent, edges[e].b);
+      if (ra != rb) {
+        parent[static_cast<std::size_t>(ra)] = rb;
+        open[e] = 1;
+        ++degree[static_cast<std::size_t>(edges[e].a)];
+        ++degree[static_cast<std::size_t>(edges[e].b)];
+      } else {
+        closed.push_back(e);
+      }
+    }
+    std::vector<int> dead_ends;
+    for (int c = 0; c < ncells; ++c)
+      if (degree[static_cast<std::size_t>(c)] == 1) dead_ends.push_back(c);
+    if (static_cast<int>(dead_ends.size()) < mp.min_u_traps) continue;
+    shuffle(dead_ends, r);
+    for (int k = 0; k < mp.min_u_traps; ++k) is_protected[static_cast<std::size_t>(dead_ends[static_cast<std::size_t>(k)])] = 1;
+    // Extra doors (loops), never into a protected dead end.
+    const auto extra = static_cast<std::size_t>(std::lround(mp.extra_door_fraction * static_cast<double>(closed.size())));
+    std::size_t opened = 0;
+    for (std::size_t e : closed) {
+      if (opened >= extra) break;
+      if (is_protected[static_cast<std::size_t>(edges[e].a)] || is_protected[static_cast<std::size_t>(edges[e].b)]) continue;
+      open[e] = 1;
+      ++degree[static_cast<std::size_t>(edges[e].a)];
+      ++degree[static_cast<std::size_t>(edges[e].b)];
+      ++opened;
+    }
+    found = true;
+  }
+  if (!found)
+    throw ConfigError("maze: no spanning tree with " + std::to_string(mp.min_u_traps) + " dead ends in " +
+                      std::to_string(mp.max_attempts) + " attempts on a " + std::to_string(nx) + " x " +
+                      std::to_string(ny) + " grid; lower min_u_traps or cell_size_m");
+
+  // Geometry. A wall runs along its edge, extended by t/2 at both ends to close the corners.
+  const double z0 = ws.min.z(), z1 = ws.max.z();
+  auto add_box = [&](Box3 b) {
+    if (snap_and_clip(b, ws, res)) world.static_boxes.push_back(b);
+  };
+  std::vector<Box3> doors(ne);
+  for (std::size_t e = 0; e < ne; ++e) {
+    const Edge& ed = edges[e];
+    const int ia = ed.a % nx, ja = ed.a / nx;
+    // Wall line (across) and its extent (along).
+    const double across = ed.vertical ? cell_x(ia + 1) : cell_y(ja + 1);
+    const double along0 = ed.vertical ? cell_y(ja) : cell_x(ia);
+    const double along1 = along0 + (ed.vertical ? cy : cx);
+    auto make = [&](double s0, double s1) {
+      return ed.vertical ? Box3(Eigen::Vector3d(across - t / 2, s0, z0), Eigen::Vector3d(across + t / 2, s1, z1))
+                         : Box3(Eigen::Vector3d(s0, across - t / 2, z0), Eigen::Vector3d(s1, across + t / 2, z1));
+    };
+    if (!open[e]) {
+      add_box(make(along0 - t / 2, along1 + t / 2));
+      continue;
+    }
+    const double g_lo = along0 + t, g_hi = along1 - t - mp.door_width_m;
+    double d0, d1;
+    if (g_hi < g_lo) {  // the door does not fit between the junctions: the wall is removed
+      d0 = along0 + t / 2;
+      d1 = along1 - t / 2;
+    } else {
+      const double g = r.uniform(g_lo, g_hi);
+      d0 = snap_down(g, res);
+      d1 = snap_up(g + mp.door_width_m, res);
+      add_box(make(along0 - t / 2, d0));
+      add_box(make(d1, along1 + t / 2));
+    }
+    doors[e] = make(d0, d1);
+  }
+  if (mp.outer_walls) {
+    add_box(Box3(Eigen::Vector3d(ws.min.x(), ws.min.y(), z0), Eigen::Vector3d(ws.min.x() + t, ws.max.y(), z1)));
+    add_box(Box3(Eigen::Vector3d(ws.max.x() - t, ws.min.y(), z0), Eigen::Vector3d(ws.max.x(), ws.max.y(), z1)));
+    add_box(Box3(Eigen::Vector3d(ws.min.x(), ws.min.y(), z0), Eigen::Vector3d(ws.max.x(), ws.min.y() + t, z1)));
+    add_box(Box3(Eigen::Vector3d(ws.min.x(), ws.max.y() - t, z0), Eigen::Vector3d(ws.max.x(), ws.max.y(), z1)));
+  }
+
+  // U-traps: every cell with a single door (only with outer walls is a border cell closed).
+  for (int c = 0; c < ncells; ++c) {
+    if (degree[static_cast<std::size_t>(c)] != 1) continue;
+    const int i = c % nx, j = c / nx;
+    if (!mp.outer_walls && (i == 0 || j == 0 || i == nx - 1 || j == ny - 1)) continue;
+    UTrap trap;
+    const double lx = i == 0 ? t : t / 2, hx = i == nx - 1 ? t : t / 2;
+    const double ly = j == 0 ? t : t / 2, hy = j == ny - 1 ? t : t / 2;
+    trap.region = Box3(Eigen::Vector3d(cell_x(i) + lx, cell_y(j) + ly, z0),
+                       Eigen::Vector3d(cell_x(i + 1) - hx, cell_y(j + 1) - hy, z1));
+    for (std::size_t e = 0; e < ne; ++e) {
+      if (!open[e] || (edges[e].a != c && edges[e].b != c)) continue;
+      trap.door = doors[e];
+      const double sgn = edges[e].a == c ? 1.0 : -1.0;
+      trap.opening = edges[e].vertical ? Eigen::Vector3d(sgn, 0, 0) : Eigen::Vector3d(0, sgn, 0);
+    }
+    world.u_traps.push_back(trap);
+  }
+}
+
+// ---- dynamic obstacles ------------------------------------------------------------------------
+
+std::vector<DynamicObstacle> generate_dynamic(const DynamicObstacleParams& dp, const Box3& ws, const Rng& rng) {
+  Rng r = rng.stream("dynamic");
+  std::vector<DynamicObstacle> out;
+  out.reserve(static_cast<std::size_t>(dp.count));
+  const Eigen::Vector3d axis(dp.rotation_center_xy.x(), dp.rotation_center_xy.y(), 0.0);
+  for (int k = 0; k < dp.count; ++k) {
+    const double diag = r.uniform(dp.min_diagonal_m, dp.max_diagonal_m);
+    Eigen::Vector3d e = Eigen::Vector3d::Ones();
+    if (dp.aspect_jitter > 0.0)
+      for (int a = 0; a < 3; ++a) e[a] = r.uniform(1.0 - dp.aspect_jitter, 1.0 + dp.aspect_jitter);
+    const Eigen::Vector3d size = diag * e / e.norm();
+    const Eigen::Vector3d h = size / 2;
+    const double speed = r.uniform(dp.min_speed_mps, dp.max_speed_mps);
+    const bool cw = dp.direction == RotationDirection::Clockwise ||
+                    (dp.direction == RotationDirection::Random && r.bernoulli(0.5));
+    Eigen::Vector3d c;
+    c.z() = ws.max.z() - ws.min.z() > size.z() ? r.uniform(ws.min.z() + h.z(), ws.max.z() - h.z())
+                                               : 0.5 * (ws.min.z() + ws.max.z());
+    if (dp.keep_inside_workspace) {
+      // The box's footprint reaches at most |h_xy| from its centre, so orbits of radius up to
+      // R stay inside the xy extent. Uniform by area in the disc of radius R.
+      double R = std::min({axis.x() - ws.min.x(), ws.max.x() - axis.x(), axis.y() - ws.min.y(),
+                           ws.max.y() - axis.y()}) -
+                 std::hypot(h.x(), h.y());
+      R = std::max(0.0, R);
+      const double rad = R * std::sqrt(r.uniform01());
+      const double th = r.uniform(0.0, 2.0 * kPi);
+      c.x() = axis.x() + rad * std::cos(th);
+      c.y() = axis.y() + rad * std::sin(th);
+    } else {
+      c.x() = r.uniform(ws.min.x() + h.x(), ws.max.x() - h.x());
+      c.y() = r.uniform(ws.min.y() + h.y(), ws.max.y() - h.y());
+    }
+    DynamicObstacle o;
+    o.box = Box3::from_center_size(c, size);
+    o.behavior = BehaviorModel3(mh::MovementModel<double, 3>::rotation(axis, speed, cw));
+    out.push_back(o);
+  }
+  return out;
+}
+
+}  // namespace
+
+World generate_world(const WorldParams& params, const Rng& rng) {
+  check_fields(params);
+  World w;
+  w.kind = params.kind;
+  w.workspace = Box3(params.workspace_min, params.workspace_max);
+  w.static_resolution_m = params.static_resolution_m;
+  switch (params.kind) {
+    case WorldKind::Forest: w.static_boxes = generate_forest(params, w.workspace, rng); break;
+    case WorldKind::Maze: generate_maze(params, w.workspace, rng, w); break;
+  }
+  w.dynamic_obstacles = generate_dynamic(params.dynamic, w.workspace, rng);
+  return w;
+}
+
+}  // namespace mrnav::sim

@@ -1,0 +1,287 @@
+// Goldfarb–Idnani dual active-set method (Goldfarb & Idnani 1983, Math. Programming 27:1–33,
+// steps 1–3 of their algorithm) on the whitened, equality-eliminated QP: H = I, so J = Q.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mrnav/qp/dual_active_set.hpp"
+
+namespace mrnav::qp {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDependentTol = 1e-12;  // |J2ᵀn| <= this·|n|: n in the span of active normals
+constexpr double kRatioTol = 1e-12;      // r_j <= this·|r|_inf: r_j does not block the dual step
+constexpr double kAddFraction = 1e-3;    // add rows violated by more than this × the threshold
+constexpr double kCertificateTol = 1e-9; // |Σ y_k n_k| <= this·Σ y_k |n_k| for a Farkas ray
+
+void grow(Eigen::VectorXd& v, Eigen::Index n) {
+  if (v.size() < n) v.resize(n);
+}
+void grow(Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
+  if (m.rows() < rows || m.cols() < cols)
+    m.resize(std::max(rows, m.rows()), std::max(cols, m.cols()));
+}
+
+// Columns a, b of M (first `rows` entries) <- (c·a + s·b, -s·a + c·b).
+void rotate_columns(Eigen::MatrixXd& M, Eigen::Index rows, Eigen::Index a, Eigen::Index b,
+                    double c, double s) {
+  double* ca = M.col(a).data();
+  double* cb = M.col(b).data();
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const double t1 = ca[i], t2 = cb[i];
+    ca[i] = c * t1 + s * t2;
+    cb[i] = -s * t1 + c * t2;
+  }
+}
+
+}  // namespace
+
+Result DualActiveSetSolver::solve(const Problem& p, const Options& o) {
+  Result r;
+  solve_into(p, o, r);
+  return r;
+}
+
+void DualActiveSetSolver::constraint_normal(const Problem& p, int k,
+                                            Eigen::Ref<Eigen::VectorXd> d) const {
+  const Eigen::MatrixXd& Tt = reduction_.Tt();
+  if (k < m_in_) {
+    d.noalias() = Tt * p.A_in.row(k).transpose();
+  } else if (k < m_in_ + n_) {
+    d = Tt.col(k - m_in_);
+  } else {
+    d = -Tt.col(k - m_in_ - n_);
+  }
+}
+
+int DualActiveSetSolver::most_violated(const Problem& p, double add_tol, double& violation) {
+  int best = -1;
+  double worst = add_tol;
+  if (m_in_ > 0) {
+    auto v = viol_.head(m_in_);
+    v.noalias() = p.A_in * x_.head(n_);
+    v -= p.b_in;
+    for (int k = 0; k < m_in_; ++k)
+      if (v[k] > worst && !is_active_[k]) {
+        worst = v[k];
+        best = k;
+      }
+  }
+  if (p.ub.size() == n_)
+    for (int j = 0; j < n_; ++j) {
+      const double v = x_[j] - p.ub[j];
+      if (v > worst && !is_active_[m_in_ + j]) {
+        worst = v;
+        best = m_in_ + j;
+      }
+    }
+  if (p.lb.size() == n_)
+    for (int j = 0; j < n_; ++j) {
+      const double v = p.lb[j] - x_[j];
+      if (v > worst && !is_active_[m_in_ + n_ + j]) {
+        worst = v;
+        best = m_in_ + n_ + j;
+      }
+    }
+  violation = worst;
+  return best;
+}
+
+void DualActiveSetSolver::add_active(int k, double e) {
+  // Rotate dvec = Jᵀn_p (and J with it) so that only its first q+1 entries are non-zero.
+  for (int j = p_ - 1; j > q_; --j) {
+    const double a = dvec_[j - 1], b = dvec_[j];
+    if (b == 0.0) continue;
+    const double h = std::sqrt(a * a + b * b);
+    const double c = a / h, s = b / h;
+    dvec_[j - 1] = h;
+    dvec_[j] = 0.0;
+    rotate_columns(J_, p_, j - 1, j, c, s);
+  }
+  R_.col(q_).head(q_ + 1) = dvec_.head(q_ + 1);
+  N_act_.col(q_).head(p_) = np_.head(p_);
+  active_[q_] = k;
+  e_act_[q_] = e;
+  is_active_[k] = 1;
+  ++q_;
+}
+
+void DualActiveSetSolver::drop_active(int l) {
+  is_active_[active_[l]] = 0;
+  for (int k = l; k < q_ - 1; ++k) {
+    active_[k] = active_[k + 1];
+    e_act_[k] = e_act_[k + 1];
+    N_act_.col(k).head(p_) = N_act_.col(k + 1).head(p_);
+    R_.col(k).head(k + 2) = R_.col(k + 1).head(k + 2);
+  }
+  for (int k = l; k < q_; ++k) u_[k] = u_[k + 1];  // includes the pending multiplier at q_
+  --q_;
+  // R is now upper Hessenberg from column l on: rotate rows (j, j+1) back to triangular form.
+  for (int j = l; j < q_; ++j) {
+    const double a = R_(j, j), b = R_(j + 1, j);
+    if (b == 0.0) continue;
+    const double h = std::sqrt(a * a + b * b);
+    const double c = a / h, s = b / h;
+    R_(j, j) = h;
+    R_(j + 1, j) = 0.0;
+    for (int col = j + 1; col < q_; ++col) {
+      const double t1 = R_(j, col), t2 = R_(j + 1, col);
+      R_(j, col) = c * t1 + s * t2;
+      R_(j + 1, col) = -s * t1 + c * t2;
+    }
+    rotate_columns(J_, p_, j, j + 1, c, s);
+  }
+}
+
+bool DualActiveSetSolver::certify_infeasible(const Eigen::Ref<const Eigen::VectorXd>& r,
+                                             double e_p, double thr) {
+  // n_p = N_A r with r <= 0: y = [-r; 1] >= 0 has Σ y_k n_k = 0, so for every z the weighted
+  // mean of the rows' violations is -yᵀe / Σy: some row is violated by at least that much.
+  auto y = zstep_.head(q_);
+  for (int j = 0; j < q_; ++j) y[j] = std::max(0.0, -r[j]);
+  auto w = w_.head(p_);
+  w = np_.head(p_);
+  double scale = np_.head(p_).norm();
+  double sum_y = 1.0, minus_ye = -e_p;
+  for (int j = 0; j < q_; ++j) {
+    if (y[j] == 0.0) continue;
+    w += y[j] * N_act_.col(j).head(p_);
+    scale += y[j] * N_act_.col(j).head(p_).norm();
+    sum_y += y[j];
+    minus_ye -= y[j] * e_act_[j];
+  }
+  const double mean_violation = minus_ye / sum_y;
+  return mean_violation > thr && w.norm() <= kCertificateTol * scale;
+}
+
+void DualActiveSetSolver::solve_into(const Problem& p, const Options& o, Result& out) {
+  out.iterations = 0;
+  out.objective = 0;
+  out.max_violation = 0;
+  q_ = 0;
+  if (validate(p) != Status::Optimal || reduction_.factorize(p.H, p.A_eq) != Status::Optimal) {
+    out.status = Status::InvalidInput;
+    out.x.resize(0);
+    return;
+  }
+  n_ = p.num_variables();
+  p_ = reduction_.reduced_dimension();
+  m_in_ = static_cast<int>(p.A_in.rows());
+  const int m_total = m_in_ + 2 * n_;
+  const Eigen::MatrixXd& Tt = reduction_.Tt();
+
+  const double eq_residual = reduction_.particular_solution(p.A_eq, p.b_eq, xp_);
+  out.x.resize(n_);
+  if (eq_residual > violation_threshold(o, xp_)) {
+    out.x = xp_;
+    out.status = Status::Infeasible;
+    out.objective = objective(p, out.x);
+    out.max_violation = max_violation(p, out.x);
+    return;
+  }
+
+  grow(gx_, n_);
+  grow(x_, n_);
+  grow(viol_, m_in_);
+  for (Eigen::VectorXd* v : {&c_, &z_, &d_, &np_, &dvec_, &zstep_, &r_, &e_act_, &w_}) grow(*v, p_);
+  grow(u_, p_ + 1);
+  grow(J_, p_, p_);
+  grow(R_, p_, p_);
+  grow(N_act_, p_, p_);
+  if (static_cast<int>(active_.size()) < p_) active_.resize(p_);
+  is_active_.assign(m_total, 0);
+
+  // Unconstrained minimiser of ½|z|² + cᵀz, c = T(g + H x_p).
+  gx_.head(n_).noalias() = p.H * xp_;
+  gx_.head(n_) += p.g;
+  c_.head(p_).noalias() = Tt * gx_.head(n_);
+  auto z = z_.head(p_);
+  z = -c_.head(p_);
+  J_.topLeftCorner(p_, p_).setIdentity();
+
+  Status status = Status::Optimal;
+  int iterations = 0;
+  for (;;) {
+    x_.head(n_) = xp_;
+    x_.head(n_).noalias() += Tt.transpose() * z;
+    const double thr = violation_threshold(o, x_.head(n_));
+    double v_p = 0;
+    const int k = most_violated(p, kAddFraction * thr, v_p);
+    if (k < 0) break;
+    auto d = d_.head(p_);
+    constraint_normal(p, k, d);
+    auto np = np_.head(p_);
+    np = -d;  // Goldfarb–Idnani write rows as nᵀz >= b
+    const double e_p = d.dot(z) - v_p;
+    const double np_norm = np.norm();
+    u_[q_] = 0.0;
+    bool added = false;
+    while (!added) {
+      if (iterations >= o.max_iterations) {
+        status = Status::IterationLimit;
+        break;
+      }
+      ++iterations;
+      auto dvec = dvec_.head(p_);
+      dvec.noalias() = J_.topLeftCorner(p_, p_).transpose() * np;
+      const int free_dims = p_ - q_;
+      const double dd = dvec.tail(free_dims).squaredNorm();
+      auto r = r_.head(q_);
+      r = dvec.head(q_);
+      R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r);
+      // Dual step length: the first active multiplier to reach zero.
+      double t2 = kInf;
+      int l = -1;
+      const double r_tol = kRatioTol * (q_ > 0 ? r.lpNorm<Eigen::Infinity>() : 0.0);
+      for (int j = 0; j < q_; ++j)
+        if (r[j] > r_tol) {
+          const double ratio = u_[j] / r[j];
+          if (ratio < t2) {
+            t2 = ratio;
+            l = j;
+          }
+        }
+      const bool primal_step = dd > (kDependentTol * np_norm) * (kDependentTol * np_norm);
+      if (!primal_step) {
+        if (l < 0) {
+          status = certify_infeasible(r, e_p, thr) ? Status::Infeasible : Status::Numerical;
+          break;
+        }
+        u_.head(q_) -= t2 * r;  // dual step only, then drop the blocking constraint
+        u_[q_] += t2;
+        drop_active(l);
+        continue;
+      }
+      const double t1 = v_p / dd;
+      auto zstep = zstep_.head(p_);
+      zstep.noalias() = J_.block(0, q_, p_, free_dims) * dvec.tail(free_dims);
+      const double t = std::min(t1, t2);
+      z += t * zstep;
+      u_.head(q_) -= t * r;
+      u_[q_] += t;
+      if (t1 <= t2) {
+        add_active(k, e_p);
+        added = true;
+      } else {
+        drop_active(l);
+        v_p = d.dot(z) - e_p;
+      }
+    }
+    if (!added) break;
+  }
+
+  out.x = xp_;
+  out.x.noalias() += Tt.transpose() * z;
+  out.iterations = iterations;
+  out.objective = objective(p, out.x);
+  out.max_violation = max_violation(p, out.x);
+  const double thr = violation_threshold(o, out.x);
+  // A breakdown at a point that is feasible within tolerance is the (dual feasible) optimum.
+  if (status == Status::Numerical && out.max_violation <= thr) status = Status::Optimal;
+  if (status == Status::Optimal && !(out.max_violation <= thr)) status = Status::Numerical;
+  out.status = status;
+}
+
+}  // namespace mrnav::qp

@@ -1,0 +1,8 @@
+// Explicit instantiations of the SH filter (safety barrier certificates, DESIGN §6.3) for
+// double in 3-D and 2-D.
+#include "mrnav/sh/safety_filter.hpp"
+
+namespace mrnav::sh {
+template class SafetyFilter<double, 3>;
+template class SafetyFilter<double, 2>;
+}  // namespace mrnav::sh

@@ -1,0 +1,398 @@
+// Property tests of sh::SafetyFilter on seeded random scenes: rows and bounds hold or a fallback
+// is reported, a safe desired acceleration comes back bit-exact, the QP solution is the oracle's
+// minimiser, counters add up, static box selection, and backends agree.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "mrnav/core/rng.hpp"
+#include "mrnav/qp/dual_active_set.hpp"
+#include "mrnav/qp/enumeration.hpp"
+#include "mrnav/qp/nlopt_slsqp.hpp"
+#include "mrnav/sh/safety_filter.hpp"
+
+namespace {
+
+using mrnav::Rng;
+using Vec = Eigen::Vector3d;
+using Box = mrnav::AlignedBox<double, 3>;
+using Agent = mrnav::sh::Agent<double, 3>;
+using Filter = mrnav::sh::SafetyFilter<double, 3>;
+using Input = mrnav::sh::SafetyFilterInput<double, 3>;
+using mrnav::sh::Outcome;
+using mrnav::sh::RowKind;
+
+Vec random_vec(Rng& rng, double lo, double hi) {
+  return Vec(rng.uniform(lo, hi), rng.uniform(lo, hi), rng.uniform(lo, hi));
+}
+
+struct Scene {
+  std::vector<Agent> teammates, dynamics;
+  std::vector<Box> statics;
+  Input in;
+  void bind() {
+    in.teammates = teammates;
+    in.dynamic_obstacles = dynamics;
+    in.static_boxes = statics;
+  }
+};
+
+// Ego near the origin, agents and boxes within a few metres, mostly outside the margin.
+Scene random_scene(Rng& rng, double spread = 4.0) {
+  Scene s;
+  s.in.position = random_vec(rng, -0.5, 0.5);
+  s.in.velocity = random_vec(rng, -2.0, 2.0);
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.in.desired_acceleration = random_vec(rng, -5.0, 5.0);
+  const int nt = static_cast<int>(rng.uniform_int(0, 8));
+  const int nd = static_cast<int>(rng.uniform_int(0, 10));
+  const int ns = static_cast<int>(rng.uniform_int(0, 24));
+  // Mostly clear of the ego box; sometimes within the margin D_s (undefined rows).
+  auto place = [&](const Vec& half_extents) {
+    const double half = half_extents.maxCoeff();
+    const double clearance = rng.bernoulli(0.005) ? rng.uniform(0.0, 0.13) : 0.5;
+    Vec p;
+    do {
+      p = random_vec(rng, -spread, spread);
+      if (clearance < 0.5) {  // just outside the ego box along one axis
+        const int k = static_cast<int>(rng.uniform_int(0, 2));
+        p = s.in.position + random_vec(rng, -0.2, 0.2);
+        p[k] = s.in.position[k] + (rng.bernoulli(0.5) ? 1 : -1) * (half_extents[k] + s.in.half_extents[k] + clearance);
+        return p;
+      }
+    } while ((p - s.in.position).lpNorm<Eigen::Infinity>() < half + 0.5 + 0.25);
+    return p;
+  };
+  for (int j = 0; j < nt; ++j) {
+    Agent a;
+    a.half_extents = s.in.half_extents;
+    a.position = place(a.half_extents);
+    a.velocity = random_vec(rng, -2.0, 2.0);
+    a.max_accel = rng.bernoulli(0.85) ? rng.uniform(2.0, 4.0) : 0.0;
+    s.teammates.push_back(a);
+  }
+  for (int j = 0; j < nd; ++j) {
+    Agent a;
+    a.half_extents = random_vec(rng, 0.2, 0.6);
+    a.position = place(a.half_extents);
+    a.velocity = random_vec(rng, -0.5, 0.5);
+    a.max_accel = rng.bernoulli(0.3) ? rng.uniform(0.0, 0.5) : 0.0;
+    s.dynamics.push_back(a);
+  }
+  for (int j = 0; j < ns; ++j) {
+    const Vec half = random_vec(rng, 0.05, 0.5);
+    const Vec c = place(half);
+    s.statics.push_back(Box(c - half, c + half));
+  }
+  s.bind();
+  return s;
+}
+
+double max_abs(const Vec& u) { return u.lpNorm<Eigen::Infinity>(); }
+
+TEST(SafetyFilter, RowsAndBoundsHoldOrFallbackReported) {
+  Rng rng = Rng(101).stream("sh_filter_property");
+  mrnav::sh::SafetyFilterParams params;
+  Filter f(params);
+  const double tol = params.row_tolerance_mps2;
+  int counts[5] = {0, 0, 0, 0, 0};
+  for (int c = 0; c < 20000; ++c) {
+    const Scene s = random_scene(rng);
+    const auto out = f.filter(s.in);
+    ++counts[static_cast<int>(out.outcome)];
+    const Vec& u = out.safe_acceleration;
+    ASSERT_TRUE(u.allFinite());
+    EXPECT_LE(max_abs(u), params.max_accel_mps2 + tol) << "case " << c;
+    ASSERT_EQ(out.rows, static_cast<int>(f.rows().size()));
+    double worst_hard = 0.0, worst_all = 0.0;
+    for (const auto& r : f.rows()) {
+      const double v = r.a.dot(u) - r.rhs;
+      worst_all = std::max(worst_all, v);
+      if (r.kind != RowKind::Teammate) worst_hard = std::max(worst_hard, v);
+    }
+    EXPECT_DOUBLE_EQ(out.max_row_violation, worst_all);
+    switch (out.outcome) {
+      case Outcome::Unchanged:
+        EXPECT_EQ(u, s.in.desired_acceleration);
+        EXPECT_LE(worst_all, 0.0);
+        break;
+      case Outcome::Modified:
+        EXPECT_LE(worst_all, tol) << "case " << c;
+        break;
+      case Outcome::SoftenedTeammates:
+      case Outcome::Recovering:  // hard or soft QP with recovery rows
+        EXPECT_LE(worst_hard, tol) << "case " << c;
+        break;
+      case Outcome::Braking:
+        break;  // reported fallback
+    }
+  }
+  const auto& k = f.counters();
+  EXPECT_EQ(k.calls, 20000u);
+  EXPECT_EQ(k.interventions, static_cast<std::uint64_t>(counts[1] + counts[2] + counts[3] + counts[4]));
+  EXPECT_EQ(k.softened, static_cast<std::uint64_t>(counts[2]));
+  EXPECT_EQ(k.recovering, static_cast<std::uint64_t>(counts[3]));
+  EXPECT_EQ(k.braking, static_cast<std::uint64_t>(counts[4]));
+  EXPECT_EQ(k.fallbacks(), k.softened + k.recovering + k.braking);
+  EXPECT_GE(k.infeasible, k.softened);
+  // The random scenes exercise every branch.
+  for (int o = 0; o < 5; ++o) EXPECT_GT(counts[o], 20) << mrnav::sh::to_string(static_cast<Outcome>(o));
+  std::printf("outcomes: unchanged %d modified %d softened %d recovering %d braking %d (undefined %llu)\n",
+              counts[0], counts[1], counts[2], counts[3], counts[4], static_cast<unsigned long long>(k.undefined));
+}
+
+TEST(SafetyFilter, SafeDesiredAccelerationIsReturnedBitExact) {
+  Rng rng = Rng(102).stream("sh_filter_unchanged");
+  Filter f;
+  int checked = 0;
+  for (int c = 0; c < 40000 && checked < 10000; ++c) {
+    Scene s = random_scene(rng);
+    f.filter(s.in);  // builds the rows for this state
+    // Look for a desired acceleration that meets every row and bound.
+    bool found = false;
+    for (int t = 0; t < 40 && !found; ++t) {
+      const Vec u = random_vec(rng, -3.0, 3.0);
+      bool ok = true;
+      for (const auto& r : f.rows()) ok = ok && r.a.dot(u) <= r.rhs;
+      if (ok) {
+        s.in.desired_acceleration = u;
+        found = true;
+      }
+    }
+    if (!found) continue;
+    const auto out = f.filter(s.in);
+    EXPECT_EQ(out.outcome, Outcome::Unchanged) << "case " << c;
+    // Bit-exact: compare the representation, not just the value.
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(std::memcmp(&out.safe_acceleration[k], &s.in.desired_acceleration[k], sizeof(double)), 0);
+    ++checked;
+  }
+  EXPECT_GE(checked, 10000);
+}
+
+TEST(SafetyFilter, ModifiedIsTheMinimiserOfTheQp) {
+  Rng rng = Rng(103).stream("sh_filter_oracle");
+  Filter f;
+  int checked = 0;
+  for (int c = 0; c < 120000 && checked < 10000; ++c) {
+    const Scene s = random_scene(rng, 3.0);
+    const auto out = f.filter(s.in);
+    if (out.outcome != Outcome::Modified) continue;
+    const int m = out.rows;
+    if (m > 10) continue;  // keeps the oracle cheap (rows + 6 bounds <= 24 is its limit)
+    mrnav::qp::Problem p;
+    p.H = Eigen::MatrixXd::Identity(3, 3);
+    p.g = -s.in.desired_acceleration;
+    p.A_in.resize(m, 3);
+    p.b_in.resize(m);
+    for (int i = 0; i < m; ++i) {
+      p.A_in.row(i) = f.rows()[i].a.transpose();
+      p.b_in[i] = f.rows()[i].rhs;
+    }
+    p.lb = Vec::Constant(-f.params().max_accel_mps2);
+    p.ub = Vec::Constant(f.params().max_accel_mps2);
+    const auto oracle = mrnav::qp::solve_by_enumeration(p);
+    ASSERT_EQ(oracle.status, mrnav::qp::Status::Optimal) << "case " << c;
+    EXPECT_LE((oracle.x - out.safe_acceleration).lpNorm<Eigen::Infinity>(), 1e-7) << "case " << c;
+    ++checked;
+  }
+  EXPECT_GE(checked, 10000);
+}
+
+TEST(SafetyFilter, BackendsAgree) {
+  // The project's Goldfarb–Idnani backend behind the same filter gives the same accelerations.
+  Rng rng = Rng(104).stream("sh_filter_backends");
+  mrnav::qp::DualActiveSetSolver das;
+  Filter ours, theirs({}, &das);
+  EXPECT_STREQ(ours.solver_name(), "sh_small_qp");
+  EXPECT_STREQ(theirs.solver_name(), "dual_active_set");
+  int compared = 0;
+  for (int c = 0; c < 5000; ++c) {
+    const Scene s = random_scene(rng);
+    const auto a = ours.filter(s.in);
+    const auto b = theirs.filter(s.in);
+    if (a.outcome == Outcome::Modified && b.outcome == Outcome::Modified) {
+      EXPECT_LE((a.safe_acceleration - b.safe_acceleration).lpNorm<Eigen::Infinity>(), 1e-6) << "case " << c;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 1000);
+}
+
+TEST(SafetyFilter, NloptBackendAgreesWhereItSucceeds) {
+  // NLopt SLSQP (the DESIGN §6.4 baseline) behind the filter: where both return the hard QP's
+  // solution they agree to SLSQP's accuracy; a failed or rejected SLSQP solve becomes a counted
+  // fallback, never an unchecked acceleration.
+  Rng rng = Rng(105).stream("sh_filter_nlopt");
+  mrnav::qp::NloptSlsqpSolver slsqp;
+  Filter ours, theirs({}, &slsqp);
+  int compared = 0;
+  for (int c = 0; c < 2000; ++c) {
+    const Scene s = random_scene(rng);
+    const auto a = ours.filter(s.in);
+    const auto b = theirs.filter(s.in);
+    EXPECT_LE(b.safe_acceleration.lpNorm<Eigen::Infinity>(), theirs.params().max_accel_mps2 + 1e-6);
+    if (b.outcome == Outcome::Modified) {
+      EXPECT_LE(b.max_row_violation, theirs.params().row_tolerance_mps2);
+    }
+    if (a.outcome == Outcome::Modified && b.outcome == Outcome::Modified) {
+      EXPECT_LE((a.safe_acceleration - b.safe_acceleration).lpNorm<Eigen::Infinity>(), 1e-4) << "case " << c;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 500);
+  std::printf("nlopt backend: compared %d, rejected %llu, infeasible %llu (built-in: infeasible %llu)\n", compared,
+              static_cast<unsigned long long>(theirs.counters().rejected),
+              static_cast<unsigned long long>(theirs.counters().infeasible),
+              static_cast<unsigned long long>(ours.counters().infeasible));
+}
+
+TEST(SafetyFilter, StaticBoxSelectionKeepsTheKNearestInRange) {
+  mrnav::sh::SafetyFilterParams params;
+  params.max_static_boxes = 4;
+  Filter f(params);
+  Scene s;
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.in.velocity = Vec(1.0, 0, 0);
+  const double radius = mrnav::sh::influence_radius(params, 1.0);
+  // Ten unit-ish boxes along +y at increasing distance; only those in range, nearest first.
+  for (int j = 0; j < 10; ++j) {
+    const double gap = 0.3 + 0.1 * j;  // distance from the ego box to box j
+    const double y0 = 0.25 + gap;
+    s.statics.push_back(Box(Vec(-0.2, y0, -0.2), Vec(0.2, y0 + 0.4, 0.2)));
+  }
+  std::swap(s.statics[1], s.statics[7]);  // selection must not depend on the input order
+  s.bind();
+  f.filter(s.in);
+  ASSERT_EQ(f.rows().size(), 4u);
+  std::vector<int> expected = {0, 7, 2, 3};  // indices after the swap
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(f.rows()[i].source, expected[i]);
+    EXPECT_EQ(f.rows()[i].kind, RowKind::StaticObstacle);
+    EXPECT_LE(f.rows()[i].distance, radius);
+  }
+  // At rest and without the extra margin the radius (D_s) is below the nearest gap: no rows.
+  params.static_influence_margin_m = 0.0;
+  params.max_static_boxes = 16;
+  Filter g(params);
+  s.in.velocity.setZero();
+  s.statics.erase(s.statics.begin(), s.statics.begin() + 1);
+  s.bind();
+  g.filter(s.in);
+  EXPECT_TRUE(g.rows().empty());
+}
+
+TEST(SafetyFilter, TeammateShareAndObstacleResponsibility) {
+  // Same geometry three ways: a cooperating teammate with α_j = α takes half the row's rhs, an
+  // unknown-α teammate and a constant-velocity obstacle take the full row with the ego's α.
+  mrnav::sh::SafetyFilterParams params;
+  const double a = params.max_accel_mps2, g = params.gamma, ds = mrnav::sh::safety_distance(params);
+  Filter f(params);
+  Scene s;
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.in.velocity = Vec(1.0, 0, 0);
+  Agent other;
+  other.position = Vec(2.0, 0, 0);
+  other.half_extents = s.in.half_extents;
+  other.velocity = Vec(-1.0, 0, 0);
+  other.max_accel = a;
+  s.teammates = {other};
+  other.max_accel = 0;
+  s.teammates.push_back(other);
+  s.dynamics = {other};
+  s.bind();
+  f.filter(s.in);
+  ASSERT_EQ(f.rows().size(), 3u);
+  const double d = 2.0 - 0.5, ddot = -2.0;
+  auto rhs = [&](double alpha) {
+    const double root = std::sqrt(2 * alpha * (d - ds)), h = root + ddot;
+    return g * h * h * h + alpha * ddot / root;
+  };
+  EXPECT_NEAR(f.rows()[0].rhs, 0.5 * rhs(2 * a), 1e-12);
+  EXPECT_NEAR(f.rows()[1].rhs, rhs(a), 1e-12);
+  EXPECT_NEAR(f.rows()[2].rhs, rhs(a), 1e-12);
+  for (const auto& r : f.rows()) EXPECT_TRUE(r.a.isApprox(Vec(1, 0, 0)));  // −n, n = −x̂
+}
+
+TEST(SafetyFilter, UndefinedRowRecovers) {
+  Filter f;  // recover_inside_margin = true
+  Scene s;
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.in.desired_acceleration = Vec(1.0, 0, 0);
+  s.statics = {Box(Vec(0.3, -1, -1), Vec(1.0, 1, 1))};  // 0.05 m from the ego box < D_s
+  s.bind();
+  // At rest inside the margin: pushed out at k_p (D_s − d), not frozen.
+  auto out = f.filter(s.in);
+  EXPECT_EQ(out.outcome, Outcome::Recovering);
+  EXPECT_EQ(out.undefined_rows, 1);
+  const double push = f.params().recovery_gain_pos * (f.safety_distance_m() - 0.05);
+  EXPECT_NEAR(out.safe_acceleration.x(), -push, 1e-9);
+  EXPECT_TRUE(f.rows()[0].recovery);
+  // Closing at 2 m/s inside the margin: the row asks for k_v·2 + push > α: braking.
+  s.in.velocity = Vec(2.0, 0.0, 0.0);
+  out = f.filter(s.in);
+  EXPECT_EQ(out.outcome, Outcome::Braking);
+  EXPECT_TRUE(out.safe_acceleration.isApprox(Vec(-f.params().max_accel_mps2, 0, 0)));
+  EXPECT_EQ(f.counters().recovering, 1u);
+  EXPECT_EQ(f.counters().braking, 1u);
+  EXPECT_EQ(f.counters().undefined, 2u);
+}
+
+TEST(SafetyFilter, UndefinedRowAndInvalidInputBrake) {
+  mrnav::sh::SafetyFilterParams params;
+  params.recover_inside_margin = false;  // DESIGN §6.3 as written
+  Filter f(params);
+  Scene s;
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.in.velocity = Vec(2.0, 0.0, 0.0);
+  s.in.desired_acceleration = Vec(1.0, 0, 0);
+  s.statics = {Box(Vec(0.3, -1, -1), Vec(1.0, 1, 1))};  // 0.05 m from the ego box < D_s
+  s.bind();
+  auto out = f.filter(s.in);
+  EXPECT_EQ(out.outcome, Outcome::Braking);
+  EXPECT_EQ(out.undefined_rows, 1);
+  EXPECT_TRUE(out.safe_acceleration.isApprox(Vec(-f.params().max_accel_mps2, 0, 0)));
+  EXPECT_EQ(f.counters().undefined, 1u);
+  // Nearly at rest: the braking acceleration stops the robot within one period, no overshoot.
+  s.in.velocity = Vec(0.001, 0, 0);
+  out = f.filter(s.in);
+  EXPECT_TRUE(out.safe_acceleration.isApprox(Vec(-0.001 / f.params().control_period_s, 0, 0)));
+  s.statics.clear();
+  s.bind();
+  s.in.desired_acceleration[1] = std::numeric_limits<double>::quiet_NaN();
+  out = f.filter(s.in);
+  EXPECT_EQ(out.outcome, Outcome::Braking);
+  EXPECT_EQ(f.counters().invalid_input, 1u);
+  EXPECT_EQ(f.counters().braking, 3u);
+}
+
+TEST(SafetyFilter, BadParametersThrow) {
+  mrnav::sh::SafetyFilterParams p;
+  p.max_accel_mps2 = 0.0;
+  EXPECT_THROW(Filter{p}, mrnav::ConfigError);
+  p = {};
+  p.min_obstacle_alpha_fraction = 0.0;
+  EXPECT_THROW(Filter{p}, mrnav::ConfigError);
+}
+
+TEST(SafetyFilter, TwoDimensionalInstantiation) {
+  using Filter2 = mrnav::sh::SafetyFilter<double, 2>;
+  Filter2 f;
+  mrnav::sh::SafetyFilterInput<double, 2> in;
+  in.half_extents = Eigen::Vector2d(0.25, 0.25);
+  in.velocity = Eigen::Vector2d(2.0, 0.0);
+  in.desired_acceleration = Eigen::Vector2d(1.0, 0.0);
+  std::vector<mrnav::AlignedBox<double, 2>> walls = {
+      mrnav::AlignedBox<double, 2>(Eigen::Vector2d(1.2, -2), Eigen::Vector2d(1.6, 2))};
+  in.static_boxes = walls;
+  const auto out = f.filter(in);
+  EXPECT_EQ(out.outcome, Outcome::Modified);
+  EXPECT_LT(out.safe_acceleration[0], 0.0);
+  EXPECT_LE(out.max_row_violation, 1e-9);
+}
+
+}  // namespace
