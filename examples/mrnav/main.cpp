@@ -5,11 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "commands.hpp"
 #include "mrnav/core/error.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/sim/config.hpp"
@@ -18,20 +20,25 @@
 #include "mrnav/sim/simulation.hpp"
 #include "mrnav/sim/version.hpp"
 
-namespace {
+namespace mrnav::cli {
 
-/// Writes `text` to `path` atomically (temporary file + rename), so a reader never sees half a file.
-void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    if (!f) throw std::runtime_error("cannot write " + tmp);
     f << text;
     f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    if (!f) throw std::runtime_error("cannot write " + tmp);
   }
   std::filesystem::rename(tmp, path);
 }
+
+}  // namespace mrnav::cli
+
+namespace {
+
+using mrnav::cli::write_file_atomic;
 
 struct RunArgs {
   std::string scenario;
@@ -57,7 +64,7 @@ int run_command(const RunArgs& args) {
   options.write_log = !args.no_log;
   if (!args.out.empty()) {
     std::filesystem::create_directories(args.out);
-    write_file_atomic(std::filesystem::path(args.out) / "scenario.yaml", mrnav::sim::to_yaml(sc, true) + "\n");
+    write_file_atomic((std::filesystem::path(args.out) / "scenario.yaml").string(), mrnav::sim::to_yaml(sc, true) + "\n");
   }
   mrnav::sim::Simulation sim(sc, options);
   mrnav::sim::ProgressReporter progress(sc.name + " [" + sc.modules + "]", !args.quiet);
@@ -67,7 +74,7 @@ int run_command(const RunArgs& args) {
   if (!args.quiet) std::cout << summary.to_text();
   if (!args.out.empty()) {
     const auto path = std::filesystem::path(args.out) / "summary.json";
-    write_file_atomic(path, summary.to_json());
+    write_file_atomic(path.string(), summary.to_json());
     if (!args.quiet) std::cout << "wrote " << path.string() << "\n";
   }
   return 0;
@@ -90,25 +97,42 @@ std::string scenario_reference() {
 
 }  // namespace
 
+namespace mrnav::cli {
+
+void add_run_commands(CLI::App& app, Commands& commands) {
+  auto run = std::make_shared<RunArgs>();
+  CLI::App* run_cmd = app.add_subcommand("run", "run one scenario headless and print its summary");
+  run_cmd->add_option("scenario", run->scenario, "scenario file (YAML), e.g. scenarios/demo.yaml")->required();
+  run_cmd->add_option("--modules", run->modules, "modules on: any of lh, mh, sh joined by ',' (e.g. lh,sh), or none; "
+                                                 "overrides the scenario's 'modules'");
+  run_cmd->add_option("--seed", run->seed, "seed of every random stream (overrides the scenario's)");
+  run_cmd->add_option("--duration", run->duration_s, "simulated duration [s] (overrides the scenario's)")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--robots", run->robots, "number of robots (overrides the scenario's)")->check(CLI::PositiveNumber);
+  run_cmd->add_option("--out", run->out, "directory for summary.json, events.log and scenario.yaml");
+  run_cmd->add_flag("--quiet", run->quiet, "print nothing but errors");
+  run_cmd->add_flag("--no-log", run->no_log, "do not write events.log (its hash is still computed)");
+  commands.push_back({run_cmd, [run] { return run_command(*run); }});
+
+  CLI::App* ref_cmd =
+      app.add_subcommand("reference", "print the scenario-file reference (every key, default, range) as Markdown");
+  commands.push_back({ref_cmd, [] {
+                        std::cout << scenario_reference();
+                        return 0;
+                      }});
+}
+
+}  // namespace mrnav::cli
+
 int main(int argc, char** argv) {
-  CLI::App app{"mrnav: multi-robot navigation (LH / MH / SH decision making) in a deterministic simulator"};
+  CLI::App app{"mrnav: multi-robot navigation (LH / MH / SH decision making) in a deterministic simulator.\n"
+               "Exit status: 0 success, 1 run failure, 2 bad input (scenario file, options)."};
   app.set_version_flag("--version", std::string("mrnav ") + mrnav::sim::version());
   app.require_subcommand(1);
-
-  RunArgs run;
-  CLI::App* run_cmd = app.add_subcommand("run", "run one scenario headless and print its summary");
-  run_cmd->add_option("scenario", run.scenario, "scenario file (YAML), e.g. scenarios/demo.yaml")->required();
-  run_cmd->add_option("--modules", run.modules, "modules on: any of lh, mh, sh joined by ',' (e.g. lh,sh), or none; "
-                                                "overrides the scenario's 'modules'");
-  run_cmd->add_option("--seed", run.seed, "seed of every random stream (overrides the scenario's)");
-  run_cmd->add_option("--duration", run.duration_s, "simulated duration [s] (overrides the scenario's)")
-      ->check(CLI::PositiveNumber);
-  run_cmd->add_option("--robots", run.robots, "number of robots (overrides the scenario's)")->check(CLI::PositiveNumber);
-  run_cmd->add_option("--out", run.out, "directory for summary.json, events.log and scenario.yaml");
-  run_cmd->add_flag("--quiet", run.quiet, "print nothing but errors");
-  run_cmd->add_flag("--no-log", run.no_log, "do not write events.log (its hash is still computed)");
-
-  CLI::App* ref_cmd = app.add_subcommand("reference", "print the scenario-file reference (every key, default, range) as Markdown");
+  mrnav::cli::Commands commands;
+  mrnav::cli::add_run_commands(app, commands);
+  mrnav::cli::add_ablation_commands(app, commands);
+  mrnav::cli::add_render_commands(app, commands);
 
   try {
     app.parse(argc, argv);
@@ -117,11 +141,8 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : 2;
   }
   try {
-    if (*run_cmd) return run_command(run);
-    if (*ref_cmd) {
-      std::cout << scenario_reference();
-      return 0;
-    }
+    for (const auto& c : commands)
+      if (c.app->parsed()) return c.run();
   } catch (const mrnav::ConfigError& e) {
     std::cerr << "mrnav: " << e.what() << "\n";
     return 2;
