@@ -14,7 +14,7 @@ Coordinator::Coordinator(const map::StaticMap& prior_map, const map::StaticMap& 
       rng_(rng),
       sampler_(goal_map, workspace, params.goals) {
   params_.validate();
-  if (params_.max_replans_per_task < 0 || params_.max_goal_attempts < 1 || !(params_.resend_after_s >= 0.0) ||
+  if (params_.max_replans_per_task < -1 || params_.max_goal_attempts < 1 || !(params_.resend_after_s >= 0.0) ||
       !(params_.min_resend_interval_s >= 0.0))
     throw std::invalid_argument("Coordinator: parameters out of range");
 }
@@ -172,7 +172,8 @@ Status Coordinator::handle(const comm::DeadlockReport& m, TimeNs now, Out& out) 
   }
   r->last_position = m.position;
   if (!r->has_task()) return new_task(*r, m.position, now, out);
-  if (r->replans < params_.max_replans_per_task && plan(*r, m.position, a.goal) == Status::Ok) {
+  const bool may_replan = params_.max_replans_per_task < 0 || r->replans < params_.max_replans_per_task;
+  if (may_replan && plan(*r, m.position, a.goal) == Status::Ok) {
     ++r->replans;
     send_new_plan(*r, now, out);
     ++stats_.replans;

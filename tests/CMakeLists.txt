@@ -27,3 +27,9 @@ if(TARGET mrnav_cli)
            $<TARGET_FILE:mrnav_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.behaviour PROPERTIES LABELS cli TIMEOUT 120)
 endif()
+
+# Further command-line tests, one file per command family (ablation, render), when present.
+file(GLOB MRNAV_CLI_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cmake)
+foreach(f ${MRNAV_CLI_TEST_FILES})
+  include(${f})
+endforeach()

@@ -41,7 +41,12 @@ bool free_in(const StaticMap& m, const V& p) {
 
 class CoordinatorTest : public ::testing::Test {
  protected:
-  CoordinatorTest() : maze(make_maze()), coord(maze, maze, kWorkspace, CoordinatorParams{}, Rng(99)) {
+  static CoordinatorParams params() {
+    CoordinatorParams p;
+    p.max_replans_per_task = 3;  // these tests cover the goal change after repeated deadlocks
+    return p;
+  }
+  CoordinatorTest() : maze(make_maze()), coord(maze, maze, kWorkspace, params(), Rng(99)) {
     coord.set_plan_observer(&observer);
   }
   static StaticMap make_maze() {
@@ -145,6 +150,25 @@ TEST_F(CoordinatorTest, ReplansAfterDeadlockAndIgnoresStaleReports) {
   old.time = 39 * kS;
   EXPECT_EQ(coord.handle(old, 40 * kS + kS / 2, out), Status::Skipped);
   EXPECT_TRUE(out.empty());
+}
+
+TEST_F(CoordinatorTest, DefaultNeverChangesTheGoalOnDeadlock) {
+  Coordinator coord(maze, maze, kWorkspace, CoordinatorParams{}, Rng(99));
+  ASSERT_EQ(coord.add_robot(0, kRobot, start(0), 0, out), Status::Ok);
+  comm::TaskAssignment cur = out.back();
+  const comm::TaskAssignment first = cur;
+  TimeNs t = 10 * kS;
+  for (int i = 0; i < 10; ++i) {
+    out.clear();
+    ASSERT_EQ(coord.handle(comm::DeadlockReport{0, cur.task_id, cur.plan_id, cur.desired_trajectory.eval(1.0), t}, t, out),
+              Status::Ok);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].task_id, first.task_id);
+    EXPECT_EQ(out[0].goal, first.goal);
+    cur = out[0];
+    t += 10 * kS;
+  }
+  EXPECT_EQ(coord.stats().goals_changed_on_deadlock, 0u);
 }
 
 TEST_F(CoordinatorTest, NewGoalAfterRepeatedDeadlocks) {

@@ -26,7 +26,7 @@ namespace mrnav::lh {
 struct CoordinatorParams {
   LongHorizonParams planner;           ///< A* and desired trajectories
   GoalSamplerParams goals;             ///< goal drawing
-  int max_replans_per_task = 3;        ///< deadlock re-plans towards one goal before a new goal is drawn, >= 0
+  int max_replans_per_task = -1;       ///< deadlock re-plans towards one goal before a new goal is drawn, >= 0; -1 = never a new goal (the paper's LH)
   int max_goal_attempts = 20;          ///< goals drawn and planned to per assignment before giving up, >= 1
   double resend_after_s = 2.0;         ///< a report on an older plan made this long after the current one was sent means it was lost [s], >= 0
   double min_resend_interval_s = 1.0;  ///< at most one re-send per robot per this long [s], >= 0
@@ -36,7 +36,8 @@ struct CoordinatorParams {
     v.field("planner", planner, "A* and desired trajectories");
     v.field("goals", goals, "goal drawing");
     v.field("max_replans_per_task", max_replans_per_task,
-            "deadlock re-plans towards one goal before a new goal is drawn", range::at_least(0));
+            "deadlock re-plans towards one goal before a new goal is drawn; -1 = never (the paper's LH: it only re-plans)",
+            range::at_least(-1));
     v.field("max_goal_attempts", max_goal_attempts, "goals drawn and planned to per assignment before giving up",
             range::at_least(1));
     v.field("resend_after_s", resend_after_s,
