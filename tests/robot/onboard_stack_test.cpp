@@ -1,0 +1,103 @@
+// The on-board stack's wiring and its side of the LH protocol: ablation switches, which
+// assignments it takes, re-timing, arrival and the SH pass-through.
+#include <gtest/gtest.h>
+
+#include "mrnav/robot/modules.hpp"
+#include "mrnav/robot/onboard_stack.hpp"
+
+namespace mrnav::robot {
+namespace {
+
+using V = Eigen::Vector3d;
+
+TEST(Modules, ParsesPrintsAndRejects) {
+  EXPECT_EQ(Modules::parse("lh,mh,sh").to_string(), "lh,mh,sh");
+  EXPECT_EQ(Modules::parse("sh+LH").to_string(), "lh,sh");
+  EXPECT_EQ(Modules::parse("none").to_string(), "none");
+  EXPECT_EQ(Modules::parse("mh,sh").label(), "MH+SH");
+  const Modules m = Modules::parse("lh");
+  EXPECT_TRUE(m.lh);
+  EXPECT_FALSE(m.mh);
+  EXPECT_FALSE(m.sh);
+  EXPECT_THROW(Modules::parse("lh,xh"), std::invalid_argument);
+  EXPECT_THROW(Modules::parse(""), std::invalid_argument);
+  EXPECT_THROW(Modules::parse("lh,"), std::invalid_argument);
+}
+
+comm::TaskAssignment assignment(comm::TaskId task, comm::PlanId plan, const V& from, const V& to) {
+  comm::TaskAssignment a;
+  a.robot = 0;
+  a.task_id = task;
+  a.plan_id = plan;
+  a.goal = to;
+  a.desired_trajectory = PiecewiseCurve<double, 3>::piecewise_linear_at_speed({from, to}, 1.0);
+  return a;
+}
+
+model::QuadState at(const V& p) {
+  model::QuadState s;
+  s.p = p;
+  return s;
+}
+
+TEST(OnboardStack, TakesOnlyNewerPlansAndRetimesThem) {
+  OnboardStack stack(0, model::hummingbird(), OnboardParams{}, Modules::parse("lh"), 0.005);
+  stack.hold(V(0, 0, 1), 0);
+  EXPECT_TRUE(stack.accept(assignment(1, 2, V(0, 0, 1), V(4, 0, 1)), 3 * kNsPerSecond));
+  EXPECT_EQ(stack.desired().start_ns, 3 * kNsPerSecond);  // starts when it arrived
+  EXPECT_FALSE(stack.accept(assignment(1, 2, V(0, 0, 1), V(9, 9, 1)), 4 * kNsPerSecond));  // duplicate
+  EXPECT_FALSE(stack.accept(assignment(1, 1, V(0, 0, 1), V(9, 9, 1)), 4 * kNsPerSecond));  // older
+  EXPECT_EQ(stack.goal(), V(4, 0, 1));
+  EXPECT_TRUE(stack.accept(assignment(1, 3, V(1, 0, 1), V(4, 0, 1)), 5 * kNsPerSecond));  // re-plan
+  EXPECT_EQ(stack.plan_id(), 3u);
+  // MH off: the reference is the desired trajectory.
+  EXPECT_EQ(stack.reference().start_ns, stack.desired().start_ns);
+}
+
+TEST(OnboardStack, ReportsArrivalOncePerTask) {
+  OnboardStack stack(0, model::hummingbird(), OnboardParams{}, Modules::parse("lh"), 0.005);
+  EXPECT_FALSE(stack.check_arrival(V(0, 0, 1), 0.3));  // no task yet
+  ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(2, 0, 1)), 0));
+  EXPECT_FALSE(stack.check_arrival(V(1, 0, 1), 0.3));
+  EXPECT_TRUE(stack.check_arrival(V(1.9, 0, 1), 0.3));
+  EXPECT_FALSE(stack.check_arrival(V(2, 0, 1), 0.3));  // once
+  ASSERT_TRUE(stack.accept(assignment(2, 2, V(2, 0, 1), V(2, 3, 1)), kNsPerSecond));
+  EXPECT_FALSE(stack.reached());
+  EXPECT_TRUE(stack.check_arrival(V(2, 3, 1), 0.3));
+}
+
+TEST(OnboardStack, ShOffPassesTheDesiredAccelerationThrough) {
+  OnboardStack stack(0, model::hummingbird(), OnboardParams{}, Modules::parse("lh"), 0.005);
+  ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(4, 0, 1)), 0));
+  Perception p;
+  p.static_boxes.push_back(AlignedBox<double, 3>(V(0.3, -1, 0), V(0.6, 1, 3)));  // would matter to SH
+  const ControlTick& t = stack.control(kNsPerSecond, at(V(0, 0, 1)), p);
+  EXPECT_EQ(t.safe_acceleration, t.desired_acceleration);
+  EXPECT_EQ(t.sh_outcome, sh::Outcome::Unchanged);
+}
+
+TEST(OnboardStack, ShOnKeepsTheRobotFromAWallAhead) {
+  OnboardStack stack(0, model::hummingbird(), OnboardParams{}, Modules::parse("lh,sh"), 0.005);
+  ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(4, 0, 1)), 0));
+  Perception p;
+  p.static_boxes.push_back(AlignedBox<double, 3>(V(0.6, -1, 0), V(0.9, 1, 3)));
+  model::QuadState s = at(V(0, 0, 1));
+  s.v = V(2.0, 0, 0);  // flying at the wall
+  const ControlTick& t = stack.control(2 * kNsPerSecond, s, p);
+  EXPECT_NE(t.sh_outcome, sh::Outcome::Unchanged);
+  EXPECT_LT(t.safe_acceleration.x(), 0.0);  // braking
+  EXPECT_GT(t.desired_acceleration.x(), 0.0);  // the reference pulls towards the wall
+}
+
+TEST(OnboardStack, FilterParametersComeFromTheVehicleAndTheControlPeriod) {
+  model::VehicleParams v = model::hummingbird();
+  v.max_accel_mps2 = 2.5;
+  v.max_speed_mps = 2.0;
+  OnboardStack stack(0, v, OnboardParams{}, Modules::parse("lh,sh"), 0.01);
+  EXPECT_EQ(stack.sh_params().max_accel_mps2, 2.5);
+  EXPECT_EQ(stack.sh_params().max_speed_mps, 2.0);
+  EXPECT_EQ(stack.sh_params().control_period_s, 0.01);
+}
+
+}  // namespace
+}  // namespace mrnav::robot
