@@ -15,6 +15,8 @@ constexpr double kDependentTol = 1e-12;  // |J2ᵀn| <= this·|n|: n in the span
 constexpr double kRatioTol = 1e-12;      // r_j <= this·|r|_inf: r_j does not block the dual step
 constexpr double kAddFraction = 1e-3;    // add rows violated by more than this × the threshold
 constexpr double kCertificateTol = 1e-9; // |Σ y_k n_k| <= this·Σ y_k |n_k| for a Farkas ray
+constexpr Eigen::Index kSparseMinEntries = 4096;  // A_in smaller than this: always dense
+constexpr double kSparseMaxDensity = 0.2;          // A_in denser than this: dense
 
 void grow(Eigen::VectorXd& v, Eigen::Index n) {
   if (v.size() < n) v.resize(n);
@@ -47,7 +49,10 @@ Result DualActiveSetSolver::solve(const Problem& p, const Options& o) {
 void DualActiveSetSolver::constraint_normal(const Problem& p, int k,
                                             Eigen::Ref<Eigen::VectorXd> d) const {
   const Eigen::MatrixXd& Tt = reduction_.Tt();
-  if (k < m_in_) {
+  if (k < m_in_ && sparse_rows_) {
+    d.setZero();
+    for (int e = row_start_[k]; e < row_start_[k + 1]; ++e) d += row_values_[e] * Tt.col(row_cols_[e]);
+  } else if (k < m_in_) {
     d.noalias() = Tt * p.A_in.row(k).transpose();
   } else if (k < m_in_ + n_) {
     d = Tt.col(k - m_in_);
@@ -61,8 +66,17 @@ int DualActiveSetSolver::most_violated(const Problem& p, double add_tol, double&
   double worst = add_tol;
   if (m_in_ > 0) {
     auto v = viol_.head(m_in_);
-    v.noalias() = p.A_in * x_.head(n_);
-    v -= p.b_in;
+    if (sparse_rows_) {
+      for (int k = 0; k < m_in_; ++k) {
+        double a = 0;
+        for (int e = row_start_[k]; e < row_start_[k + 1]; ++e)
+          a += row_values_[e] * x_[row_cols_[e]];
+        v[k] = a - p.b_in[k];
+      }
+    } else {
+      v.noalias() = p.A_in * x_.head(n_);
+      v -= p.b_in;
+    }
     for (int k = 0; k < m_in_; ++k)
       if (v[k] > worst && !is_active_[k]) {
         worst = v[k];
@@ -89,16 +103,62 @@ int DualActiveSetSolver::most_violated(const Problem& p, double add_tol, double&
   return best;
 }
 
+void DualActiveSetSolver::build_sparse_rows(const Problem& p) {
+  // Worth it only for large, sparse A_in (the spline QP: <= 6 non-zeros per row of 144): rows
+  // are then evaluated in O(nnz) instead of O(m n) per iteration. One pass over the dense
+  // column-major data collects the non-zeros; a second over them fills the rows.
+  sparse_rows_ = false;
+  const Eigen::Index m = p.A_in.rows(), n = p.A_in.cols(), size = m * n;
+  if (size < kSparseMinEntries) return;
+  const Eigen::Index max_nnz = static_cast<Eigen::Index>(kSparseMaxDensity * size);
+  row_start_.assign(m + 1, 0);
+  triplet_rows_.clear();
+  triplet_cols_.clear();
+  triplet_values_.clear();
+  const double* a = p.A_in.data();
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const double v = a[j * m + i];
+      if (v == 0.0) continue;
+      if (static_cast<Eigen::Index>(triplet_values_.size()) >= max_nnz) return;  // too dense
+      triplet_rows_.push_back(static_cast<int>(i));
+      triplet_cols_.push_back(static_cast<int>(j));
+      triplet_values_.push_back(v);
+      ++row_start_[i + 1];
+    }
+  for (Eigen::Index i = 0; i < m; ++i) row_start_[i + 1] += row_start_[i];
+  const std::size_t nnz = triplet_values_.size();
+  row_cols_.resize(nnz);
+  row_values_.resize(nnz);
+  row_fill_.assign(row_start_.begin(), row_start_.end() - 1);
+  for (std::size_t e = 0; e < nnz; ++e) {  // column order: each row's entries come out sorted
+    const int slot = row_fill_[triplet_rows_[e]]++;
+    row_cols_[slot] = triplet_cols_[e];
+    row_values_[slot] = triplet_values_[e];
+  }
+  sparse_rows_ = true;
+}
+
 void DualActiveSetSolver::add_active(int k, double e) {
-  // Rotate dvec = Jᵀn_p (and J with it) so that only its first q+1 entries are non-zero.
-  for (int j = p_ - 1; j > q_; --j) {
-    const double a = dvec_[j - 1], b = dvec_[j];
-    if (b == 0.0) continue;
-    const double h = std::sqrt(a * a + b * b);
-    const double c = a / h, s = b / h;
-    dvec_[j - 1] = h;
-    dvec_[j] = 0.0;
-    rotate_columns(J_, p_, j - 1, j, c, s);
+  // Reflect the trailing part d2 of dvec = Jᵀn_p onto a multiple of its first axis (and J2 with
+  // it: J2 <- J2 (I - 2 v vᵀ / vᵀv)) so that only the first q+1 entries of dvec are non-zero.
+  const int free_dims = p_ - q_;
+  if (free_dims > 1) {
+    auto d2 = dvec_.segment(q_, free_dims);
+    const double norm = d2.norm();
+    const double alpha = d2[0] > 0 ? -norm : norm;  // reflect away from d2 to avoid cancellation
+    auto v = w_.head(free_dims);
+    v = d2;
+    v[0] -= alpha;
+    const double vv = v.squaredNorm();
+    if (vv > 0) {
+      auto J2 = J_.block(0, q_, p_, free_dims);
+      auto Jv = zstep_.head(p_);
+      Jv.noalias() = J2 * v;
+      J2.noalias() -= (2.0 / vv) * Jv * v.transpose();
+    }
+    d2.setZero();
+    d2[0] = alpha;
   }
   R_.col(q_).head(q_ + 1) = dvec_.head(q_ + 1);
   N_act_.col(q_).head(p_) = np_.head(p_);
@@ -174,6 +234,7 @@ void DualActiveSetSolver::solve_into(const Problem& p, const Options& o, Result&
 
   const double eq_residual = reduction_.particular_solution(p.A_eq, p.b_eq, xp_);
   out.x.resize(n_);
+  build_sparse_rows(p);
   if (eq_residual > violation_threshold(o, xp_)) {
     out.x = xp_;
     out.status = Status::Infeasible;

@@ -18,7 +18,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // NLopt only keeps points whose rows are within its tolerance as "best": with 0, an optimum with
 // active rows at round-off level is discarded and the start point returned (seen in testing).
 constexpr double kRowTolFraction = 0.1;
-constexpr double kActiveTol = 1e-6;  // rows within this slack of SLSQP's point count as active
+// Slack tolerances (relative to max(1, |z|)) tried to guess the active rows when polishing.
+constexpr double kActiveTols[] = {1e-9, 1e-7, 1e-5, 1e-3};
 
 bool is_success(int code) {
   return code > 0 && code != NLOPT_MAXEVAL_REACHED && code != NLOPT_MAXTIME_REACHED;
@@ -151,37 +152,47 @@ int NloptSlsqpSolver::run_phase1(const Options& o) {
 }
 
 void NloptSlsqpSolver::polish(const Problem& p, const Options& o, Eigen::VectorXd& x) {
-  // SLSQP's z is accurate to ~1e-8 (its least-squares subproblem), which T can amplify. Solve the
-  // equality-constrained problem on the rows active at z exactly: z = -c - D_Aᵀλ with
-  // D_A D_Aᵀ λ = -e_A - D_A c; keep it if it is feasible with λ >= 0 and no worse.
+  // SLSQP's z can be off by ~1e-6 (it stops after its least-squares step), which T amplifies.
+  // Guess the active rows at a few slack tolerances and solve the equality-constrained problem
+  // on them exactly: z = -c - D_Aᵀλ with D_A D_Aᵀ λ = -e_A - D_A c. The first guess that is
+  // feasible with λ >= 0 is a KKT point, hence the optimum; it replaces z if no worse.
   const Eigen::Map<Eigen::VectorXd> z(z_.data(), p_);
   const Eigen::VectorXd slack = D_ * z - e_;
-  const double act_tol = kActiveTol * std::max(1.0, z.lpNorm<Eigen::Infinity>());
-  active_rows_.clear();
-  for (int i = 0; i < slack.size(); ++i)
-    if (slack[i] >= -act_tol) active_rows_.push_back(i);
-  const int k = static_cast<int>(active_rows_.size());
-  if (k == 0 || k > p_) return;
-  Eigen::MatrixXd DA(k, p_);
-  Eigen::VectorXd rhs(k);
-  for (int a = 0; a < k; ++a) {
-    DA.row(a) = D_.row(active_rows_[a]);
-    rhs[a] = -e_[active_rows_[a]] - D_.row(active_rows_[a]).dot(c_);
-  }
-  const Eigen::MatrixXd M = DA * DA.transpose();
-  const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(M);
-  if (cod.rank() < k) return;  // dependent active rows: multipliers not unique, keep SLSQP's z
-  const Eigen::VectorXd lambda = cod.solve(rhs);
-  if (lambda.minCoeff() < -1e-9 * (1.0 + lambda.lpNorm<Eigen::Infinity>())) return;
-  const Eigen::VectorXd zp = -c_ - DA.transpose() * lambda;
-  Eigen::VectorXd xp = xp_;
-  xp.noalias() += reduction_.Tt().transpose() * zp;
-  if (max_violation(p, xp) > violation_threshold(o, xp)) return;
-  if (objective(p, xp) > objective(p, x) + 1e-12 * std::max(1.0, std::abs(objective(p, x))))
+  const double scale = std::max(1.0, z.lpNorm<Eigen::Infinity>());
+  const double f_slsqp = objective(p, x);
+  int previous_k = -1;
+  for (const double tol : kActiveTols) {
+    active_rows_.clear();
+    for (int i = 0; i < slack.size(); ++i)
+      if (slack[i] >= -tol * scale) active_rows_.push_back(i);
+    const int k = static_cast<int>(active_rows_.size());
+    if (k == previous_k) continue;  // same guess as before
+    previous_k = k;
+    if (k > p_) return;
+    Eigen::MatrixXd DA(k, p_);
+    Eigen::VectorXd rhs(k);
+    for (int a = 0; a < k; ++a) {
+      DA.row(a) = D_.row(active_rows_[a]);
+      rhs[a] = -e_[active_rows_[a]] - D_.row(active_rows_[a]).dot(c_);
+    }
+    Eigen::VectorXd lambda = Eigen::VectorXd::Zero(k);
+    if (k > 0) {
+      const Eigen::MatrixXd M = DA * DA.transpose();
+      const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(M);
+      if (cod.rank() < k) return;  // dependent active rows: multipliers not unique
+      lambda = cod.solve(rhs);
+      if (lambda.minCoeff() < -1e-9 * (1.0 + lambda.lpNorm<Eigen::Infinity>())) continue;
+    }
+    const Eigen::VectorXd zp = -c_ - DA.transpose() * lambda;
+    Eigen::VectorXd xp = xp_;
+    xp.noalias() += reduction_.Tt().transpose() * zp;
+    if (max_violation(p, xp) > violation_threshold(o, xp)) continue;
+    if (objective(p, xp) > f_slsqp + 1e-12 * std::max(1.0, std::abs(f_slsqp))) return;
+    x = xp;
+    std::copy(zp.data(), zp.data() + p_, z_.begin());
+    last_polished_ = true;
     return;
-  x = xp;
-  std::copy(zp.data(), zp.data() + p_, z_.begin());
-  last_polished_ = true;
+  }
 }
 
 void NloptSlsqpSolver::to_x(const Eigen::VectorXd& x_p, Eigen::VectorXd& x) const {

@@ -1,6 +1,8 @@
 // Problem helpers shared by the QP backends: objective, violation, validation (DESIGN.md §6.4).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "mrnav/qp/problem.hpp"
@@ -11,18 +13,21 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-bool all_finite(const Eigen::MatrixXd& m) {
-  const double* d = m.data();
-  for (Eigen::Index i = 0; i < m.size(); ++i)
-    if (!std::isfinite(d[i])) return false;
-  return true;
+// A double is infinite or NaN iff its exponent bits are all ones, i.e. iff adding 1 to its
+// exponent field carries into the sign bit. This integer test vectorises (std::isfinite per
+// entry made validate() cost 0.1 ms on the 144 x 624 spline QP).
+bool all_finite(const double* d, Eigen::Index size) {
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL, kExponentOne = 1ULL << 52;
+  std::uint64_t carry = 0;
+  for (Eigen::Index i = 0; i < size; ++i) {
+    std::uint64_t bits;
+    std::memcpy(&bits, d + i, sizeof bits);
+    carry |= (bits & kExponent) + kExponentOne;
+  }
+  return (carry >> 63) == 0;
 }
-
-bool all_finite(const Eigen::VectorXd& v) {
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    if (!std::isfinite(v[i])) return false;
-  return true;
-}
+bool all_finite(const Eigen::MatrixXd& m) { return all_finite(m.data(), m.size()); }
+bool all_finite(const Eigen::VectorXd& v) { return all_finite(v.data(), v.size()); }
 
 bool rows_ok(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, Eigen::Index n) {
   if (A.rows() != b.size()) return false;
@@ -124,9 +129,15 @@ Status validate(const Problem& p) {
   for (Eigen::Index j = 0; j < p.ub.size(); ++j)
     if (std::isnan(p.ub[j]) || p.ub[j] == -kInf) return Status::InvalidInput;
   const double scale = n > 0 ? p.H.lpNorm<Eigen::Infinity>() : 0.0;
-  for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = j + 1; i < n; ++i)
-      if (std::abs(p.H(i, j) - p.H(j, i)) > 1e-9 * scale) return Status::InvalidInput;
+  // Symmetry, tile by tile so that the transposed reads stay in cache.
+  constexpr Eigen::Index kTile = 16;
+  bool asymmetric = false;
+  for (Eigen::Index j0 = 0; j0 < n; j0 += kTile)
+    for (Eigen::Index i0 = j0; i0 < n; i0 += kTile)
+      for (Eigen::Index j = j0; j < std::min(j0 + kTile, n); ++j)
+        for (Eigen::Index i = std::max(i0, j + 1); i < std::min(i0 + kTile, n); ++i)
+          asymmetric |= std::abs(p.H(i, j) - p.H(j, i)) > 1e-9 * scale;
+  if (asymmetric) return Status::InvalidInput;
   return Status::Optimal;
 }
 

@@ -1,6 +1,460 @@
-// The ablation study and sweeps (issue 9): not written yet.
+// The ablation study and sweeps (issue 9, the paper's "Evaluation" section, Tables I-IV):
+//   mrnav ablation [SCENARIO...] [--seeds LIST] [--duration S] [--robots N] [--jobs N]
+//                  [--combinations LIST] [--log] [--emit-jobs [--program PATH]] [--quiet] --out DIR
+//   mrnav merge DIR... [--out DIR]
+//   mrnav long-run ... (cmd_ablation_longrun.cpp)
+// Every run is a child process `mrnav run ... --out DIR/runs/<scenario>/<combination>/seed<k>`, whose
+// summary.json is written atomically; runs with a matching summary are not run again (resumption).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "cmd_ablation_common.hpp"
 #include "commands.hpp"
+#include "mrnav/sim/config.hpp"
+#include "mrnav/sim/scenario.hpp"
 
 namespace mrnav::cli {
-void add_ablation_commands(CLI::App&, Commands&) {}
+
+void add_long_run_command(CLI::App& app, Commands& commands);  // cmd_ablation_longrun.cpp
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace mrnav::cli::ablation;
+using nlohmann::json;
+using robot::Modules;
+
+std::string paper_combinations_text() {
+  std::string s;
+  for (const auto& m : paper_combinations()) s += (s.empty() ? "" : ",") + m.label();
+  return s;
+}
+
+struct AblationArgs {
+  std::vector<std::string> scenarios;
+  std::optional<std::string> seeds;
+  std::optional<double> duration_s;
+  std::optional<int> robots;
+  int jobs = std::max(1u, std::thread::hardware_concurrency());
+  std::string combinations = paper_combinations_text();
+  std::string out;
+  bool emit_jobs = false;
+  std::string program;
+  bool log = false;
+  bool quiet = false;
+};
+
+/// One run of the study, planned.
+struct Planned {
+  RunRecord record;          ///< what it is (status/summary filled in when known)
+  std::string scenario_path; ///< absolute
+  std::string run_dir;       ///< absolute
+  std::string expected_yaml; ///< the scenario.yaml `mrnav run` writes for it
+  bool done = false;         ///< a matching summary.json exists
+};
+
+/// The paper's four scenario files: ./scenarios, else next to the program (build/bin/../../scenarios,
+/// <prefix>/bin/../share/mrnav/scenarios).
+std::vector<std::string> default_scenarios() {
+  std::vector<fs::path> dirs = {fs::current_path() / "scenarios"};
+  const fs::path exe_dir = fs::path(self_exe()).parent_path();
+  dirs.push_back(exe_dir.parent_path().parent_path() / "scenarios");
+  dirs.push_back(exe_dir.parent_path() / "scenarios");
+  dirs.push_back(exe_dir.parent_path() / "share" / "mrnav" / "scenarios");
+  for (const auto& d : dirs) {
+    std::vector<std::string> files;
+    for (const auto& name : paper_scenarios())
+      if (fs::is_regular_file(d / (name + ".yaml"))) files.push_back((d / (name + ".yaml")).string());
+    if (files.size() == paper_scenarios().size()) return files;
+  }
+  throw std::invalid_argument(
+      "ablation: no SCENARIO given and the paper's scenario files (scenarios/forest_400.yaml, forest_0.yaml, "
+      "maze_200.yaml, maze_0.yaml) are not in ./scenarios nor next to the program; give the scenario files");
+}
+
+/// Does summary `s` belong to run `want`? (scenario, modules, seed, duration, robots.)
+bool summary_matches(const json& s, const RunRecord& want, std::string* why) {
+  try {
+    if (s["scenario"].get<std::string>() != want.scenario) {
+      *why = "scenario '" + s["scenario"].get<std::string>() + "'";
+      return false;
+    }
+    if (!(Modules::parse(s["modules"].get<std::string>()) == want.modules)) {
+      *why = "modules '" + s["modules"].get<std::string>() + "'";
+      return false;
+    }
+    if (s["seed"].get<std::uint64_t>() != want.seed) {
+      *why = "seed " + std::to_string(s["seed"].get<std::uint64_t>());
+      return false;
+    }
+    if (std::abs(s["sim_time_s"].get<double>() - want.duration_s) > 1e-6) {
+      *why = "duration " + format_double(s["sim_time_s"].get<double>()) + " s";
+      return false;
+    }
+    if (s["robots"].get<int>() != want.robots) {
+      *why = std::to_string(s["robots"].get<int>()) + " robots";
+      return false;
+    }
+  } catch (const std::exception& e) {
+    *why = e.what();
+    return false;
+  }
+  return true;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// Is the run in `p.run_dir` finished and the one asked for? Sets p.record.summary when it is.
+bool check_done(Planned& p, std::string* why) {
+  const fs::path dir(p.run_dir);
+  if (!fs::exists(dir / "summary.json")) {
+    *why = "";
+    return false;
+  }
+  std::string parse_why;
+  const auto s = read_summary((dir / "summary.json").string(), &parse_why);
+  if (!s) {
+    *why = "summary.json is not a complete summary (" + parse_why + ")";
+    return false;
+  }
+  std::string match_why;
+  if (!summary_matches(*s, p.record, &match_why)) {
+    *why = "summary.json is for another run (" + match_why + ")";
+    return false;
+  }
+  if (fs::exists(dir / "scenario.yaml") && read_text(dir / "scenario.yaml") != p.expected_yaml) {
+    *why = "the scenario changed since it ran (scenario.yaml differs)";
+    return false;
+  }
+  p.record.summary = *s;
+  p.record.status = RunStatus::Ok;
+  return true;
+}
+
+std::vector<std::string> run_argv(const std::string& program, const Planned& p, const AblationArgs& a) {
+  std::vector<std::string> argv = {program,
+                                   "run",
+                                   p.scenario_path,
+                                   "--modules",
+                                   p.record.modules.to_string(),
+                                   "--seed",
+                                   std::to_string(p.record.seed),
+                                   "--duration",
+                                   format_double(p.record.duration_s)};
+  if (a.robots) {
+    argv.push_back("--robots");
+    argv.push_back(std::to_string(*a.robots));
+  }
+  argv.push_back("--out");
+  argv.push_back(p.run_dir);
+  argv.push_back("--quiet");
+  if (!a.log) argv.push_back("--no-log");
+  return argv;
+}
+
+std::string run_label(const RunRecord& r) {
+  return r.scenario + " " + r.modules.label() + " seed " + std::to_string(r.seed);
+}
+
+void remove_if_empty(const fs::path& p) {
+  std::error_code ec;
+  if (fs::is_directory(p, ec) && fs::is_empty(p, ec)) fs::remove(p, ec);
+}
+
+void write_reports(const fs::path& out, const std::vector<RunRecord>& records) {
+  fs::create_directories(out);
+  write_file_atomic((out / "ablation.md").string(), render_markdown(records));
+  write_file_atomic((out / "ablation.csv").string(), render_csv(records));
+}
+
+int ablation_command(const AblationArgs& a) {
+  using Clock = std::chrono::steady_clock;
+  const auto combos = parse_combinations(a.combinations);
+  // Empty: each scenario's own seed (parse_seeds never returns an empty list).
+  const std::vector<std::uint64_t> seeds = a.seeds ? parse_seeds(*a.seeds) : std::vector<std::uint64_t>{};
+  if (a.jobs < 1) throw std::invalid_argument("--jobs: expected a number >= 1");
+  const fs::path out = fs::absolute(a.out).lexically_normal();
+  const std::vector<std::string> scenario_files = a.scenarios.empty() ? default_scenarios() : a.scenarios;
+
+  // Load every scenario first: bad input stops everything before anything runs.
+  std::vector<Planned> plan;
+  std::map<std::string, std::string> names;  // scenario name -> file
+  for (const auto& file : scenario_files) {
+    if (!fs::is_regular_file(file))
+      throw std::invalid_argument("ablation: scenario file '" + file + "' does not exist or is not a file");
+    const std::string path = fs::weakly_canonical(fs::absolute(file)).string();
+    const sim::ScenarioParams base = sim::load_scenario(path);
+    const auto [it, fresh] = names.emplace(base.name, path);
+    if (!fresh)
+      throw std::invalid_argument("ablation: scenarios '" + it->second + "' and '" + path + "' have the same name '" +
+                                  base.name + "'; tables and run directories are per name, give them distinct names");
+    for (const auto& m : combos) {
+      for (const std::uint64_t seed : seeds.empty() ? std::vector<std::uint64_t>{base.seed} : seeds) {
+        sim::ScenarioParams sc = base;
+        sc.modules = m.to_string();
+        sc.seed = seed;
+        if (a.duration_s) sc.duration_s = *a.duration_s;
+        if (a.robots) sc.robots = *a.robots;
+        sc.validate();
+        Planned p;
+        p.record.scenario = sc.name;
+        p.record.modules = m;
+        p.record.seed = seed;
+        p.record.duration_s = sc.duration_s;
+        p.record.robots = sc.robots;
+        p.scenario_path = path;
+        p.run_dir = (out / "runs" / safe_dir_name(sc.name) / combination_dir(m) / ("seed" + std::to_string(seed))).string();
+        p.expected_yaml = sim::to_yaml(sc, true) + "\n";
+        plan.push_back(std::move(p));
+      }
+    }
+  }
+  std::stable_sort(plan.begin(), plan.end(),
+                   [](const Planned& x, const Planned& y) { return record_less(x.record, y.record); });
+
+  // Resumption: a run with a matching summary.json is done.
+  std::vector<std::size_t> todo;
+  int skipped = 0;
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    std::string why;
+    if (check_done(plan[i], &why)) {
+      plan[i].done = true;
+      ++skipped;
+      continue;
+    }
+    if (!why.empty())
+      std::cerr << "ablation: " << run_label(plan[i].record) << ": " << why << "; running it again\n";
+    plan[i].record.status = RunStatus::Failed;  // until its summary is there
+    todo.push_back(i);
+  }
+
+  const std::string program = a.program.empty() ? self_exe() : a.program;
+  if (a.emit_jobs) {
+    for (const std::size_t i : todo) {
+      std::string line;
+      for (const auto& w : run_argv(program, plan[i], a)) line += (line.empty() ? "" : " ") + shell_quote(w);
+      std::cout << line << "\n";
+    }
+    std::cerr << "ablation: " << todo.size() << " job(s) to run, " << skipped
+              << " finished run(s) skipped; then: mrnav merge " << shell_quote(out.string()) << "\n";
+    return 0;
+  }
+
+  std::cerr << "ablation: " << plan.size() << " run(s) (" << names.size() << " scenario(s) x " << combos.size()
+            << " combination(s) x " << (plan.size() / std::max<std::size_t>(1, names.size() * combos.size()))
+            << " seed(s)); skipped " << skipped << " already finished; running " << todo.size() << " with up to "
+            << a.jobs << " at once\n";
+
+  std::vector<Job> jobs;
+  for (const std::size_t i : todo) {
+    const fs::path dir(plan[i].run_dir);
+    fs::create_directories(dir);
+    std::error_code ec;
+    fs::remove(dir / "summary.json", ec);  // a stale summary must not survive a failed re-run
+    // This very program (/proc/self/exe stays valid if the file is rebuilt meanwhile), named as itself.
+    jobs.push_back({run_argv(self_exe(), plan[i], a), (dir / "run.stderr").string(), "/proc/self/exe"});
+  }
+
+  const auto start = Clock::now();
+  int finished = 0, failed = 0, unavailable = 0, ok_now = 0;
+  std::set<std::string> unavailable_combos;
+  std::vector<bool> reaped(todo.size(), false);
+  const int signal = run_pool(jobs, a.jobs, [&](std::size_t j, const JobResult& r) {
+    Planned& p = plan[todo[j]];
+    const fs::path dir(p.run_dir);
+    const std::string err_path = (dir / "run.stderr").string();
+    if (r.interrupted) return;
+    reaped[j] = true;
+    ++finished;
+    std::string state;
+    const std::string err_text = read_text(err_path);
+    std::string why;
+    if (r.exit_code == 0 && check_done(p, &why)) {
+      ++ok_now;
+      state = "ok";
+    } else if (r.exit_code == 2 && err_text.find("not available") != std::string::npos) {
+      ++unavailable;
+      p.record.status = RunStatus::Unavailable;
+      unavailable_combos.insert(p.record.modules.to_string());
+      state = "n/a";
+    } else {
+      ++failed;
+      p.record.status = RunStatus::Failed;
+      state = "FAILED";
+      std::string how = r.spawn_failed              ? "could not be started"
+                        : r.signal                  ? "was killed by signal " + std::to_string(r.signal)
+                        : r.exit_code == 0          ? "exited 0 but left no matching summary.json (" + why + ")"
+                                                    : "exited with status " + std::to_string(r.exit_code);
+      std::cerr << "ablation: " << run_label(p.record) << " " << how << "; stderr (" << err_path << "), last lines:\n"
+                << file_tail(err_path, 15);
+    }
+    if (r.exit_code == 0 || p.record.status == RunStatus::Unavailable) {
+      std::error_code ec;
+      if (p.record.status == RunStatus::Unavailable || err_text.empty()) fs::remove(err_path, ec);
+      if (p.record.status == RunStatus::Unavailable) {  // leave no directory behind
+        fs::remove(dir / "scenario.yaml", ec);
+        remove_if_empty(dir);
+        remove_if_empty(dir.parent_path());
+      }
+    }
+    if (!a.quiet || state == "FAILED") {
+      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      const int timed = ok_now + failed;
+      int left = 0;  // runs not reaped yet, less those of a combination found not available
+      for (std::size_t k = 0; k < todo.size(); ++k)
+        if (!reaped[k] && !unavailable_combos.count(plan[todo[k]].record.modules.to_string())) ++left;
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "[%d/%zu] %-6s %s (%.1f s) · elapsed %s · ETA %s\n", skipped + finished,
+                    plan.size(), state.c_str(), run_label(p.record).c_str(), r.wall_s, format_duration(elapsed).c_str(),
+                    timed > 0 ? format_duration(elapsed / timed * left).c_str() : "?");
+      std::cerr << buf;
+    }
+  });
+  if (signal != 0) {
+    std::cerr << "ablation: interrupted (signal " << signal << ") after " << finished
+              << " run(s); the finished ones are kept: run the same command again to resume\n";
+    return 128 + signal;
+  }
+
+  std::vector<RunRecord> records;
+  for (const auto& p : plan) records.push_back(p.record);
+  write_reports(out, records);
+  const int ok = skipped + ok_now;
+  if (failed > 0) {
+    std::cerr << "ablation: failed:";
+    for (const auto& p : plan)
+      if (p.record.status == RunStatus::Failed) std::cerr << " [" << run_label(p.record) << "]";
+    std::cerr << " (their stderr: run.stderr in the run directory; run the same command again to retry them)\n";
+  }
+  std::cerr << "ablation: " << plan.size() << " run(s): " << ok << " ok (" << skipped << " skipped, " << ok_now
+            << " run now), " << failed << " failed, " << unavailable << " n/a (module not available); wrote "
+            << (out / "ablation.md").string() << " and " << (out / "ablation.csv").string() << "\n";
+  if (failed > 0) return 1;
+  if (ok == 0) {
+    std::cerr << "ablation: no run could be done\n";
+    return 1;
+  }
+  return 0;
+}
+
+struct MergeArgs {
+  std::vector<std::string> dirs;
+  std::string out;
+};
+
+int merge_command(const MergeArgs& a) {
+  std::vector<fs::path> files;
+  for (const auto& d : a.dirs) {
+    if (!fs::is_directory(d)) throw std::invalid_argument("merge: '" + d + "' is not a directory");
+    for (auto it = fs::recursive_directory_iterator(d, fs::directory_options::skip_permission_denied);
+         it != fs::recursive_directory_iterator(); ++it)
+      if (it->is_regular_file() && it->path().filename() == "summary.json") files.push_back(it->path());
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<RunRecord> records;
+  std::map<std::tuple<std::string, std::string, std::uint64_t>, std::pair<std::size_t, fs::path>> seen;
+  int duplicates = 0, unreadable = 0;
+  for (const auto& f : files) {
+    std::string why;
+    const auto s = read_summary(f.string(), &why);
+    if (!s) {
+      std::cerr << "merge: skipping " << f.string() << ": " << why << "\n";
+      ++unreadable;
+      continue;
+    }
+    RunRecord r;
+    try {
+      r = record_from_summary(*s);
+    } catch (const std::exception& e) {
+      std::cerr << "merge: skipping " << f.string() << ": " << e.what() << "\n";
+      ++unreadable;
+      continue;
+    }
+    const auto key = std::make_tuple(r.scenario, r.modules.to_string(), r.seed);
+    const auto it = seen.find(key);
+    if (it != seen.end()) {
+      const json& o = records[it->second.first].summary;
+      if (o["log_hash"] == r.summary["log_hash"] && o["sim_time_s"] == r.summary["sim_time_s"] &&
+          o["robots"] == r.summary["robots"]) {
+        ++duplicates;
+        continue;
+      }
+      std::cerr << "merge: " << it->second.second.string() << " and " << f.string() << " are both "
+                << run_label(r) << " but differ (log_hash, duration or robots); merge them separately\n";
+      return 1;
+    }
+    seen.emplace(key, std::make_pair(records.size(), f));
+    records.push_back(std::move(r));
+  }
+  if (records.empty()) {
+    std::cerr << "merge: no run summary (summary.json) found under the given directories\n";
+    return 1;
+  }
+  const fs::path out = a.out.empty() ? fs::path(a.dirs.front()) : fs::path(a.out);
+  write_reports(out, records);
+  std::cerr << "merge: " << records.size() << " run(s) from " << files.size() << " summary file(s)";
+  if (duplicates) std::cerr << " (" << duplicates << " identical duplicate(s) ignored)";
+  if (unreadable) std::cerr << " (" << unreadable << " unreadable skipped)";
+  std::cerr << "; wrote " << (out / "ablation.md").string() << " and " << (out / "ablation.csv").string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_ablation_commands(CLI::App& app, Commands& commands) {
+  auto a = std::make_shared<AblationArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "ablation",
+      "the paper's ablation study: every module combination on each scenario and seed, in parallel processes; "
+      "writes DIR/ablation.md (one table per environment, the paper's format) and DIR/ablation.csv (one row per "
+      "run); resumes: runs whose summary.json matches are not run again. Exit 1 if a run failed or none could run");
+  cmd->add_option("scenarios", a->scenarios,
+                  "scenario files (default: the paper's four, scenarios/{forest_400,forest_0,maze_200,maze_0}.yaml)");
+  cmd->add_option("--seeds", a->seeds, "seeds, e.g. 1,2,3 or 1-5 (default: each scenario file's seed)");
+  cmd->add_option("--duration", a->duration_s, "simulated duration of every run [s] (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--robots", a->robots, "number of robots of every run (default: the scenario's)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--jobs,-j", a->jobs, "runs at once (processes)")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->add_option("--combinations", a->combinations,
+                  "module combinations, ',' between them, '+' inside one (default: the paper's seven)")
+      ->capture_default_str();
+  cmd->add_option("--out", a->out, "output directory (runs/<scenario>/<combination>/seed<k>/, ablation.md, ablation.csv)")
+      ->required();
+  cmd->add_flag("--log", a->log, "keep each run's events.log (default: --no-log; the log hash is computed anyway)");
+  cmd->add_flag("--emit-jobs", a->emit_jobs,
+                "print one self-contained 'mrnav run ...' command per unfinished run (for GNU parallel or a SLURM "
+                "array) and write nothing; then 'mrnav merge DIR'");
+  cmd->add_option("--program", a->program, "with --emit-jobs: path of the mrnav program in the commands "
+                                           "(default: this program's absolute path)");
+  cmd->add_flag("--quiet", a->quiet, "no progress lines (failures and the final line are still printed)");
+  commands.push_back({cmd, [a] { return ablation_command(*a); }});
+
+  auto m = std::make_shared<MergeArgs>();
+  CLI::App* merge = app.add_subcommand(
+      "merge", "build ablation.md and ablation.csv from the summary.json files under DIR... (e.g. written by the "
+               "jobs of 'mrnav ablation --emit-jobs'); scenario, modules and seed are read from the summaries");
+  merge->add_option("dirs", m->dirs, "directories searched recursively for summary.json")->required();
+  merge->add_option("--out", m->out, "where to write ablation.md and ablation.csv (default: the first DIR)");
+  commands.push_back({merge, [m] { return merge_command(*m); }});
+
+  add_long_run_command(app, commands);
+}
+
 }  // namespace mrnav::cli

@@ -88,17 +88,17 @@ V3 circle(const V3& c, const V3& p0, double s, bool cw, double t) {
 
 TEST(BehaviorModels, RotationRolloutMatchesClosedFormAndKeepsRadius) {
   Rng r(4);
-  for (int k = 0; k < 20; ++k) {
+  for (int k = 0; k < 10; ++k) {
     const V3 c(r.uniform(-2, 2), r.uniform(-2, 2), 0);
     const V3 p0 = c + V3(r.uniform(2, 14), 0, r.uniform(0.5, 5.5));
     const double s = r.uniform(0.25, 0.35);
     const bool cw = r.bernoulli(0.5);
     const B3 m(M3::rotation(c, s, cw));
-    const double T = 20.0, dt = 1e-3;
+    const double T = 10.0, dt = 1e-3;
     const V3 p = m.rollout(p0, T, dt);
     const V3 exact = circle(c, p0, s, cw, T);
     // Euler on a circle: r^2 grows by (s dt)^2 per step; the position error is O(dt).
-    EXPECT_LT((p - exact).norm(), 2e-3) << k;
+    EXPECT_LT((p - exact).norm(), 1e-3) << k;
     const double r0 = std::hypot(p0.x() - c.x(), p0.y() - c.y());
     const double r1 = std::hypot(p.x() - c.x(), p.y() - c.y());
     const double growth = std::sqrt(r0 * r0 + (T / dt) * (s * dt) * (s * dt)) - r0;

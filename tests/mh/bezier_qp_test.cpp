@@ -17,7 +17,7 @@ using V3 = Eigen::Vector3d;
 using Box3 = AlignedBox<double, 3>;
 
 // ∫₀ᵀ |f⁽ᵈ⁾|² by composite Simpson on 2000 intervals (exact enough for polynomials of degree <= 24).
-double numeric_energy(const BezierCurve<double, 1>& c, unsigned d) {
+double numeric_energy(const BezierCurve<double, 2>& c, unsigned d) {
   const int m = 2000;
   const double T = c.duration(), h = T / m;
   double s = 0;
@@ -35,10 +35,13 @@ TEST(BezierGram, MatchesNumericalIntegration) {
     for (int d = 1; d <= 4; ++d)
       for (int rep = 0; rep < 5; ++rep) {
         const double T = rng.uniform(0.1, 3.0);
-        BezierCurve<double, 1>::ControlPoints P(1, n + 1);
+        BezierCurve<double, 2>::ControlPoints P(2, n + 1);  // second axis zero (1-D curves are not supported)
         Eigen::VectorXd p(n + 1);
-        for (int j = 0; j <= n; ++j) P(0, j) = p[j] = rng.uniform(-2, 2);
-        const BezierCurve<double, 1> c(T, P);
+        for (int j = 0; j <= n; ++j) {
+          P(0, j) = p[j] = rng.uniform(-2, 2);
+          P(1, j) = 0.0;
+        }
+        const BezierCurve<double, 2> c(T, P);
         const double closed = std::pow(T, 1 - 2 * d) * p.dot(derivative_energy_matrix(n, d) * p);
         const double numeric = numeric_energy(c, static_cast<unsigned>(d));
         EXPECT_NEAR(closed, numeric, 1e-7 * std::max(1.0, std::abs(numeric))) << "n=" << n << " d=" << d;

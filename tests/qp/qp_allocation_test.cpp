@@ -95,6 +95,29 @@ TEST(QpAllocation, SafetyFilterShapeAllocatesNothingAfterWarmUp) {
   EXPECT_EQ(optimal, 50);
 }
 
+TEST(QpAllocation, SafetyFilterWithChangingHessianAllocatesNothing) {
+  // A new H every solve (per-axis weights): the n = 3 refactorisation is allocation-free too.
+  Rng rng = Rng(43).stream("qp_alloc_sh_h");
+  std::vector<Problem> problems;
+  for (int i = 0; i < 20; ++i) {
+    Problem p = halfspace_problem(rng, 40);
+    for (int k = 0; k < 3; ++k) p.H(k, k) = rng.uniform(0.5, 4.0);
+    problems.push_back(p);
+  }
+  DualActiveSetSolver das;
+  Result out;
+  das.solve_into(problems.back(), Options{}, out);
+  int optimal = 0;
+  const long n = allocations_during([&] {
+    for (const Problem& p : problems) {
+      das.solve_into(p, Options{}, out);
+      optimal += out.status == Status::Optimal;
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_EQ(optimal, 20);
+}
+
 TEST(QpAllocation, SplineShapeAllocatesNothingAfterWarmUp) {
   Rng rng = Rng(42).stream("qp_alloc_spline");
   const Problem a = spline_problem(rng), b = spline_problem(rng);

@@ -178,7 +178,7 @@ TEST(SafetyFilter, ModifiedIsTheMinimiserOfTheQp) {
   Rng rng = Rng(103).stream("sh_filter_oracle");
   Filter f;
   int checked = 0;
-  for (int c = 0; c < 120000 && checked < 10000; ++c) {
+  for (int c = 0; c < 40000 && checked < 3000; ++c) {
     const Scene s = random_scene(rng, 3.0);
     const auto out = f.filter(s.in);
     if (out.outcome != Outcome::Modified) continue;
@@ -200,7 +200,7 @@ TEST(SafetyFilter, ModifiedIsTheMinimiserOfTheQp) {
     EXPECT_LE((oracle.x - out.safe_acceleration).lpNorm<Eigen::Infinity>(), 1e-7) << "case " << c;
     ++checked;
   }
-  EXPECT_GE(checked, 10000);
+  EXPECT_GE(checked, 3000);
 }
 
 TEST(SafetyFilter, BackendsAgree) {

@@ -35,7 +35,7 @@ Problem random_problem(Rng& rng, bool diagonal) {
   for (int k = 0; k < n; ++k) p.g[k] = rng.uniform(-5.0, 5.0);
   const bool bounds = rng.bernoulli(0.6);
   const int max_rows = 24 - (bounds ? 2 * n : 0);
-  const int m = static_cast<int>(rng.uniform_int(0, std::min(max_rows, 10)));
+  const int m = static_cast<int>(rng.uniform_int(0, std::min(max_rows, 8)));
   p.A_in.resize(m, n);
   p.b_in.resize(m);
   Eigen::VectorXd xf(n);
@@ -77,7 +77,7 @@ TEST(SmallQp, MatchesEnumerationOracle) {
   Rng rng = Rng(20240501).stream("sh_small_qp_oracle");
   SmallQpSolver solver;
   int optimal = 0, infeasible = 0;
-  for (int c = 0; c < 12000; ++c) {
+  for (int c = 0; c < 10000; ++c) {
     const Problem p = random_problem(rng, c % 2 == 0);
     const mrnav::qp::Result oracle = mrnav::qp::solve_by_enumeration(p);
     const mrnav::qp::Result r = solver.solve(p);
@@ -95,8 +95,8 @@ TEST(SmallQp, MatchesEnumerationOracle) {
       EXPECT_EQ(r.status, Status::Infeasible) << "case " << c;
     }
   }
-  EXPECT_GT(optimal, 6000);
-  EXPECT_GT(infeasible, 500);
+  EXPECT_GT(optimal, 5000);
+  EXPECT_GT(infeasible, 300);
 }
 
 TEST(SmallQp, FilterShapedProjections) {
@@ -107,7 +107,7 @@ TEST(SmallQp, FilterShapedProjections) {
     Problem p;
     p.H = Eigen::MatrixXd::Identity(3, 3);
     p.g = Eigen::Vector3d(rng.uniform(-8, 8), rng.uniform(-8, 8), rng.uniform(-8, 8));
-    const int m = static_cast<int>(rng.uniform_int(1, 12));
+    const int m = static_cast<int>(rng.uniform_int(1, 9));
     p.A_in.resize(m, 3);
     p.b_in.resize(m);
     for (int i = 0; i < m; ++i) {

@@ -59,7 +59,7 @@ TEST(Determinism, DifferentSeedsGiveDifferentLogs) {
 // test in the Release build and in the Debug ASan+UBSan build). If a change alters the simulated
 // behaviour on purpose, update the value and say so in the commit message.
 TEST(Determinism, GoldenHash) {
-  EXPECT_EQ(run_hash(kScenario), "70c44bc3fc69af62");
+  EXPECT_EQ(run_hash(kScenario), "ed5d9a211f976ddb");
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {

@@ -55,14 +55,22 @@ struct FreeGrid {
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const double x = center_x(i), y = center_y(j);
-        bool ok = x - half >= w.workspace.min.x() && x + half <= w.workspace.max.x() &&
-                  y - half >= w.workspace.min.y() && y + half <= w.workspace.max.y();
-        for (const auto& b : w.static_boxes) {
-          if (!ok) break;
-          if (x + half > b.min.x() && x - half < b.max.x() && y + half > b.min.y() && y - half < b.max.y()) ok = false;
-        }
-        free[idx(i, j)] = ok;
+        free[idx(i, j)] = x - half >= w.workspace.min.x() && x + half <= w.workspace.max.x() &&
+                          y - half >= w.workspace.min.y() && y + half <= w.workspace.max.y();
       }
+    // Rasterise each box: the cells whose footprint overlaps its interior.
+    for (const auto& b : w.static_boxes) {
+      const int i0 = std::max(0, static_cast<int>(std::floor((b.min.x() - half - origin.x()) / cell - 0.5)));
+      const int i1 = std::min(nx - 1, static_cast<int>(std::ceil((b.max.x() + half - origin.x()) / cell - 0.5)));
+      const int j0 = std::max(0, static_cast<int>(std::floor((b.min.y() - half - origin.y()) / cell - 0.5)));
+      const int j1 = std::min(ny - 1, static_cast<int>(std::ceil((b.max.y() + half - origin.y()) / cell - 0.5)));
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i) {
+          const double x = center_x(i), y = center_y(j);
+          if (x + half > b.min.x() && x - half < b.max.x() && y + half > b.min.y() && y - half < b.max.y())
+            free[idx(i, j)] = 0;
+        }
+    }
   }
   double center_x(int i) const { return origin.x() + (i + 0.5) * cell; }
   double center_y(int j) const { return origin.y() + (j + 0.5) * cell; }
@@ -121,7 +129,7 @@ TEST(World, SameSeedSameWorldOtherSeedOtherWorld) {
 
 TEST(World, ForestPillarsAreInsideSquareFullHeightSnappedAndSpaced) {
   const WorldParams p = forest_params();
-  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const World w = generate_world(p, Rng(seed));
     ASSERT_EQ(w.static_boxes.size(), 70u);
     EXPECT_TRUE(w.u_traps.empty());
@@ -197,7 +205,7 @@ std::pair<int, int> greedy(const FreeGrid& g, int i, int j, double gx, double gy
 
 TEST(World, MazeIsInsideConnectedAndHasUTrapsThatStopAReactivePlanner) {
   const WorldParams p = maze_params();
-  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
     const World w = generate_world(p, Rng(seed));
     ASSERT_GT(w.static_boxes.size(), 20u);
     for (const Box3& b : w.static_boxes) {

@@ -118,12 +118,15 @@ class TrajectoryOptimizer {
     qp::Options opt;
     opt.feasibility_tol = params_.qp_feasibility_tol;
     opt.max_iterations = params_.qp_max_iterations;
-    const int attempts = params_.max_duration_rescales + 1;
-    double scale = 1.0;
-    for (int a = 0; a <= attempts; ++a) {
-      const bool soft = a == attempts;
-      if (soft && !params_.soft_retry) break;
-      if (!soft) scale = std::pow(params_.duration_rescale_factor, a);
+    // Hard at the search's durations, hard with longer ones, then soft at the search's durations
+    // and soft with the longest (longer durations move the control points fixed by the initial
+    // state further along the current velocity, so they are not always easier).
+    const int hard_attempts = params_.max_duration_rescales + 1;
+    const int attempts = hard_attempts + (params_.soft_retry ? (params_.max_duration_rescales > 0 ? 2 : 1) : 0);
+    for (int a = 0; a < attempts; ++a) {
+      const bool soft = a >= hard_attempts;
+      const int rescale = soft ? (a == hard_attempts ? 0 : params_.max_duration_rescales) : a;
+      const double scale = std::pow(params_.duration_rescale_factor, rescale);
       build(rq, static_cast<T>(scale), soft, stats);
       solver.solve_into(problem_, opt, result_);
       ++stats.solves;
@@ -133,7 +136,7 @@ class TrajectoryOptimizer {
       if (result_.status == qp::Status::Optimal) {
         stats.status = Status::Ok;
         stats.soft_used = soft;
-        stats.rescales = soft ? attempts - 1 : a;
+        stats.rescales = rescale;
         stats.duration_scale = scale;
         stats.objective = result_.objective;
         stats.max_violation = result_.max_violation;
@@ -184,6 +187,10 @@ class TrajectoryOptimizer {
   };
 
   int cp_index(int piece, int j) const { return piece * C_ + j; }
+  /// The plane in coordinates relative to `origin` (the QP's frame).
+  static Hyperplane<T, DIM> local(const Hyperplane<T, DIM>& h, const Vector& origin) {
+    return Hyperplane<T, DIM>(h.normal, h.offset + h.normal.dot(origin));
+  }
 
   // ---- the affine map from the variables to the control points (same for every axis) ----
   void build_map(const OptimizationRequest<T, DIM>& rq, const std::vector<double>& durations) {
@@ -280,29 +287,41 @@ class TrajectoryOptimizer {
     build_map(rq, durations_);
     const Vector origin = rq.position;
 
-    // Corridors: segment box grown by the margin, within the bounds; piece 0's contains its
-    // fixed control points (the current state may leave the bounds or the corridor).
+    // Corridors (local coordinates): the segment's box grown by the margin, within the bounds;
+    // they bound the piece's variable control points. The hull of piece 0 also holds its fixed
+    // control points (the current state may leave the bounds): hulls_ adds them, and obstacles
+    // are selected against the hulls.
     corridors_.resize(static_cast<std::size_t>(L_));
+    hulls_.resize(static_cast<std::size_t>(L_));
+    stats.fixed_row_violations = 0;
+    const Box local_bounds(rq.position_bounds.min - origin, rq.position_bounds.max - origin);
     for (int i = 0; i < L_; ++i) {
       const auto& s = rq.segments[static_cast<std::size_t>(i)];
       Box c(s.from.cwiseMin(s.to) - origin, s.from.cwiseMax(s.to) - origin);
       c = c.inflated(static_cast<T>(params_.corridor_margin_m));
-      const Box b(rq.position_bounds.min - origin, rq.position_bounds.max - origin);
-      c.min = c.min.cwiseMax(b.min);
-      c.max = c.max.cwiseMin(b.max);
-      if (i == 0)
+      c.min = c.min.cwiseMax(local_bounds.min);
+      c.max = c.max.cwiseMin(local_bounds.max);
+      // An empty intersection (a segment outside the bounds) degenerates to the bounds' nearest face.
+      for (unsigned k = 0; k < DIM; ++k)
+        if (c.min[k] > c.max[k]) c.min[k] = c.max[k] = std::clamp(c.min[k], local_bounds.min[k], local_bounds.max[k]);
+      Box hull = c;
+      if (i == 0) {
         for (int j = 0; j < 3; ++j) {
           Vector f;
           for (unsigned k = 0; k < DIM; ++k) f[k] = static_cast<T>(fixed_values_(j, k));
-          c.extend(f);
+          if (!local_bounds.inflated(static_cast<T>(params_.qp_feasibility_tol)).contains(f)) ++stats.fixed_row_violations;
+          hull.extend(f);
         }
-      // An empty intersection (a segment outside the bounds) degenerates to the segment's box.
-      for (unsigned k = 0; k < DIM; ++k)
-        if (c.min[k] > c.max[k]) {
-          c.min[k] = std::min(s.from[k], s.to[k]) - origin[k];
-          c.max[k] = std::max(s.from[k], s.to[k]) - origin[k];
-        }
+        // Room for the robot's momentum: piece 0's variable points may go where its fixed ones
+        // are (within the bounds).
+        c = hull;
+        c.min = c.min.cwiseMax(local_bounds.min);
+        c.max = c.max.cwiseMin(local_bounds.max);
+        for (unsigned k = 0; k < DIM; ++k)
+          if (c.min[k] > c.max[k]) c.min[k] = c.max[k] = std::clamp(c.min[k], local_bounds.min[k], local_bounds.max[k]);
+      }
       corridors_[static_cast<std::size_t>(i)] = c;
+      hulls_[static_cast<std::size_t>(i)] = hull;
     }
 
     // Obstacle planes: each obstacle the piece's segment avoided that can reach its corridor.
@@ -310,19 +329,21 @@ class TrajectoryOptimizer {
     const Box shape(-rq.half_extents, rq.half_extents);
     for (int i = 0; i < L_; ++i) {
       const auto& s = rq.segments[static_cast<std::size_t>(i)];
-      const Box reach = corridors_[static_cast<std::size_t>(i)].translated(origin).inflated(rq.half_extents);
+      const Box reach = hulls_[static_cast<std::size_t>(i)].translated(origin).inflated(rq.half_extents);
       const Box swept = swept_box<T, DIM>(shape, s.from, s.to);
       for (std::uint32_t o = 0; o < rq.obstacles.size; ++o) {
         const auto& ob = rq.obstacles[o];
         if (!boxes_touch(reach, ob.box)) continue;
         if (std::binary_search(s.hits.begin(), s.hits.end(), o)) continue;  // not avoided: no rows
-        const auto sep = separating_hyperplane<T, DIM>(swept, ob.box);
+        const auto sep = separating_hyperplane_with_margin<T, DIM>(swept, ob.box);
         if (!sep) continue;  // cannot happen for an avoided obstacle (gap > kContactTolerance)
-        // In local coordinates, for the robot's centre.
-        Hyperplane<T, DIM> h = sep->shifted_for_box(rq.half_extents);
-        h.offset += h.normal.dot(origin);
+        Hyperplane<T, DIM> plane = sep->plane;
+        // On the obstacle: n·x + d >= 0 on the obstacle's box, touching it.
+        if (params_.plane_at_obstacle) plane.offset -= sep->margin;
+        // For the robot's centre (world coordinates; local() moves it to the QP's frame).
+        const Hyperplane<T, DIM> h = plane.shifted_for_box(rq.half_extents);
         // Redundant when the whole corridor is on the own side.
-        if (h.max_signed_distance(corridors_[static_cast<std::size_t>(i)]) <= T(0)) continue;
+        if (local(h, origin).max_signed_distance(hulls_[static_cast<std::size_t>(i)]) <= T(0)) continue;
         PiecePlane<T, DIM> pp;
         pp.piece = i;
         pp.obstacle = o;
@@ -356,6 +377,7 @@ class TrajectoryOptimizer {
     }
     QM_.noalias() = Qcp_ * M_;
     H1_.noalias() = M_.transpose() * QM_;
+    H1_ = (H1_ + H1_.transpose()).eval() * 0.5;  // exactly symmetric (GEMM rounding is not)
     problem_.H.setZero(N, N);
     problem_.g.setZero(N);
     for (unsigned k = 0; k < DIM; ++k) {
@@ -406,7 +428,6 @@ class TrajectoryOptimizer {
 
     // ---- inequality rows and bounds ----
     rows_.clear();
-    stats.fixed_row_violations = 0;
     problem_.lb.setConstant(N, -std::numeric_limits<double>::infinity());
     problem_.ub.setConstant(N, std::numeric_limits<double>::infinity());
     for (int g = 0; g < groups_; ++g) problem_.lb[DIM * V_ + g] = 0.0;
@@ -464,7 +485,7 @@ class TrajectoryOptimizer {
       for (int j = 0; j < C_; ++j) {
         const int js[1] = {j};
         const double ws[1] = {1.0};
-        const double b = -static_cast<double>(pp.plane.offset);
+        const double b = -static_cast<double>(local(pp.plane, origin).offset);
         if (!functional(pp.piece, js, ws)) {
           if (functional_value(pp.plane.normal) > b + tol) ++stats.fixed_row_violations;
           continue;
@@ -539,7 +560,7 @@ class TrajectoryOptimizer {
   double fconst_[DIM] = {};
   std::vector<char> fixed_;
   std::vector<double> durations_;
-  std::vector<Box> corridors_;
+  std::vector<Box> corridors_, hulls_;
   std::vector<PiecePlane<T, DIM>> planes_, accepted_planes_;
   RowBuffer rows_, eq_;
   qp::Problem problem_;

@@ -36,10 +36,11 @@ bool goal_is_safe(const VectorDIM<T, DIM>& p, const VectorDIM<T, DIM>& half_exte
   return true;
 }
 
-/// Selects the goal on `desired` (time since its start): t* = min(desired_time + lookahead,
-/// duration); if the robot is not safe at desired(t*), the times t* - k·step and t* + k·step
-/// (k = 1, 2, ...) are tried alternately within [max(desired_time, 0), duration]. Ok, NoPath (no
-/// safe point in that range) or InvalidInput (empty trajectory, non-finite time, step <= 0).
+/// Selects the goal on `desired` (time since its start): t* = min(max(desired_time, 0) +
+/// lookahead, duration); if the robot is not safe at desired(t*), the times t* - k·step and
+/// t* + k·step (k = 1, 2, ...) are tried alternately within [0, duration] (earlier than now too:
+/// a robot that lags behind its desired trajectory, or is stuck, gets a goal inside its region).
+/// Ok, NoPath (no safe point) or InvalidInput (empty trajectory, non-finite time, step <= 0).
 template <typename T, unsigned DIM>
 GoalSelection<T, DIM> select_goal(const PiecewiseCurve<T, DIM>& desired, T desired_time, T lookahead_s, T step_s,
                                   const VectorDIM<T, DIM>& half_extents, const AlignedBox<T, DIM>& position_bounds,
@@ -50,8 +51,9 @@ GoalSelection<T, DIM> select_goal(const PiecewiseCurve<T, DIM>& desired, T desir
     return g;
   }
   const T end = desired.duration();
-  const T lo = std::clamp(desired_time, T(0), end);
-  const T target = std::min(lo + lookahead_s, end);
+  const T now = std::clamp(desired_time, T(0), end);
+  const T target = std::min(now + lookahead_s, end);
+  const T lo = T(0);
   auto accept = [&](T t) {
     const VectorDIM<T, DIM> p = desired.eval(t);
     ++g.candidates;

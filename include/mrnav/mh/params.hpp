@@ -73,6 +73,8 @@ struct MediumHorizonParams {
   int max_expansions = 3000;                 ///< search budget (the time budget, as an expansion count), >= 1
   bool planar_if_extruded = true;            ///< search without vertical moves when every obstacle spans the workspace's height (DIM 3)
   double max_collision_probability = 0.999;  ///< a path whose collision probability exceeds this is a failure, in [0, 1]
+  bool partial_paths = true;                 ///< when the goal is not reached within the budget, fly the best partial path (if it gets closer by min_progress_m)
+  double min_progress_m = 0.5;               ///< a partial path must end this much closer to the goal than the start [m], >= 0
 
   // ---- trajectory optimisation ----
   int degree = 7;                     ///< Bézier degree of every piece, in [4, 12]
@@ -89,6 +91,7 @@ struct MediumHorizonParams {
   double max_velocity_mps = 1.7;      ///< velocity limit (per axis or norm, see limit_mode) [m/s], > 0
   double max_acceleration_mps2 = 2.0; ///< acceleration limit (per axis or norm) [m/s²], > 0
   double corridor_margin_m = 1.0;     ///< each piece stays in its segment's box grown by this; obstacles outside get no rows [m], > 0 (inf: no corridor)
+  bool plane_at_obstacle = true;      ///< move each separating plane (same normal) from the max-margin bisector onto the obstacle's box: the trajectory gets the whole gap
   bool eliminate_equalities = true;   ///< substitute initial-state and continuity equalities (free control points only) instead of passing them to the QP
   bool soft_retry = true;             ///< when the hard QP fails, retry with slack on the obstacle rows
   double soft_weight = 1e4;           ///< weight of the squared slack of each (piece, obstacle) row group, > 0
@@ -111,6 +114,8 @@ struct MediumHorizonParams {
     v.field("max_expansions", max_expansions, "search budget (expansions)", range::at_least(1));
     v.field("planar_if_extruded", planar_if_extruded, "no vertical moves when every obstacle spans the workspace height");
     v.field("max_collision_probability", max_collision_probability, "paths with a larger collision probability fail", range::probability());
+    v.field("partial_paths", partial_paths, "fly the best partial path when the goal is not reached within the budget");
+    v.field("min_progress_m", min_progress_m, "a partial path must end this much closer to the goal [m]", range::non_negative());
     v.field("degree", degree, "Bézier degree of every piece", range::in(4, 12));
     v.field("min_pieces", min_pieces, "split the longest segments until there are this many pieces", range::at_least(1));
     v.field("max_pieces", max_pieces, "at most this many pieces (the path is truncated)", range::at_least(1));
@@ -125,6 +130,7 @@ struct MediumHorizonParams {
     v.field("max_velocity_mps", max_velocity_mps, "velocity limit [m/s]", range::positive());
     v.field("max_acceleration_mps2", max_acceleration_mps2, "acceleration limit [m/s²]", range::positive());
     v.field("corridor_margin_m", corridor_margin_m, "pieces stay within their segment's box grown by this [m]", range::positive());
+    v.field("plane_at_obstacle", plane_at_obstacle, "move each obstacle plane from the bisector onto the obstacle (whole gap usable)");
     v.field("eliminate_equalities", eliminate_equalities, "substitute the equalities instead of passing them to the QP");
     v.field("soft_retry", soft_retry, "retry with slack on the obstacle rows when the hard QP fails");
     v.field("soft_weight", soft_weight, "weight of the squared slack per (piece, obstacle)", range::positive());

@@ -56,6 +56,8 @@ struct SearchStats {
   bool planar = false;     ///< searched without vertical moves
   int raw_segments = 0;    ///< segments after merging, before splitting / truncation
   bool truncated = false;  ///< more than max_pieces segments: the plan ends before the goal
+  bool partial = false;    ///< the goal was not reached (status says why); the plan follows the best partial path
+  Status search_status = Status::Skipped;  ///< the A*'s own outcome (IterationLimit / NoPath when partial)
 };
 
 template <typename T, unsigned DIM>
@@ -168,7 +170,7 @@ class MediumHorizonPlanner {
     rq.position_bounds = bounds;
     rq.segments = View<PathSegment<T, DIM>>(out.path);
     rq.obstacles = obstacles;
-    rq.stop_at_end = out.goal_selection.at_end && !out.search.truncated;
+    rq.stop_at_end = (out.goal_selection.at_end && !out.search.truncated) || out.search.partial;
     const Status os = optimizer_.optimize(rq, *solver_, out.reference, out.optimization, observer_);
     end(Stage::Optimize, os);
     if (os != Status::Ok) {
@@ -275,13 +277,21 @@ class MediumHorizonPlanner {
     rq.speed = st.speed;
     rq.planar = st.planar;
     rq.max_expansions = params_.max_expansions;
+    rq.partial = params_.partial_paths;
+    rq.max_collision_probability = static_cast<T>(params_.max_collision_probability);
     evaluator_.reset(obstacles, in.half_extents);
     search_.search(rq, evaluator_, result_);
-    st.status = result_.status;
+    st.status = st.search_status = result_.status;
     st.expansions = result_.expansions;
     st.generated = result_.generated;
     st.cost = result_.cost;
-    if (result_.status != Status::Ok) return result_.status;
+    if (result_.status != Status::Ok) {
+      // A partial path only when it makes progress.
+      if (!result_.partial || !(static_cast<double>(distance) - result_.partial_distance_to_goal >= params_.min_progress_m))
+        return result_.status;
+      st.partial = true;
+      st.status = Status::Ok;
+    }
     if (result_.cost.collision_probability() > static_cast<T>(params_.max_collision_probability)) {
       st.status = Status::NoPath;
       return Status::NoPath;

@@ -138,6 +138,11 @@ struct SearchRequest {
   bool planar = false;        ///< DIM 3: no moves along the last axis
   int max_expansions = 1000;  ///< budget, >= 1
   T time_resolution_s = T(0.1);  ///< time bucket of the state key when the evaluator is time dependent [s]
+  bool partial = false;       ///< on failure, also return the path to the best expanded node (see SearchResult::partial)
+  /// Nodes whose collision probability (SearchCost::collision_probability) exceeds this are
+  /// dropped: probabilities never decrease along a path, so none of their descendants could be
+  /// accepted either. 1 keeps every node.
+  T max_collision_probability = T(1);
 };
 
 template <typename T, unsigned DIM>
@@ -147,6 +152,11 @@ struct SearchResult {
   std::vector<SearchWaypoint<T, DIM>> waypoints;  ///< start first, goal last (Ok)
   std::size_t expansions = 0;
   std::size_t generated = 0;
+  /// Failed searches with SearchRequest::partial: `waypoints` / `cost` hold the path to the
+  /// expanded node that is best by (probability and violation terms, distance to the goal,
+  /// cost) — the farthest safe progress towards the goal. Empty when that node is the start.
+  bool partial = false;
+  double partial_distance_to_goal = 0;  ///< of the partial path's end [m]
 };
 
 /// A* over (cell, direction[, time]) with FORWARD / REACHGOAL moves. Scratch (nodes, heap, hash
@@ -166,6 +176,8 @@ class SpatioTemporalSearch {
     out.expansions = 0;
     out.generated = 0;
     out.cost = SearchCost<T>{};
+    out.partial = false;
+    out.partial_distance_to_goal = 0;
     if (!(rq.step > T(0)) || !(rq.speed > T(0)) || rq.max_expansions < 1 || !rq.start.allFinite() ||
         !rq.goal.allFinite() || rq.bounds.is_empty()) {
       return out.status = Status::InvalidInput;
@@ -175,7 +187,11 @@ class SpatioTemporalSearch {
     time_dependent_ = evaluator.time_dependent();
     time_resolution_ = rq.time_resolution_s > T(0) ? rq.time_resolution_s : T(0.1);
     const std::size_t max_nodes = static_cast<std::size_t>(rq.max_expansions) * (dirs_.size() + 1) + 2;
-    prepare_table(max_nodes);
+    // Distinct keys: at most the lattice's states (cells reachable x directions) unless time is in the key.
+    std::size_t states = dirs_.size() + 1;
+    for (unsigned k = 0; k < DIM; ++k)
+      if (!(rq.planar && DIM == 3 && k == DIM - 1)) states = std::min<std::size_t>(states * span_[k], max_nodes);
+    prepare_table(time_dependent_ ? max_nodes : std::min(max_nodes, states));
     nodes_.clear();
     heap_.clear();
     const T inv_speed = T(1) / rq.speed;
@@ -191,6 +207,8 @@ class SpatioTemporalSearch {
     table_insert(root.key, 0);
     push(0, rq);
     std::int32_t best_goal = -1;
+    std::int32_t best_partial = -1;
+    SearchCost<T> best_partial_key;
     Status status = Status::NoPath;
 
     while (!heap_.empty()) {
@@ -218,6 +236,17 @@ class SpatioTemporalSearch {
       const SearchCost<T> g = n.g;
       const std::uint32_t annotation = n.annotation;
       const Vector p = position(cell);
+      if (rq.partial) {
+        // Ranking of partial paths: probability / violation terms, then distance to the goal.
+        SearchCost<T> key = g;
+        key.distance_nm = to_nanometres(static_cast<double>((rq.goal - p).norm()));
+        key.duration_ns = g.distance_nm;
+        key.rotations = g.rotations;
+        if (best_partial < 0 || key < best_partial_key) {
+          best_partial = id;
+          best_partial_key = key;
+        }
+      }
 
       // REACHGOAL
       {
@@ -231,7 +260,8 @@ class SpatioTemporalSearch {
         if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) {
           SearchSegment<T, DIM> s{p, rq.goal, time, time + len * inv_speed};
           const std::uint32_t a = evaluator.extend(annotation, s, c);
-          if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) {
+          if ((best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) &&
+              !(c.collision_probability() > rq.max_collision_probability)) {
             Node gn;
             gn.cell = cell;
             gn.dir = -1;
@@ -268,6 +298,7 @@ class SpatioTemporalSearch {
         if (nodes_.size() >= max_nodes) continue;
         SearchSegment<T, DIM> s{p, np, time, t1};
         const std::uint32_t a = evaluator.extend(annotation, s, c);
+        if (c.collision_probability() > rq.max_collision_probability) continue;
         if (existing >= 0 && nodes_[static_cast<std::size_t>(existing)].g <= c) continue;
         Node child;
         child.cell = nc;
@@ -287,9 +318,15 @@ class SpatioTemporalSearch {
     }
 
     out.status = status;
-    if (status != Status::Ok) return status;
-    out.cost = nodes_[static_cast<std::size_t>(best_goal)].g;
-    for (std::int32_t id = best_goal; id >= 0; id = nodes_[static_cast<std::size_t>(id)].parent) {
+    std::int32_t last = best_goal;
+    if (status != Status::Ok) {
+      if (!rq.partial || best_partial <= 0) return status;  // node 0 is the start: no progress
+      out.partial = true;
+      out.partial_distance_to_goal = best_partial_key.distance_m();
+      last = best_partial;
+    }
+    out.cost = nodes_[static_cast<std::size_t>(last)].g;
+    for (std::int32_t id = last; id >= 0; id = nodes_[static_cast<std::size_t>(id)].parent) {
       const Node& n = nodes_[static_cast<std::size_t>(id)];
       SearchWaypoint<T, DIM> w;
       w.position = n.action == SearchAction::ReachGoal ? rq.goal : position(n.cell);

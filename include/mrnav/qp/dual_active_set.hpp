@@ -16,8 +16,11 @@ namespace mrnav::qp {
 /// The equalities are eliminated first and the reduced Hessian whitened (EqualityReduction), so
 /// the method runs on min ½|z|² + cᵀz s.t. D z <= e, where D's rows (A_in rows and finite bounds
 /// mapped to z) are formed lazily, one per added constraint: an iteration costs O(m n + n²) with
-/// m rows. J = L⁻ᵀQ is then just the orthogonal Q of the active normals, updated with Givens
-/// rotations, with R upper triangular (J ᵀ N_active = [R; 0]).
+/// m rows, or O(nnz + n²) when A_in is large and sparse (at most 20 % non-zeros, then it is
+/// copied into compressed rows once per solve, as for the spline QP). With H = I, Goldfarb and
+/// Idnani's J = L⁻ᵀQ is just an orthogonal Q with Jᵀ N_active = [R; 0], R upper triangular:
+/// adding a constraint applies one Householder reflection to the trailing columns of J, dropping
+/// one restores R with Givens rotations. Bounds are ordinary rows (e_jᵀx <= ub_j, -e_jᵀx <= -lb_j).
 ///
 /// Cost and caching: the factorisation of (H, A_eq) is cached and reused when the next problem
 /// has a bit-identical H and A_eq (MH re-plans that change only g, right-hand sides, A_in rows
@@ -49,6 +52,7 @@ class DualActiveSetSolver final : public Solver {
   int most_violated(const Problem& p, double add_tol, double& violation);
   void add_active(int k, double e);   // uses dvec_ (J'n_p), rotates it and J
   void drop_active(int l);            // removes active slot l, restores R, rotates J
+  void build_sparse_rows(const Problem& p);
   bool certify_infeasible(const Eigen::Ref<const Eigen::VectorXd>& r, double e_p, double thr);
 
   EqualityReduction reduction_;
@@ -58,6 +62,10 @@ class DualActiveSetSolver final : public Solver {
   Eigen::MatrixXd J_, R_, N_act_;
   std::vector<int> active_;
   std::vector<char> is_active_;
+  // A_in in compressed rows, when it is large and sparse (build_sparse_rows()).
+  bool sparse_rows_ = false;
+  std::vector<int> row_start_, row_cols_, row_fill_, triplet_rows_, triplet_cols_;
+  std::vector<double> row_values_, triplet_values_;
 };
 
 }  // namespace mrnav::qp

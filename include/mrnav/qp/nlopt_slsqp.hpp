@@ -33,11 +33,12 @@ struct NloptSlsqpSettings {
 /// Numerical is returned if that fails too. Iterations count objective evaluations (both phases);
 /// Options::max_iterations is NLopt's maxeval per run.
 ///
-/// Polish: SLSQP's point is only accurate to ~1e-8 in z (its least-squares subproblem), which T
-/// amplifies when NᵀHN is ill-conditioned (3e-6 in x was seen at cond 3e5). So an Optimal point is
-/// polished: the equality-constrained QP on the rows active at SLSQP's point is solved exactly and
-/// replaces it if it is feasible, its multipliers are >= 0 and its objective is no worse (this is
-/// also a KKT check of SLSQP's active set). Otherwise SLSQP's point is kept.
+/// Polish: SLSQP may stop with z off by ~1e-6 (a row it should touch left at slack 4e-6 was
+/// seen), which T amplifies when NᵀHN is ill-conditioned. So an Optimal point is polished: the
+/// rows within a slack tolerance (1e-9 ... 1e-3) of SLSQP's point are taken as active, the
+/// equality-constrained QP on them is solved exactly, and the first such point that is feasible
+/// with multipliers >= 0 (a KKT point: the optimum) replaces SLSQP's if no worse. Otherwise
+/// SLSQP's point is kept.
 ///
 /// Allocation: NLopt allocates its SLSQP workspace inside every optimize() call, and this
 /// class re-creates the nlopt::opt objects when the reduced size or the row count changes; this

@@ -36,7 +36,7 @@ struct SafetyFilterParams {
   double control_period_s = 0.005;    ///< Δt of the filter loop (zero-order hold) [s], > 0
   double max_speed_mps = 3.0;         ///< v_max, for the sampled-data inflation [m/s], >= 0
   double sampled_data_factor = 2.0;   ///< D_s = δ + factor · v_max · Δt (2: two agents at v_max), >= 0
-  double teammate_slack_weight = 1e4; ///< ρ: penalty ρσ² on each softened teammate row [(s²/m)²·…], > 0
+  double teammate_slack_weight = 1e4; ///< ρ: penalty ½ρσ² per softened teammate row against ½|u − u_des|² (σ in m/s², ρ dimensionless), > 0
   int max_static_boxes = 16;          ///< K: at most this many static boxes (the nearest) get a row, >= 0
   double static_influence_margin_m = 1.5;  ///< extra radius beyond the stopping distance for static boxes [m], >= 0 (1.5: a box entering at 3 m/s has a nearly inactive row)
   double min_obstacle_alpha_fraction = 0.25;  ///< floor of α − ā_o, as a fraction of α, in an obstacle's barrier, in (0, 1]

@@ -1,0 +1,266 @@
+// MH planner speed (issue 6 item 5, DESIGN §7): the spline QP on recorded forest and maze
+// instances with the NLopt SLSQP baseline (equality-eliminated, whitened) and the Goldfarb–Idnani
+// dual active-set solver; the same for the QPs re-built from recorded plan inputs; and whole plans
+// (goal + search + QP) on the recorded plan inputs, with per-stage medians. Medians and p99 over
+// instances are reported as counters (per solve / per plan), Google Benchmark's time is per pass
+// over the whole set. Samples are thread CPU time (CLOCK_THREAD_CPUTIME_ID), so that other
+// processes on the machine do not inflate the tail; the wall-clock figures of Google Benchmark's
+// own columns include that noise. Data: benchmarks/data/mh_{qp,plan}_{forest,maze}.txt (MRNAV_MH_DATA_DIR
+// overrides the directory); regenerate with
+//   MRNAV_MH_RECORD_DIR=benchmarks/data build/bin/mrnav_test_mh --gtest_filter='*ClosedLoop*'
+#include <algorithm>
+#include <cstdlib>
+#include <ctime>
+#include <memory>
+#include <new>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "mrnav/mh/planner.hpp"
+#include "mrnav/mh/recording.hpp"
+#include "mrnav/qp/dual_active_set.hpp"
+#include "mrnav/qp/nlopt_slsqp.hpp"
+
+// Heap allocations, counted to show what the planner allocates after warm-up.
+static std::size_t g_allocations = 0;
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+using namespace mrnav;
+
+// Thread CPU time [µs].
+double cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+std::string data_dir() {
+  const char* d = std::getenv("MRNAV_MH_DATA_DIR");
+  return d ? std::string(d) : std::string(MRNAV_SOURCE_DIR) + "/benchmarks/data";
+}
+
+const std::vector<mh::RecordedQp>& qps(const std::string& set) {
+  static std::vector<mh::RecordedQp> forest, maze;
+  static bool loaded = false;
+  if (!loaded) {
+    loaded = true;
+    try {
+      forest = mh::read_qp_instances(data_dir() + "/mh_qp_forest.txt");
+      maze = mh::read_qp_instances(data_dir() + "/mh_qp_maze.txt");
+    } catch (const std::exception&) {
+    }
+  }
+  return set == "forest" ? forest : maze;
+}
+
+const std::vector<mh::RecordedPlanInput>& plans(const std::string& set) {
+  static std::vector<mh::RecordedPlanInput> forest, maze;
+  static bool loaded = false;
+  if (!loaded) {
+    loaded = true;
+    try {
+      forest = mh::read_plan_inputs(data_dir() + "/mh_plan_forest.txt");
+      maze = mh::read_plan_inputs(data_dir() + "/mh_plan_maze.txt");
+    } catch (const std::exception&) {
+    }
+  }
+  return set == "forest" ? forest : maze;
+}
+
+// The QPs the default planner builds for the recorded plan inputs (every attempt).
+const std::vector<qp::Problem>& replayed_qps(const std::string& set) {
+  static std::vector<qp::Problem> forest, maze;
+  std::vector<qp::Problem>& out = set == "forest" ? forest : maze;
+  if (!out.empty()) return out;
+  struct Capture : mh::PlanObserver {
+    std::vector<qp::Problem>* out;
+    void on_qp(const qp::Problem& p, const qp::Result&, bool) override { out->push_back(p); }
+  } cap;
+  cap.out = &out;
+  mh::MediumHorizonPlanner<double, 3> planner(mh::MediumHorizonParams{});
+  planner.set_observer(&cap);
+  mh::MediumHorizonOutput<double, 3> o;
+  for (const auto& r : plans(set)) planner.plan(r.input(), o);
+  return out;
+}
+
+std::unique_ptr<qp::Solver> make_solver(int which) {
+  if (which == 0) return std::make_unique<qp::DualActiveSetSolver>();
+  return std::make_unique<qp::NloptSlsqpSolver>();
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), q * static_cast<double>(v.size() - 1) + 0.5));
+  return v[i];
+}
+
+void report(benchmark::State& state, const std::vector<double>& samples_us, const char* unit_name, double scale) {
+  state.counters[std::string("median_") + unit_name] = quantile(samples_us, 0.5) * scale;
+  state.counters[std::string("p99_") + unit_name] = quantile(samples_us, 0.99) * scale;
+  state.counters[std::string("max_") + unit_name] = quantile(samples_us, 1.0) * scale;
+  double sum = 0;
+  for (double s : samples_us) sum += s;
+  state.counters[std::string("mean_") + unit_name] = samples_us.empty() ? 0 : sum / static_cast<double>(samples_us.size()) * scale;
+}
+
+void solve_set(benchmark::State& state, const std::vector<const qp::Problem*>& set) {
+  if (set.empty()) {
+    state.SkipWithError("no recorded instances (see the file comment)");
+    return;
+  }
+  auto solver = make_solver(static_cast<int>(state.range(0)));
+  qp::Options opt;
+  opt.feasibility_tol = mh::MediumHorizonParams{}.qp_feasibility_tol;
+  opt.max_iterations = mh::MediumHorizonParams{}.qp_max_iterations;
+  qp::Result r;
+  std::vector<double> us;
+  int not_optimal = 0;
+  for (auto _ : state) {
+    for (const qp::Problem* p : set) {
+      const double t0 = cpu_us();
+      solver->solve_into(*p, opt, r);
+      us.push_back(cpu_us() - t0);
+      not_optimal += r.status != qp::Status::Optimal;
+      benchmark::DoNotOptimize(r.x.data());
+    }
+  }
+  report(state, us, "us", 1.0);
+  state.counters["instances"] = static_cast<double>(set.size());
+  state.counters["not_optimal_per_pass"] = static_cast<double>(not_optimal) / static_cast<double>(state.iterations());
+  state.SetLabel(solver->name());
+}
+
+void BM_RecordedQp(benchmark::State& state, const char* set) {
+  std::vector<const qp::Problem*> v;
+  for (const auto& r : qps(set)) v.push_back(&r.problem);
+  solve_set(state, v);
+}
+void BM_ReplayedQp(benchmark::State& state, const char* set) {
+  std::vector<const qp::Problem*> v;
+  for (const auto& p : replayed_qps(set)) v.push_back(&p);
+  solve_set(state, v);
+}
+
+struct StageTimer : mh::PlanObserver {
+  double begin_[3] = {};
+  std::vector<double> us[3];
+  void on_stage_begin(mh::Stage s) override { begin_[static_cast<int>(s)] = cpu_us(); }
+  void on_stage_end(mh::Stage s, Status) override { us[static_cast<int>(s)].push_back(cpu_us() - begin_[static_cast<int>(s)]); }
+};
+
+// range(0): solver (0 dual active set, 1 NLopt); range(1): 1 = substitute the equalities, 0 = equality rows.
+void BM_Plan(benchmark::State& state, const char* set) {
+  const auto& inputs = plans(set);
+  if (inputs.empty()) {
+    state.SkipWithError("no recorded plan inputs (see the file comment)");
+    return;
+  }
+  auto solver = make_solver(static_cast<int>(state.range(0)));
+  mh::MediumHorizonParams params;
+  params.eliminate_equalities = state.range(1) != 0;
+  mh::MediumHorizonPlanner<double, 3> planner(params, solver.get());
+  StageTimer timer;
+  planner.set_observer(&timer);
+  mh::MediumHorizonOutput<double, 3> out;
+  std::vector<double> us;
+  std::vector<mh::MediumHorizonInput<double, 3>> ins;
+  for (const auto& r : inputs) ins.push_back(r.input());
+  int failures = 0, soft = 0;
+  double expansions = 0, rows = 0, vars = 0;
+  for (const auto& in : ins) planner.plan(in, out);  // warm-up pass
+  us.reserve(1u << 20);  // the sample vectors must not count
+  for (auto& v : timer.us) {
+    v.clear();
+    v.reserve(1u << 20);
+  }
+  const std::size_t allocations_before = g_allocations;
+  for (auto _ : state) {
+    for (const auto& in : ins) {
+      const double t0 = cpu_us();
+      planner.plan(in, out);
+      us.push_back(cpu_us() - t0);
+      failures += out.status != Status::Ok;
+      soft += out.optimization.soft_used;
+      expansions += static_cast<double>(out.search.expansions);
+      rows += out.optimization.inequalities;
+      vars += out.optimization.variables;
+    }
+  }
+  const double n = static_cast<double>(us.size());
+  state.counters["allocs_per_plan"] = static_cast<double>(g_allocations - allocations_before) / n;
+  report(state, us, "ms", 1e-3);
+  state.counters["goal_median_ms"] = quantile(timer.us[0], 0.5) * 1e-3;
+  state.counters["search_median_ms"] = quantile(timer.us[1], 0.5) * 1e-3;
+  state.counters["search_p99_ms"] = quantile(timer.us[1], 0.99) * 1e-3;
+  state.counters["opt_median_ms"] = quantile(timer.us[2], 0.5) * 1e-3;
+  state.counters["opt_p99_ms"] = quantile(timer.us[2], 0.99) * 1e-3;
+  state.counters["failure_rate"] = failures / n;
+  state.counters["soft_rate"] = soft / n;
+  state.counters["mean_expansions"] = expansions / n;
+  state.counters["mean_rows"] = rows / n;
+  state.counters["mean_vars"] = vars / n;
+  state.counters["plans"] = static_cast<double>(ins.size());
+  state.SetLabel(std::string(solver->name()) + (params.eliminate_equalities ? "/substituted" : "/equality_rows"));
+}
+
+// Worst case of the search: the goal sits in a closed shell of boxes (full 3-D lattice, 26
+// directions, floating obstacles so no planar search), the search spends its whole budget and
+// the plan fails (partial paths off) — what a stuck robot costs per plan.
+void BM_PlanWorstCaseSearch(benchmark::State& state) {
+  using V = Eigen::Vector3d;
+  using B = AlignedBox<double, 3>;
+  const V c(3, 0, 2.5);
+  const double r = 1.0, t = 0.2;
+  std::vector<B> boxes = {B(c + V(-r, -r, -r), c + V(r, r, -r + t)), B(c + V(-r, -r, r - t), c + V(r, r, r)),
+                          B(c + V(-r, -r, -r), c + V(-r + t, r, r)), B(c + V(r - t, -r, -r), c + V(r, r, r)),
+                          B(c + V(-r, -r, -r), c + V(r, -r + t, r)), B(c + V(-r, r - t, -r), c + V(r, r, r))};
+  // A few floating boxes around, as clutter.
+  for (int i = 0; i < 10; ++i) boxes.push_back(B::from_center_size(V(-3 + 0.7 * i, 2.5 - 0.5 * i, 1 + 0.3 * i), V(0.5, 0.5, 0.5)));
+  const auto desired = PiecewiseCurve<double, 3>::piecewise_linear_at_speed({V(0, 0, 2.5), c}, 1.0);
+  mh::MediumHorizonParams params;
+  params.partial_paths = false;
+  params.max_expansions = static_cast<int>(state.range(0));
+  mh::MediumHorizonPlanner<double, 3> planner(params);
+  mh::MediumHorizonInput<double, 3> in;
+  in.desired = &desired;
+  in.position = V(0, 0, 2.5);
+  in.half_extents = V(0.25, 0.25, 0.15);
+  in.workspace = B(V(-15, -15, 0), V(15, 15, 6));
+  in.static_boxes = boxes;
+  in.desired_time = 10;  // the goal is the enclosed end
+  mh::MediumHorizonOutput<double, 3> out;
+  std::vector<double> us;
+  for (auto _ : state) {
+    const double t0 = cpu_us();
+    planner.plan(in, out);
+    us.push_back(cpu_us() - t0);
+  }
+  report(state, us, "ms", 1e-3);
+  state.counters["expansions"] = static_cast<double>(out.search.expansions);
+  state.counters["generated"] = static_cast<double>(out.search.generated);
+  state.SetLabel(to_string(out.status));
+}
+
+}  // namespace
+
+BENCHMARK(BM_PlanWorstCaseSearch)->Arg(3000)->Arg(10000)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RecordedQp, forest, "forest")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_RecordedQp, maze, "maze")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ReplayedQp, forest, "forest")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_ReplayedQp, maze, "maze")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Plan, forest, "forest")->Args({0, 1})->Args({0, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Plan, maze, "maze")->Args({0, 1})->Args({0, 0})->Args({1, 1})->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();

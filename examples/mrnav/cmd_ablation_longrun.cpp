@@ -1,0 +1,170 @@
+// The paper's long-term execution (its "Evaluation" section; issue 9): one long run in simulated
+// chunks (default 10 min). After each chunk DIR/summary.json is rewritten atomically (a crash loses
+// at most one chunk) and a line is appended to DIR/progress.csv (time, real-time factor, memory,
+// tasks, collisions, deadlocks), so memory and safety can be followed over hours.
+//   mrnav long-run [SCENARIO=scenarios/long_run.yaml] --out DIR [--duration S] [--seed N]
+//                  [--modules M] [--robots N] [--chunk S] [--no-log] [--quiet]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "cmd_ablation_common.hpp"
+#include "commands.hpp"
+#include "mrnav/robot/modules.hpp"
+#include "mrnav/sim/config.hpp"
+#include "mrnav/sim/progress.hpp"
+#include "mrnav/sim/scenario.hpp"
+#include "mrnav/sim/simulation.hpp"
+
+namespace mrnav::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace mrnav::cli::ablation;
+
+struct LongRunArgs {
+  std::string scenario;
+  std::string out;
+  std::optional<double> duration_s;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> modules;
+  std::optional<int> robots;
+  double chunk_s = 600.0;
+  bool no_log = false;
+  bool quiet = false;
+};
+
+/// Current resident set size of this process [MB] (VmRSS; 0 if unknown).
+double current_rss_mb() {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmRSS:", 0) == 0) {
+      std::istringstream is(line.substr(6));
+      double kb = 0;
+      is >> kb;
+      return kb / 1024.0;
+    }
+  return 0.0;
+}
+
+/// scenarios/long_run.yaml in ./ or next to the program (build/bin/../../scenarios).
+std::string default_long_run_scenario() {
+  const fs::path exe_dir = fs::path(self_exe()).parent_path();
+  for (const fs::path& d : {fs::current_path() / "scenarios", exe_dir.parent_path().parent_path() / "scenarios",
+                            exe_dir.parent_path() / "share" / "mrnav" / "scenarios"})
+    if (fs::is_regular_file(d / "long_run.yaml")) return (d / "long_run.yaml").string();
+  throw std::invalid_argument("long-run: no SCENARIO given and scenarios/long_run.yaml is not in ./ nor next to the "
+                              "program; give the scenario file");
+}
+
+int long_run_command(const LongRunArgs& a) {
+  using Clock = std::chrono::steady_clock;
+  const std::string path = a.scenario.empty() ? default_long_run_scenario() : a.scenario;
+  sim::ScenarioParams sc = sim::load_scenario(path);
+  if (a.modules) sc.modules = robot::Modules::parse(*a.modules).to_string();
+  if (a.seed) sc.seed = *a.seed;
+  if (a.duration_s) sc.duration_s = *a.duration_s;
+  if (a.robots) sc.robots = *a.robots;
+  sc.validate();
+  if (!(a.chunk_s > 0)) throw std::invalid_argument("--chunk: expected a number > 0");
+
+  const fs::path out(a.out);
+  fs::create_directories(out);
+  write_file_atomic((out / "scenario.yaml").string(), sim::to_yaml(sc, true) + "\n");
+  sim::RunOptions options;
+  options.out_dir = out.string();
+  options.write_log = !a.no_log;
+  sim::Simulation sim(sc, options);
+
+  const fs::path csv_path = out / "progress.csv";
+  std::ofstream csv(csv_path, std::ios::trunc);
+  if (!csv) throw std::runtime_error("cannot write " + csv_path.string());
+  csv << "sim_time_s,wall_time_s,real_time_factor,chunk_real_time_factor,peak_rss_mb,rss_mb,tasks,tasks_completed,"
+         "tasks_collided,tasks_unfinished,collisions,robots_deadlocked\n";
+  csv.flush();
+
+  const double total_s = ns_to_seconds(sim.end_time());
+  sim::ProgressReporter progress(sc.name + " [" + sc.modules + "]", !a.quiet, 2.0, 5.0);
+  const auto start = Clock::now();
+  auto chunk_start = start;
+  TimeNs chunk_begin_ns = sim.now();
+  const TimeNs chunk_ns = std::max<TimeNs>(1, seconds_to_ns(a.chunk_s));
+  if (!a.quiet)
+    std::cerr << "long-run: " << sc.name << ", " << sc.robots << " robots, modules " << sc.modules << ", "
+              << format_duration(total_s) << " simulated in chunks of " << format_double(a.chunk_s)
+              << " s; summary.json and progress.csv in " << out.string() << "\n";
+  sim::RunSummary summary;
+  while (sim.now() < sim.end_time()) {
+    const TimeNs chunk_end = std::min(sim.end_time(), sim.now() + chunk_ns);
+    while (sim.now() < chunk_end) {
+      sim.run_until(std::min(chunk_end, sim.now() + kNsPerSecond));
+      progress.update(ns_to_seconds(sim.now()), total_s);
+    }
+    summary = sim.summary();
+    write_file_atomic((out / "summary.json").string(), summary.to_json());
+    const auto now = Clock::now();
+    const double wall = std::chrono::duration<double>(now - start).count();
+    const double chunk_wall = std::chrono::duration<double>(now - chunk_start).count();
+    const double sim_s = ns_to_seconds(sim.now());
+    const double chunk_sim = ns_to_seconds(sim.now() - chunk_begin_ns);
+    const double rtf = wall > 0 ? sim_s / wall : 0.0;
+    const double chunk_rtf = chunk_wall > 0 ? chunk_sim / chunk_wall : 0.0;
+    const int collisions = summary.collisions_static + summary.collisions_dynamic + summary.collisions_teammate;
+    const double peak = sim::peak_rss_mb(), rss = current_rss_mb();
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%.3f,%.3f,%.3f,%.1f,%.1f,%d,%d,%d,%d,%d,%d\n", format_double(sim_s).c_str(),
+                  wall, rtf, chunk_rtf, peak, rss, summary.tasks.tasks, summary.tasks.tasks_completed,
+                  summary.tasks.tasks_collided, summary.tasks.tasks_unfinished, collisions,
+                  summary.tasks.robots_deadlocked);
+    csv << line;
+    csv.flush();
+    if (!a.quiet) {
+      progress.finish();
+      const double eta = rtf > 0 ? (total_s - sim_s) / rtf : 0.0;
+      std::snprintf(line, sizeof line,
+                    "long-run: sim %s / %s (%.1f%%) · wall %s · %.1fx real time (chunk %.1fx) · peak RSS %.1f MB "
+                    "(now %.1f) · tasks %d · collisions %d · deadlocked %d · ETA %s\n",
+                    format_duration(sim_s).c_str(), format_duration(total_s).c_str(), 100.0 * sim_s / total_s,
+                    format_duration(wall).c_str(), rtf, chunk_rtf, peak, rss, summary.tasks.tasks, collisions,
+                    summary.tasks.robots_deadlocked, format_duration(eta).c_str());
+      std::cerr << line;
+    }
+    chunk_start = now;
+    chunk_begin_ns = sim.now();
+  }
+  if (!a.quiet) std::cout << summary.to_text() << "wrote " << (out / "summary.json").string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_long_run_command(CLI::App& app, Commands& commands) {
+  auto a = std::make_shared<LongRunArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "long-run", "the paper's long-term execution: one run in simulated chunks; after each chunk DIR/summary.json is "
+                  "rewritten atomically and a line appended to DIR/progress.csv (RTF, peak RSS, tasks, collisions, "
+                  "deadlocks)");
+  cmd->add_option("scenario", a->scenario, "scenario file (default: scenarios/long_run.yaml)");
+  cmd->add_option("--out", a->out, "directory for summary.json, progress.csv, events.log, scenario.yaml")->required();
+  cmd->add_option("--duration", a->duration_s, "simulated duration [s] (default: the scenario's, 21600 for long_run)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", a->seed, "seed (overrides the scenario's)");
+  cmd->add_option("--modules", a->modules, "modules on, e.g. lh,mh,sh (overrides the scenario's)");
+  cmd->add_option("--robots", a->robots, "number of robots (overrides the scenario's)")->check(CLI::PositiveNumber);
+  cmd->add_option("--chunk", a->chunk_s, "simulated seconds between summary flushes")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_flag("--no-log", a->no_log, "do not write events.log (its hash is still computed)");
+  cmd->add_flag("--quiet", a->quiet, "print nothing but errors");
+  commands.push_back({cmd, [a] { return long_run_command(*a); }});
+}
+
+}  // namespace mrnav::cli

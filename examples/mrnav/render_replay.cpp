@@ -1,0 +1,254 @@
+// The replay page of a run (issue 10): the run's data, thinned to a bounded number of samples, in a
+// self-contained HTML page (replay_template.html, embedded at build time) that plays it in a browser.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#include "commands.hpp"
+#include "render.hpp"
+#include "render_log.hpp"
+
+namespace mrnav::render {
+
+/// The page (replay_template.html), generated into the build tree by render.cmake.
+extern const char* const kReplayTemplate;
+
+namespace {
+
+/// Integer centimetres / milliseconds keep the page small.
+long cm(double m) { return std::lround(m * 100.0); }
+long ms(std::int64_t t_ns) { return static_cast<long>((t_ns + 500000) / 1000000); }
+
+/// Frames of one kind (robot states or obstacles) sampled at a period that doubles when there are
+/// too many of them, so the page stays small however long the run.
+struct Frames {
+  std::size_t cap = 1000;
+  std::int64_t period_ns = 0;  ///< keep frames at least this far apart (0: all)
+  std::vector<std::int64_t> t;
+  std::vector<std::vector<long>> rows;
+  std::int64_t current_t = -1;
+  std::vector<long> current;
+  bool current_kept = false;
+
+  /// Starts or continues the frame at time `tt`; returns the row to fill, or nullptr if skipped.
+  std::vector<long>* at(std::int64_t tt, std::size_t width) {
+    if (tt != current_t) {
+      close();
+      current_t = tt;
+      current_kept = t.empty() || tt - t.back() >= period_ns;
+      current.assign(width, 0);
+    }
+    if (!current_kept) return nullptr;
+    if (current.size() < width) current.resize(width, 0);
+    return &current;
+  }
+  void close() {
+    if (current_t >= 0 && current_kept) {
+      t.push_back(current_t);
+      rows.push_back(current);
+      if (t.size() > cap) thin();
+    }
+    current_kept = false;
+    current_t = -1;
+  }
+  void thin() {
+    period_ns = std::max<std::int64_t>(2 * period_ns, t.size() > 1 ? 2 * (t[1] - t[0]) : 1);
+    std::size_t k = 1;
+    for (std::size_t i = 1; i < t.size(); ++i) {
+      if (t[i] - t[k - 1] >= period_ns) {
+        t[k] = t[i];
+        rows[k] = std::move(rows[i]);
+        ++k;
+      }
+    }
+    t.resize(k);
+    rows.resize(k);
+  }
+};
+
+struct ReplayData : LogVisitor {
+  LogHeader h;
+  std::size_t budget = 400000;
+  std::vector<Box> statics;
+  Frames robots, obstacles;
+  std::size_t n_obstacles = 0;
+  std::vector<std::array<long, 5>> goals, reached;  // t_ms robot x y z
+  struct Coll {
+    long t;
+    int robot;
+    std::string kind;
+    long x, y, z;
+  };
+  std::vector<Coll> collisions;
+  std::int64_t t_end = 0;
+  std::vector<long> last_robot_row;
+
+  void header(const LogHeader& hd) override {
+    h = hd;
+    robots.cap = std::max<std::size_t>(100, budget / 2 / std::max(1, h.robots));
+  }
+  void static_box(int, const Box& b) override { statics.push_back(b); }
+  void obstacle(std::int64_t t, int id, V3 c, V3 s) override {
+    const auto j = static_cast<std::size_t>(id);
+    n_obstacles = std::max(n_obstacles, j + 1);
+    obstacles.cap = std::max<std::size_t>(20, budget / 2 / std::max<std::size_t>(1, n_obstacles));
+    if (auto* row = obstacles.at(t, 6 * n_obstacles)) {
+      long* o = row->data() + 6 * j;
+      o[0] = cm(c.x), o[1] = cm(c.y), o[2] = cm(c.z), o[3] = cm(s.x), o[4] = cm(s.y), o[5] = cm(s.z);
+    }
+    t_end = std::max(t_end, t);
+  }
+  void state(const StateRecord& s) override {
+    const std::size_t w = 3 * static_cast<std::size_t>(h.robots);
+    if (last_robot_row.size() != w) last_robot_row.assign(w, 0);
+    const bool fresh = robots.current_t != s.t_ns;
+    if (auto* row = robots.at(s.t_ns, w)) {
+      if (fresh) *row = last_robot_row;  // a robot missing from this frame keeps its last position
+      const auto j = 3 * static_cast<std::size_t>(s.robot);
+      (*row)[j] = cm(s.p.x), (*row)[j + 1] = cm(s.p.y), (*row)[j + 2] = cm(s.p.z);
+    }
+    const auto j = 3 * static_cast<std::size_t>(s.robot);
+    last_robot_row[j] = cm(s.p.x), last_robot_row[j + 1] = cm(s.p.y), last_robot_row[j + 2] = cm(s.p.z);
+    t_end = std::max(t_end, s.t_ns);
+  }
+  void task(std::int64_t t, int robot, std::int64_t, std::string_view what, bool has_p, V3 p) override {
+    if (what == "assigned" && has_p) goals.push_back({ms(t), robot, cm(p.x), cm(p.y), cm(p.z)});
+    if (what == "reached" && has_p) reached.push_back({ms(t), robot, cm(p.x), cm(p.y), cm(p.z)});
+    t_end = std::max(t_end, t);
+  }
+  void collision(std::int64_t t, int robot, std::string_view kind, std::int64_t, V3 p) override {
+    collisions.push_back({ms(t), robot, std::string(kind), cm(p.x), cm(p.y), cm(p.z)});
+  }
+};
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '<' || c == '>' || c == '&' || u < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+template <typename V>
+void json_array(std::ostringstream& o, const V& v) {
+  o << '[';
+  for (std::size_t i = 0; i < v.size(); ++i) o << (i ? "," : "") << v[i];
+  o << ']';
+}
+
+}  // namespace
+
+std::size_t write_replay(const std::string& run_dir, const std::string& out, const ReplayOptions& options) {
+  const std::filesystem::path dir(run_dir);
+  const auto summary = read_summary((dir / "summary.json").string());
+  ReplayData d;
+  d.budget = std::max<std::size_t>(options.max_samples, 100);
+  read_event_log((dir / "events.log").string(), d);
+  d.robots.close();
+  d.obstacles.close();
+
+  Box ws = d.h.workspace;
+  if (!d.h.has_workspace) {
+    ws = {{-1, -1, 0}, {1, 1, 1}};
+    for (const auto& r : d.robots.rows)
+      for (std::size_t k = 0; k + 2 < r.size(); k += 3) {
+        ws.min = {std::min(ws.min.x, r[k] / 100.0), std::min(ws.min.y, r[k + 1] / 100.0), std::min(ws.min.z, r[k + 2] / 100.0)};
+        ws.max = {std::max(ws.max.x, r[k] / 100.0), std::max(ws.max.y, r[k + 1] / 100.0), std::max(ws.max.z, r[k + 2] / 100.0)};
+      }
+  }
+  auto value = [&](const char* k, const std::string& dflt = "–") {
+    const auto it = summary.find(k);
+    return it == summary.end() ? dflt : it->second;
+  };
+  std::vector<std::pair<std::string, std::string>> metrics = {
+      {"scenario", d.h.scenario}, {"modules", d.h.modules}, {"seed", d.h.seed}, {"robots", std::to_string(d.h.robots)}};
+  if (!summary.empty()) {
+    metrics.push_back({"tasks ended", value("tasks")});
+    metrics.push_back({"completed", value("tasks_completed")});
+    metrics.push_back({"collided", value("tasks_collided")});
+    metrics.push_back({"unfinished", value("tasks_unfinished")});
+    metrics.push_back({"deadlocked robots", value("robots_deadlocked")});
+    metrics.push_back({"collisions", value("collisions.static", "0") + " static, " + value("collisions.dynamic", "0") +
+                                         " dyn., " + value("collisions.teammate", "0") + " team"});
+  }
+
+  std::ostringstream o;
+  o << "{\"scenario\":" << json_string(d.h.scenario) << ",\"modules\":" << json_string(d.h.modules)
+    << ",\"robots\":" << d.h.robots << ",\"obstacles\":" << d.n_obstacles
+    << ",\"duration\":" << fmt_fixed(seconds(d.t_end), 3) << ",\"workspace\":[" << ws.min.x << ',' << ws.min.y << ','
+    << ws.min.z << ',' << ws.max.x << ',' << ws.max.y << ',' << ws.max.z << "],\"robot_size\":[" << d.h.robot_size.x
+    << ',' << d.h.robot_size.y << ',' << d.h.robot_size.z << "],\"colours\":[";
+  for (int i = 0; i < d.h.robots; ++i) o << (i ? "," : "") << json_string(robot_colour_hex(i));
+  o << "],\"metrics\":[";
+  for (std::size_t i = 0; i < metrics.size(); ++i)
+    o << (i ? "," : "") << '[' << json_string(metrics[i].first) << ',' << json_string(metrics[i].second) << ']';
+  o << "],\"note\":"
+    << json_string("robot states every " +
+                   (d.robots.t.size() > 1 ? fmt_fixed(seconds(d.robots.t[1] - d.robots.t[0]), 2) : std::string("?")) +
+                   " s, obstacles every " +
+                   (d.obstacles.t.size() > 1 ? fmt_fixed(seconds(d.obstacles.t[1] - d.obstacles.t[0]), 2)
+                                             : std::string("?")) +
+                   " s (interpolated in between)")
+    << ",\"statics\":[";
+  for (std::size_t i = 0; i < d.statics.size(); ++i) {
+    const Box& b = d.statics[i];
+    o << (i ? "," : "") << '[' << cm(b.min.x) << ',' << cm(b.min.y) << ',' << cm(b.min.z) << ',' << cm(b.max.x) << ','
+      << cm(b.max.y) << ',' << cm(b.max.z) << ']';
+  }
+  o << "],\n\"rt\":[";
+  for (std::size_t i = 0; i < d.robots.t.size(); ++i) o << (i ? "," : "") << ms(d.robots.t[i]);
+  o << "],\n\"rp\":[";
+  for (std::size_t i = 0; i < d.robots.rows.size(); ++i) {
+    o << (i ? ",\n" : "");
+    json_array(o, d.robots.rows[i]);
+  }
+  o << "],\n\"ot\":[";
+  for (std::size_t i = 0; i < d.obstacles.t.size(); ++i) o << (i ? "," : "") << ms(d.obstacles.t[i]);
+  o << "],\n\"op\":[";
+  for (std::size_t i = 0; i < d.obstacles.rows.size(); ++i) {
+    auto row = d.obstacles.rows[i];
+    row.resize(6 * d.n_obstacles, 0);
+    o << (i ? ",\n" : "");
+    json_array(o, row);
+  }
+  o << "],\n\"goals\":[";
+  for (std::size_t i = 0; i < d.goals.size(); ++i) {
+    o << (i ? "," : "");
+    json_array(o, d.goals[i]);
+  }
+  o << "],\n\"reached\":[";
+  for (std::size_t i = 0; i < d.reached.size(); ++i) {
+    o << (i ? "," : "");
+    json_array(o, d.reached[i]);
+  }
+  o << "],\n\"collisions\":[";
+  for (std::size_t i = 0; i < d.collisions.size(); ++i) {
+    const auto& c = d.collisions[i];
+    o << (i ? "," : "") << '[' << c.t << ',' << c.robot << ',' << json_string(c.kind) << ',' << c.x << ',' << c.y << ','
+      << c.z << ']';
+  }
+  o << "]}";
+
+  std::string page = kReplayTemplate;
+  const std::string marker = "/*MRNAV_DATA*/null";
+  const std::size_t at = page.find(marker);
+  if (at == std::string::npos) throw std::runtime_error("replay template has no data marker");
+  page.replace(at, marker.size(), o.str());
+  cli::write_file_atomic(out, page);
+  return d.robots.t.size();
+}
+
+}  // namespace mrnav::render

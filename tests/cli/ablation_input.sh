@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Bad input to the experiment commands exits with status 2 and a clear message; a combination that
+# cannot run in this build (mh) is reported as "n/a (module not available)" in the tables; the long
+# run flushes its summary after every chunk and gives the same log as one uninterrupted run.
+# Usage: ablation_input.sh MRNAV_BINARY SOURCE_DIR
+source "$(dirname "$0")/ablation_lib.sh"
+
+expect() {  # expect NAME STATUS PATTERN -- command...
+  local name=$1 status=$2 pattern=$3
+  shift 4
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [[ $rc -ne $status ]]; then fail "$name: exit status $rc, expected $status; output:"; echo "$out"; return; fi
+  if [[ -n $pattern ]] && ! grep -qE -- "$pattern" <<< "$out"; then fail "$name: output does not match /$pattern/:"; echo "$out"; return; fi
+  ok "$name"
+}
+
+expect bad-scenario-path 2 "no_such\.yaml' does not exist" -- "$mrnav" ablation "$tmp/no_such.yaml" --out "$tmp/o1"
+[[ -e $tmp/o1 ]] && fail "bad scenario path: output directory was created"
+printf 'name: x\nrobts: 2\n' > "$tmp/typo.yaml"
+expect bad-scenario-key 2 "typo.yaml:2:1: unknown key 'robts'" -- "$mrnav" ablation "$tmp/typo.yaml" --out "$tmp/o2"
+expect bad-seeds 2 "--seeds: 'x' in '1,x'" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --seeds 1,x --out "$tmp/o3"
+expect duplicate-seed 2 "seed 2 is given twice" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --seeds 1-3,2 --out "$tmp/o3"
+expect bad-combination 2 "unknown module 'xh'" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations SH,LH+XH --out "$tmp/o4"
+expect same-name 2 "have the same name 'tiny_a'" -- "$mrnav" ablation "$tmp/tiny_a.yaml" "$tmp/tiny_a.yaml" --out "$tmp/o5"
+expect no-out 2 "--out is required" -- "$mrnav" ablation "$tmp/tiny_a.yaml"
+expect merge-nothing 1 "no run summary" -- "$mrnav" merge "$tmp"
+expect merge-no-dir 2 "is not a directory" -- "$mrnav" merge "$tmp/nope"
+
+# mh is not in this build: its rows say so; the others still run; exit 0 as something ran.
+expect mh-not-available 0 "1 n/a" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations SH,MH --duration 1 --jobs 2 --out "$tmp/mh"
+if grep -q '^| MH | n/a (module not available) |' "$tmp/mh/ablation.md" && grep -q '^tiny_a,MH,mh,1,n/a,' "$tmp/mh/ablation.csv"; then
+  ok "n/a rows in ablation.md and ablation.csv"
+else
+  fail "no n/a rows:"; cat "$tmp/mh/ablation.md" "$tmp/mh/ablation.csv"
+fi
+[[ -e $tmp/mh/runs/tiny_a/mh ]] && fail "an n/a run left a directory"
+expect only-mh 1 "no run could be done" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations MH,MH+SH --duration 1 --out "$tmp/mh2"
+
+# A run that fails is reported with its stderr and does not stop the others; exit status 1.
+sed -e 's/^name: tiny_a/name: crowded/; s/^robots: 2/robots: 300/' "$tmp/tiny_a.yaml" > "$tmp/crowded.yaml"
+expect failed-run 1 "crowded SH seed 1 exited with status 2.*last lines:" -- "$mrnav" ablation "$tmp/crowded.yaml" "$tmp/tiny_a.yaml" --combinations SH --duration 1 --out "$tmp/fail"
+if grep -q '^| SH | failed |' "$tmp/fail/ablation.md" && grep -q '^| \*\*SH\*\* | 0/2 |\|^| SH | [0-9]*/2 |' "$tmp/fail/ablation.md" &&
+   grep -q '^crowded,SH,sh,1,failed,' "$tmp/fail/ablation.csv" && grep -q 'could not place' "$tmp/fail/runs/crowded/sh/seed1/run.stderr"; then
+  ok "failed run: reported in the tables, stderr kept, the other run done"
+else
+  fail "failed run tables:"; cat "$tmp/fail/ablation.md" "$tmp/fail/ablation.csv"
+fi
+
+# long-run: one chunk per simulated second here; same log hash as one `mrnav run`.
+expect long-run 0 "" -- "$mrnav" long-run "$tmp/tiny_a.yaml" --duration 3 --chunk 1 --no-log --out "$tmp/long"
+[[ $(wc -l < "$tmp/long/progress.csv") -eq 4 ]] && head -1 "$tmp/long/progress.csv" | grep -q '^sim_time_s,wall_time_s,real_time_factor,' &&
+  ok "progress.csv: one line per chunk" || { fail "progress.csv"; cat "$tmp/long/progress.csv"; }
+"$mrnav" run "$tmp/tiny_a.yaml" --duration 3 --no-log --quiet --out "$tmp/once" || fail "mrnav run"
+h1=$(grep -o '"log_hash": "[0-9a-f]*"' "$tmp/long/summary.json")
+h2=$(grep -o '"log_hash": "[0-9a-f]*"' "$tmp/once/summary.json")
+[[ -n $h1 && $h1 == "$h2" ]] && ok "long-run in chunks == one run ($h1)" || fail "long-run log hash $h1 vs $h2"
+expect long-run-bad 2 "no_such\.yaml" -- "$mrnav" long-run "$tmp/no_such.yaml" --out "$tmp/long2"
+finish

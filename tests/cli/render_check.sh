@@ -1,0 +1,170 @@
+#!/usr/bin/env bash
+# mrnav render / plot / plot-ablation / replay (the page's file, not the browser: see
+# render_replay_chromium.sh): pictures are valid PNG/SVG files that show the robots, collision markers
+# exactly when the log has collisions, and bad input exits with status 2 and names the file and line.
+# Usage: render_check.sh MRNAV_BINARY SOURCE_DIR
+set -u
+mrnav=$1
+src=$2
+here=$(cd "$(dirname "$0")" && pwd)
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+fail() { echo "FAIL $*"; failures=$((failures + 1)); }
+ok() { echo "ok   $*"; }
+
+expect() {  # expect NAME STATUS PATTERN -- command...
+  local name=$1 status=$2 pattern=$3
+  shift 4
+  local out rc
+  out=$("$@" 2>&1)
+  rc=$?
+  if [[ $rc -ne $status ]]; then fail "$name: exit status $rc, expected $status; output:"; echo "$out"; return; fi
+  if [[ -n $pattern ]] && ! grep -qE -- "$pattern" <<<"$out"; then
+    fail "$name: output does not match /$pattern/:"; echo "$out"; return
+  fi
+  ok "$name"
+}
+pngstat() { bash "$here/render_pngstat.sh" "$@"; }
+count_of() { awk -v c="$2" '$1 == "colour" && $2 == c {print $4}' <<<"$1"; }
+
+# Robot colours of the palette (render_canvas.cpp) and the collision marker's red.
+robot_colours=('#1f77b4' '#2ca02c' '#9467bd')
+red='#d90d0d'
+
+# A short run with SH (usually no collisions) and one without SH (LH only: usually some).
+"$mrnav" run "$src/scenarios/demo.yaml" --duration 8 --robots 3 --out "$tmp/run" --quiet || fail "mrnav run (lh,sh)"
+"$mrnav" run "$src/scenarios/demo.yaml" --modules lh --duration 15 --robots 3 --out "$tmp/lh" --quiet || fail "mrnav run (lh)"
+
+for run in run lh; do
+  dir=$tmp/$run
+  expect "render $run (png)" 0 "wrote $dir/render.png" -- "$mrnav" render "$dir"
+  read -r _ w h <<<"$(pngstat "$dir/render.png" | head -1)"
+  if ((w < 600 || h < 400)); then fail "render $run: image is only ${w}x${h}"; fi
+  # The map is left of the legend panel (the right 430 pixels).
+  stats=$(pngstat "$dir/render.png" --region 0 0 $((w - 430)) "$h" "${robot_colours[@]}" "$red")
+  if [[ $? -ne 0 ]]; then fail "render $run: not a PNG the checker reads"; echo "$stats"; continue; fi
+  for c in "${robot_colours[@]}"; do
+    n=$(count_of "$stats" "$c")
+    # Each robot's end box is drawn in its colour (at least 7x7 pixels, black outline).
+    if ((n < 25)); then fail "render $run: robot colour $c on only $n pixels of the map"; else ok "render $run: robot colour $c on $n pixels of the map"; fi
+  done
+  collisions=$(grep -c '^C ' "$dir/events.log")
+  reds=$(count_of "$stats" "$red")
+  if ((collisions > 0)); then
+    if ((reds < 40)); then fail "render $run: $collisions collision(s) in the log but only $reds red pixels on the map"
+    else ok "render $run: $collisions collision(s) in the log, $reds red pixels on the map"; fi
+  else
+    if ((reds > 0)); then fail "render $run: no collision in the log but $reds red pixels on the map"
+    else ok "render $run: no collision in the log, no red on the map"; fi
+  fi
+done
+if ! grep -q '^C ' "$tmp/lh/events.log"; then
+  echo "note: the LH-only run had no collision this time; the collision-marker check ran on no collisions only"
+fi
+
+expect "render side view" 0 "render_side.png" -- "$mrnav" render "$tmp/lh" --view side
+expect "render svg" 0 "wrote $tmp/pic.svg" -- "$mrnav" render "$tmp/lh" --out "$tmp/pic.svg"
+grep -q "<svg" "$tmp/pic.svg" 2>/dev/null && ok "svg file is SVG" || fail "svg file is not SVG"
+expect "render --format svg" 0 "render.svg" -- "$mrnav" render "$tmp/lh" --format svg
+expect "render --size" 0 "" -- "$mrnav" render "$tmp/lh" --size 300 --out "$tmp/small.png"
+read -r _ w h <<<"$(pngstat "$tmp/small.png" | head -1)"
+((w < 900)) && ok "render --size 300 gives ${w}x${h}" || fail "render --size 300 gives ${w}x${h}"
+
+# Without summary.json the picture still comes, with counts from the log.
+mkdir -p "$tmp/nosummary" && cp "$tmp/lh/events.log" "$tmp/nosummary/"
+expect "render without summary.json" 0 "wrote" -- "$mrnav" render "$tmp/nosummary"
+
+# Bad input: exit status 2, message naming the file (and line).
+expect "render missing dir" 2 "no_such_dir: no such run directory" -- "$mrnav" render "$tmp/no_such_dir"
+mkdir -p "$tmp/empty_dir"
+expect "render missing events.log" 2 "empty_dir/events.log: cannot open" -- "$mrnav" render "$tmp/empty_dir"
+mkdir -p "$tmp/bad1" && : > "$tmp/bad1/events.log"
+expect "render empty log" 2 "bad1/events.log: the event log is empty" -- "$mrnav" render "$tmp/bad1"
+mkdir -p "$tmp/bad2" && head -40 "$tmp/lh/events.log" > "$tmp/bad2/events.log"
+line=$(($(grep -n '^S ' "$tmp/bad2/events.log" | head -1 | cut -d: -f1)))
+sed -i "${line}s/^S \([0-9]*\) \([0-9]*\) [^ ]*/S \1 \2 abc/" "$tmp/bad2/events.log"
+expect "render malformed number" 2 "bad2/events.log:$line: S record: field 4 'abc' is not a finite number" -- "$mrnav" render "$tmp/bad2"
+mkdir -p "$tmp/bad3" && head -40 "$tmp/lh/events.log" > "$tmp/bad3/events.log" && echo "S 1 2 3" >> "$tmp/bad3/events.log"
+expect "render short record" 2 "bad3/events.log:41: S record needs 19 fields" -- "$mrnav" render "$tmp/bad3"
+mkdir -p "$tmp/bad4" && echo "hello" > "$tmp/bad4/events.log"
+expect "render not a log" 2 "bad4/events.log:1: not an mrnav event log" -- "$mrnav" render "$tmp/bad4"
+mkdir -p "$tmp/bad5" && head -40 "$tmp/lh/events.log" > "$tmp/bad5/events.log" && echo "Q 1 2 3" >> "$tmp/bad5/events.log"
+expect "render unknown tag" 2 "bad5/events.log:41: unknown record tag 'Q'" -- "$mrnav" render "$tmp/bad5"
+mkdir -p "$tmp/bad6" && head -40 "$tmp/lh/events.log" > "$tmp/bad6/events.log" && echo "S 0 7 0 0 0 0 0 0 1 0 0 0 0 0 0 0 0 0" >> "$tmp/bad6/events.log"
+expect "render robot out of range" 2 "bad6/events.log:41: S record: robot 7 outside 0..2" -- "$mrnav" render "$tmp/bad6"
+# A log cut mid-line (killed run) still renders, with a warning.
+mkdir -p "$tmp/cut" && head -c 20000 "$tmp/lh/events.log" > "$tmp/cut/events.log"
+expect "render truncated log" 0 "warning: .*cut/events.log:[0-9]+: last line has no newline" -- "$mrnav" render "$tmp/cut"
+expect "render bad --view" 2 "view" -- "$mrnav" render "$tmp/lh" --view front
+expect "render --out/--format disagree" 2 "does not end in .svg" -- "$mrnav" render "$tmp/lh" --out "$tmp/x.png" --format svg
+
+# Plots of a run.
+expect "plot" 0 "sh_intervention.png" -- "$mrnav" plot "$tmp/run"
+# The plot area is x in [80, 910) (the legend is right of it): robot 0's line must be in it; the
+# event plot has a green triangle per task assignment.
+for p in speed clearance sh_intervention; do
+  if stats=$(pngstat "$tmp/run/plots/$p.png" --region 80 40 910 470 "${robot_colours[0]}" 2>&1); then
+    n=$(count_of "$stats" "${robot_colours[0]}")
+    ((n > 150)) && ok "plot $p.png: robot 0's line on $n pixels" || fail "plot $p.png: robot 0's colour on only $n pixels of the plot area"
+  else
+    fail "plot $p.png is not a PNG"; echo "$stats"
+  fi
+done
+assigned=$(grep -c '^T .* assigned ' "$tmp/run/events.log")
+if stats=$(pngstat "$tmp/run/plots/plan_events.png" --region 80 40 850 400 '#2ba12b' 2>&1); then
+  n=$(count_of "$stats" '#2ba12b')
+  ((n >= 15 * assigned)) && ok "plot plan_events.png: $assigned assignments, $n green pixels" || fail "plot plan_events.png: $assigned assignments but $n green pixels"
+else
+  fail "plot plan_events.png is not a PNG"; echo "$stats"
+fi
+expect "plot svg to a directory" 0 "wrote $tmp/plots_svg/speed.svg" -- "$mrnav" plot "$tmp/lh" --out "$tmp/plots_svg" --format svg
+expect "plot missing log" 2 "events.log: cannot open" -- "$mrnav" plot "$tmp/empty_dir"
+
+# Ablation bar chart from a CSV (columns by name, in any order, extra columns ignored).
+cat > "$tmp/ablation.csv" <<'CSV'
+seed,scenario,combination,robots,tasks,tasks_collided,tasks_completed,robots_deadlocked,avg_navigation_duration_s,extra
+1,forest_400,lh,8,40,12,28,1,20.5,x
+2,forest_400,lh,8,38,10,28,2,21.0,x
+1,forest_400,"lh,sh",8,36,4,32,1,16.7,x
+2,forest_400,"lh,sh",8,35,3,32,0,17.0,x
+1,maze_200,lh,8,30,9,21,0,22.0,x
+1,maze_200,"lh,sh",8,28,5,23,0,21.3,x
+1,maze_200,sh,8,0,0,0,8,,x
+CSV
+expect "plot-ablation" 0 "wrote $tmp/ablation.png" -- "$mrnav" plot-ablation "$tmp/ablation.csv"
+stats=$(pngstat "$tmp/ablation.png" "${robot_colours[@]}")
+for c in "${robot_colours[@]}"; do
+  n=$(count_of "$stats" "$c")
+  ((n > 200)) && ok "plot-ablation: bars of colour $c ($n pixels)" || fail "plot-ablation: colour $c on $n pixels"
+done
+expect "plot-ablation svg" 0 "ab.svg" -- "$mrnav" plot-ablation "$tmp/ablation.csv" --out "$tmp/ab.svg"
+# The header of mrnav ablation's CSV, with a run that failed and one of a module not in the build.
+cat > "$tmp/status.csv" <<'CSV'
+scenario,combination,modules,seed,status,sim_time_s,robots,robots_deadlocked,tasks,tasks_collided,tasks_completed,tasks_unfinished,avg_navigation_duration_s
+forest_0,LH+SH,"lh,sh",1,ok,120,8,0,67,0,67,8,12.5
+forest_0,LH+SH,"lh,sh",2,failed,,,,,,,,
+forest_0,LH+MH+SH,"lh,mh,sh",1,n/a,,,,,,,,
+CSV
+expect "plot-ablation with status column" 0 "wrote $tmp/status.png" -- "$mrnav" plot-ablation "$tmp/status.csv"
+printf 'scenario,modules,tasks\nx,lh,3\n' > "$tmp/short.csv"
+expect "plot-ablation missing column" 2 "short.csv:1: the header has no column 'tasks_collided'" -- "$mrnav" plot-ablation "$tmp/short.csv"
+printf 'scenario,modules,robots,tasks,tasks_collided,tasks_completed,robots_deadlocked\nx,lh,8,three,0,3,0\n' > "$tmp/badnum.csv"
+expect "plot-ablation bad number" 2 "badnum.csv:2: column 'tasks': 'three' is not a number" -- "$mrnav" plot-ablation "$tmp/badnum.csv"
+expect "plot-ablation missing file" 2 "nope.csv: cannot open" -- "$mrnav" plot-ablation "$tmp/nope.csv"
+
+# Replay page: self-contained (no external script or style), with the run's data, bounded in size.
+expect "replay" 0 "wrote $tmp/lh/replay.html" -- "$mrnav" replay "$tmp/lh"
+page=$tmp/lh/replay.html
+if grep -qE '<script[^>]+src=|<link[^>]+href=|https?://' "$page"; then fail "replay page loads something from outside"; else ok "replay page is self-contained"; fi
+grep -q '"rt":\[0,' "$page" && ok "replay page has the robot frames" || fail "replay page has no robot frames"
+grep -q '/\*MRNAV_DATA\*/' "$page" && fail "replay page still has the data marker" || ok "replay page data filled in"
+out=$("$mrnav" replay "$tmp/lh" --out "$tmp/small.html" --max-samples 300 2>&1)
+frames=$(grep -oE '\(([0-9]+) frames' <<<"$out" | grep -oE '[0-9]+')
+full=$(grep -cE '^S [0-9]+ 0 ' "$tmp/lh/events.log")
+if [[ -n $frames ]] && ((frames < full && frames >= 50)); then ok "replay --max-samples 300 keeps $frames of $full frames"
+else fail "replay --max-samples 300: '$out' (log has $full frames)"; fi
+expect "replay missing log" 2 "events.log: cannot open" -- "$mrnav" replay "$tmp/empty_dir"
+
+echo "$failures failure(s)"
+exit $((failures > 0))
