@@ -12,7 +12,6 @@
 #include <cstdlib>
 #include <ctime>
 #include <memory>
-#include <new>
 #include <string>
 #include <vector>
 
@@ -23,15 +22,26 @@
 #include "mrnav/qp/dual_active_set.hpp"
 #include "mrnav/qp/nlopt_slsqp.hpp"
 
-// Heap allocations, counted to show what the planner allocates after warm-up.
+// Heap allocations, counted to show what the planner allocates after warm-up: malloc itself is
+// interposed (Eigen allocates with malloc, std containers through operator new -> malloc).
 static std::size_t g_allocations = 0;
-void* operator new(std::size_t n) {
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* malloc(std::size_t n) {
   ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_malloc(n);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void* calloc(std::size_t n, std::size_t m) {
+  ++g_allocations;
+  return __libc_calloc(n, m);
+}
+void* realloc(void* p, std::size_t n) {
+  ++g_allocations;
+  return __libc_realloc(p, n);
+}
+}
 
 namespace {
 
@@ -253,8 +263,60 @@ void BM_PlanWorstCaseSearch(benchmark::State& state) {
   state.SetLabel(to_string(out.status));
 }
 
+// The optimiser alone as the piece count grows: a zig-zag path of L segments (range 0) through a
+// field of pillars (every pillar near the corridors gets planes), starting with the velocity
+// along the path (range 1 = 0: one hard solve) or across it into the pillars (1: the hard
+// attempts fail and the soft retry succeeds — four or five solves, the expensive case).
+void BM_OptimizeScaling(benchmark::State& state) {
+  using V = Eigen::Vector3d;
+  using B = AlignedBox<double, 3>;
+  const int L = static_cast<int>(state.range(0));
+  std::vector<mh::PathSegment<double, 3>> segs(static_cast<std::size_t>(L));
+  V p(0, 0, 2);
+  for (int i = 0; i < L; ++i) {
+    segs[static_cast<std::size_t>(i)].from = p;
+    p += V(1.2, (i % 2 ? -0.8 : 0.8), 0);
+    segs[static_cast<std::size_t>(i)].to = p;
+    segs[static_cast<std::size_t>(i)].duration = 1.4;
+  }
+  std::vector<mh::PlanningObstacle<double, 3>> obs;
+  for (int i = -1; i <= 2 * L; ++i)
+    for (int side : {-1, 1}) {
+      mh::PlanningObstacle<double, 3> o;
+      const V c(0.6 * i, side * 1.05 + (i % 2 ? -0.8 : 0.8) * 0.5, 3);
+      o.box = B::from_center_size(c, V(0.5, 0.5, 6));
+      obs.push_back(o);
+    }
+  mh::MediumHorizonParams params;
+  mh::TrajectoryOptimizer<double, 3> opt(params);
+  qp::DualActiveSetSolver das;
+  mh::OptimizationRequest<double, 3> rq;
+  rq.position = segs[0].from;
+  rq.velocity = state.range(1) ? V(0.5, -0.9, 0.2) : V((segs[0].to - segs[0].from) / 1.4);
+  rq.half_extents = V(0.25, 0.25, 0.15);
+  rq.position_bounds = B(V(-15, -15, 0.15), V(15, 15, 5.85));
+  rq.segments = segs;
+  rq.obstacles = obs;
+  PiecewiseCurve<double, 3> out;
+  mh::OptimizationStats st;
+  std::vector<double> us;
+  for (auto _ : state) {
+    const double t0 = cpu_us();
+    opt.optimize(rq, das, out, st);
+    us.push_back(cpu_us() - t0);
+  }
+  report(state, us, "us", 1.0);
+  state.counters["vars"] = st.variables;
+  state.counters["rows"] = st.inequalities;
+  state.counters["planes"] = st.obstacle_groups;
+  state.counters["qp_iterations"] = st.qp_iterations;
+  state.counters["solves"] = st.solves;
+  state.SetLabel(std::string(to_string(st.status)) + (st.soft_used ? "/soft" : "/hard"));
+}
+
 }  // namespace
 
+BENCHMARK(BM_OptimizeScaling)->ArgsProduct({{2, 3, 4, 5}, {0, 1}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlanWorstCaseSearch)->Arg(3000)->Arg(10000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RecordedQp, forest, "forest")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RecordedQp, maze, "maze")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);

@@ -79,7 +79,8 @@ void run(benchmark::State& state, const std::vector<Problem>& problems) {
   };
   state.counters["p50_us"] = pct(0.5);
   state.counters["p99_us"] = pct(0.99);
-  state.counters["iters"] = static_cast<double>(iterations) / std::max<double>(1, state.iterations());
+  state.counters["iters"] =
+      static_cast<double>(iterations) / std::max<double>(1, state.iterations());
   state.counters["failures"] = static_cast<double>(failures);
 }
 

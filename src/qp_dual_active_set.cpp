@@ -51,7 +51,8 @@ void DualActiveSetSolver::constraint_normal(const Problem& p, int k,
   const Eigen::MatrixXd& Tt = reduction_.Tt();
   if (k < m_in_ && sparse_rows_) {
     d.setZero();
-    for (int e = row_start_[k]; e < row_start_[k + 1]; ++e) d += row_values_[e] * Tt.col(row_cols_[e]);
+    for (int e = row_start_[k]; e < row_start_[k + 1]; ++e)
+      d += row_values_[e] * Tt.col(row_cols_[e]);
   } else if (k < m_in_) {
     d.noalias() = Tt * p.A_in.row(k).transpose();
   } else if (k < m_in_ + n_) {

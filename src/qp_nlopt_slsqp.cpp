@@ -197,7 +197,8 @@ void NloptSlsqpSolver::polish(const Problem& p, const Options& o, Eigen::VectorX
 
 void NloptSlsqpSolver::to_x(const Eigen::VectorXd& x_p, Eigen::VectorXd& x) const {
   x = x_p;
-  if (p_ > 0) x.noalias() += reduction_.Tt().transpose() * Eigen::Map<const Eigen::VectorXd>(z_.data(), p_);
+  if (p_ > 0)
+    x.noalias() += reduction_.Tt().transpose() * Eigen::Map<const Eigen::VectorXd>(z_.data(), p_);
 }
 
 void NloptSlsqpSolver::solve_into(const Problem& p, const Options& o, Result& out) {

@@ -18,7 +18,8 @@ bool EqualityReduction::same_as_cached(const Eigen::MatrixXd& H,
   if (A_eq.rows() != A_eq_cached_.rows()) return false;
   if (A_eq.rows() > 0 && A_eq.cols() != A_eq_cached_.cols()) return false;
   if (!std::equal(H.data(), H.data() + H.size(), H_cached_.data())) return false;
-  return A_eq.rows() == 0 || std::equal(A_eq.data(), A_eq.data() + A_eq.size(), A_eq_cached_.data());
+  return A_eq.rows() == 0 ||
+         std::equal(A_eq.data(), A_eq.data() + A_eq.size(), A_eq_cached_.data());
 }
 
 Status EqualityReduction::factorize(const Eigen::MatrixXd& H, const Eigen::MatrixXd& A_eq) {

@@ -20,7 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RenderArgs {
-  std::string run_dir, out, view = "top", format;
+  std::string input, out, view = "top", format;  ///< input: RUN_DIR, or the CSV of plot-ablation
   std::size_t max_samples = render::ReplayOptions{}.max_samples;
   int size_px = 900;
 };
@@ -40,41 +40,41 @@ render::Format pick_format(const std::string& format, const std::string& out) {
 }
 
 int render_command(const RenderArgs& a) {
-  require_run_dir(a.run_dir);
+  require_run_dir(a.input);
   const render::View view = render::parse_view(a.view);
   const render::Format format = pick_format(a.format, a.out);
-  const std::string out = a.out.empty() ? render::with_extension(
-                                              (fs::path(a.run_dir) / (view == render::View::top ? "render" : "render_side")).string(), format)
-                                        : a.out;
-  render::render_world(a.run_dir, out, view, format, a.size_px);
+  const std::string name = view == render::View::top ? "render" : "render_side";
+  const std::string out =
+      a.out.empty() ? render::with_extension((fs::path(a.input) / name).string(), format) : a.out;
+  render::render_world(a.input, out, view, format, a.size_px);
   std::cout << "wrote " << out << "\n";
   return 0;
 }
 
 int replay_command(const RenderArgs& a) {
-  require_run_dir(a.run_dir);
-  const std::string out = a.out.empty() ? (fs::path(a.run_dir) / "replay.html").string() : a.out;
+  require_run_dir(a.input);
+  const std::string out = a.out.empty() ? (fs::path(a.input) / "replay.html").string() : a.out;
   render::ReplayOptions options;
   options.max_samples = a.max_samples;
-  const std::size_t frames = render::write_replay(a.run_dir, out, options);
+  const std::size_t frames = render::write_replay(a.input, out, options);
   std::cout << "wrote " << out << " (" << frames << " frames; open it in a browser)\n";
   return 0;
 }
 
 int plot_command(const RenderArgs& a) {
-  require_run_dir(a.run_dir);
+  require_run_dir(a.input);
   const render::Format format = a.format.empty() ? render::Format::png : render::parse_format(a.format);
-  const std::string out = a.out.empty() ? (fs::path(a.run_dir) / "plots").string() : a.out;
-  for (const std::string& p : render::plot_run(a.run_dir, out, format)) std::cout << "wrote " << p << "\n";
+  const std::string out = a.out.empty() ? (fs::path(a.input) / "plots").string() : a.out;
+  for (const std::string& p : render::plot_run(a.input, out, format)) std::cout << "wrote " << p << "\n";
   return 0;
 }
 
 int plot_ablation_command(const RenderArgs& a) {
   const render::Format format = pick_format(a.format, a.out);
-  const std::string out = a.out.empty() ? render::with_extension(
-                                              (fs::path(a.run_dir).parent_path() / fs::path(a.run_dir).stem()).string(), format)
-                                        : a.out;
-  std::cout << "wrote " << render::plot_ablation(a.run_dir, out, format) << "\n";
+  const fs::path csv(a.input);
+  const std::string out =
+      a.out.empty() ? render::with_extension((csv.parent_path() / csv.stem()).string(), format) : a.out;
+  std::cout << "wrote " << render::plot_ablation(a.input, out, format) << "\n";
   return 0;
 }
 
@@ -85,7 +85,7 @@ void add_render_commands(CLI::App& app, Commands& commands) {
     auto a = std::make_shared<RenderArgs>();
     CLI::App* c = app.add_subcommand("render", "draw a run: world, obstacles, robot paths, goals, collisions, metrics "
                                                "(PNG or SVG)");
-    c->add_option("run_dir", a->run_dir, "run directory written by 'mrnav run ... --out DIR'")->required();
+    c->add_option("run_dir", a->input, "run directory written by 'mrnav run ... --out DIR'")->required();
     c->add_option("--out", a->out, "image file (default RUN_DIR/render.png, or render_side.png for --view side)");
     c->add_option("--view", a->view, "top (x–y, default) or side (x–z)")->check(CLI::IsMember({"top", "side"}));
     c->add_option("--format", a->format, "png or svg (default: from --out's extension, else png)")
@@ -97,7 +97,7 @@ void add_render_commands(CLI::App& app, Commands& commands) {
     auto a = std::make_shared<RenderArgs>();
     CLI::App* c = app.add_subcommand("replay", "write a self-contained HTML page that plays a run in a browser "
                                                "(time slider, play/pause)");
-    c->add_option("run_dir", a->run_dir, "run directory written by 'mrnav run ... --out DIR'")->required();
+    c->add_option("run_dir", a->input, "run directory written by 'mrnav run ... --out DIR'")->required();
     c->add_option("--out", a->out, "HTML file (default RUN_DIR/replay.html)");
     c->add_option("--max-samples", a->max_samples,
                   "at most about this many robot + obstacle positions in the page (default 400000)")
@@ -107,7 +107,7 @@ void add_render_commands(CLI::App& app, Commands& commands) {
   {
     auto a = std::make_shared<RenderArgs>();
     CLI::App* c = app.add_subcommand("plot", "plot a run over time: speed, clearance, SH intervention, plan events");
-    c->add_option("run_dir", a->run_dir, "run directory written by 'mrnav run ... --out DIR'")->required();
+    c->add_option("run_dir", a->input, "run directory written by 'mrnav run ... --out DIR'")->required();
     c->add_option("--out", a->out, "directory for the plots (default RUN_DIR/plots)");
     c->add_option("--format", a->format, "png (default) or svg")->check(CLI::IsMember({"png", "svg"}));
     commands.push_back({c, [a] { return plot_command(*a); }});
@@ -116,7 +116,7 @@ void add_render_commands(CLI::App& app, Commands& commands) {
     auto a = std::make_shared<RenderArgs>();
     CLI::App* c = app.add_subcommand("plot-ablation", "bar charts of an ablation CSV: deadlock, collision and "
                                                       "completion rate, average navigation duration");
-    c->add_option("csv", a->run_dir, "CSV written by 'mrnav ablation' (one row per run)")->required();
+    c->add_option("csv", a->input, "CSV written by 'mrnav ablation' (one row per run)")->required();
     c->add_option("--out", a->out, "image file (default: the CSV's name with .png)");
     c->add_option("--format", a->format, "png or svg (default: from --out's extension, else png)")
         ->check(CLI::IsMember({"png", "svg"}));

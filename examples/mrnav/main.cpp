@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "render.hpp"
 #include "mrnav/core/error.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/sim/config.hpp"
@@ -76,6 +77,7 @@ int run_command(const RunArgs& args) {
     const auto path = std::filesystem::path(args.out) / "summary.json";
     write_file_atomic(path.string(), summary.to_json());
     if (!args.quiet) std::cout << "wrote " << path.string() << "\n";
+    mrnav::cli::render_run_dir(args.out);  // DIR/render.png, when the run wrote its event log
   }
   return 0;
 }

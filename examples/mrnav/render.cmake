@@ -1,11 +1,12 @@
 # Pictures, replay and plots of a run (examples/mrnav/cmd_render.cpp, render_*.cpp): cairo, libpng
-# (small indexed-colour PNGs), and the
-# replay page (replay_template.html) embedded into the program as a string. Included from
-# examples/CMakeLists.txt after the mrnav_cli target is defined.
+# (small indexed-colour PNGs), fontconfig, and the replay page (replay_template.html) embedded into
+# the program as a string. Included from examples/CMakeLists.txt after mrnav_cli is defined.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
-pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)  # libcairo2-dev depends on libpng-dev
-target_link_libraries(mrnav_cli PRIVATE PkgConfig::CAIRO PkgConfig::LIBPNG)
+# libcairo2-dev depends on libpng-dev and libfontconfig-dev: no further Debian package needed.
+pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)  # FcFini: no font caches left at exit (LSan)
+target_link_libraries(mrnav_cli PRIVATE PkgConfig::CAIRO PkgConfig::LIBPNG PkgConfig::FONTCONFIG)
 
 set(MRNAV_REPLAY_TEMPLATE_FILE ${CMAKE_CURRENT_LIST_DIR}/replay_template.html)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MRNAV_REPLAY_TEMPLATE_FILE})

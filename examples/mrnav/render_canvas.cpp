@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include <cairo-svg.h>
+#include <fontconfig/fontconfig.h>
 
 #include "render_png.hpp"
 
@@ -98,7 +99,10 @@ Canvas::~Canvas() {
   if (surface_) cairo_surface_destroy(surface_);
   // With no cairo object left, free cairo's font caches (and the fontconfig patterns they hold),
   // so that LeakSanitizer stays quiet and a long-lived caller does not keep them.
-  if (--live_canvases == 0) cairo_debug_reset_static_data();
+  if (--live_canvases == 0) {
+    cairo_debug_reset_static_data();
+    FcFini();
+  }
 }
 
 void Canvas::finish() {

@@ -77,7 +77,7 @@ struct Axes {
             double alpha = 1.0) const;
 };
 
-/// A legend box of coloured entries, top-right of the rectangle (x, y, w).
+/// A legend box of coloured line entries whose top-right corner is near (right, top).
 void legend(cairo_t* cr, double right, double top, const std::vector<std::pair<std::string, Rgb>>& entries);
 
 }  // namespace mrnav::render

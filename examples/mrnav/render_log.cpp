@@ -272,14 +272,12 @@ std::map<std::string, std::string> read_summary(const std::string& path) {
   return out;
 }
 
-void Polyline::add(V3 p, double t_s) {
+void Polyline::add(V3 p) {
   if (!has_last_ || pts_.empty() || norm(p - pts_.back()) >= tol_) {
     pts_.push_back(p);
-    ts_.push_back(t_s);
     if (pts_.size() > cap_) thin();
   }
   last_ = p;
-  last_t_ = t_s;
   has_last_ = true;
 }
 
@@ -287,25 +285,14 @@ void Polyline::thin() {
   tol_ *= 2;
   std::size_t k = 1;
   for (std::size_t i = 1; i < pts_.size(); ++i) {
-    if (norm(pts_[i] - pts_[k - 1]) >= tol_) {
-      pts_[k] = pts_[i];
-      ts_[k] = ts_[i];
-      ++k;
-    }
+    if (norm(pts_[i] - pts_[k - 1]) >= tol_) pts_[k++] = pts_[i];
   }
   pts_.resize(k);
-  ts_.resize(k);
 }
 
 std::vector<V3> Polyline::points() const {
   std::vector<V3> out = pts_;
   if (has_last_ && (out.empty() || norm(out.back() - last_) > 0)) out.push_back(last_);
-  return out;
-}
-
-std::vector<double> Polyline::times() const {
-  std::vector<double> out = ts_;
-  if (has_last_ && ts_.size() < points().size()) out.push_back(last_t_);
   return out;
 }
 

@@ -86,10 +86,9 @@ inline double seconds(std::int64_t t_ns) { return static_cast<double>(t_ns) * 1e
 class Polyline {
  public:
   explicit Polyline(double tol = 0.01, std::size_t cap = 200000) : tol_(tol), cap_(cap) {}
-  void add(V3 p, double t_s);
+  void add(V3 p);
   /// The kept points plus the last point added (so the line ends where the object ended).
   std::vector<V3> points() const;
-  std::vector<double> times() const;
   bool empty() const { return !has_last_; }
   V3 last() const { return last_; }
 
@@ -98,9 +97,7 @@ class Polyline {
   double tol_;
   std::size_t cap_;
   std::vector<V3> pts_;
-  std::vector<double> ts_;
   V3 last_;
-  double last_t_ = 0;
   bool has_last_ = false;
 };
 

@@ -43,6 +43,8 @@ struct WorldData : LogVisitor {
   std::vector<Goal> goals;
   std::vector<Collision> collisions;
   std::map<std::string, int> collisions_by_kind;
+  std::vector<V3> last_position;     ///< per robot, from its latest S line
+  std::vector<V3> deadlock_reports;  ///< where robots reported a deadlock (P ... robot deadlock_report)
   int tasks_assigned = 0, tasks_reached = 0, tasks_abandoned = 0;
   double t_end_s = 0;
   Box bounds{{1e300, 1e300, 1e300}, {-1e300, -1e300, -1e300}};
@@ -61,6 +63,7 @@ struct WorldData : LogVisitor {
       obstacle_tol = extent / 800;
     }
     robots.assign(static_cast<std::size_t>(h.robots), Polyline(robot_tol, 100000));
+    last_position.assign(static_cast<std::size_t>(h.robots), V3{});
   }
   void static_box(int, const Box& b) override {
     statics.push_back(b);
@@ -73,12 +76,13 @@ struct WorldData : LogVisitor {
       obstacles.resize(i + 1, Polyline(obstacle_tol, 4000));
       obstacle_size.resize(i + 1);
     }
-    obstacles[i].add(c, seconds(t));
+    obstacles[i].add(c);
     obstacle_size[i] = size;
     t_end_s = std::max(t_end_s, seconds(t));
   }
   void state(const StateRecord& s) override {
-    robots[static_cast<std::size_t>(s.robot)].add(s.p, seconds(s.t_ns));
+    robots[static_cast<std::size_t>(s.robot)].add(s.p);
+    last_position[static_cast<std::size_t>(s.robot)] = s.p;
     grow(s.p);
     t_end_s = std::max(t_end_s, seconds(s.t_ns));
   }
@@ -97,11 +101,16 @@ struct WorldData : LogVisitor {
     collisions.push_back({seconds(t), robot, std::string(kind), p});
     ++collisions_by_kind[std::string(kind)];
   }
+  void plan(std::int64_t, int robot, std::string_view module, std::string_view what, std::string_view) override {
+    if (module == "robot" && what == "deadlock_report")
+      deadlock_reports.push_back(last_position[static_cast<std::size_t>(robot)]);
+  }
 };
 
 const Rgb kStatic{0.50, 0.52, 0.56};
 const Rgb kObstacle{1.0, 0.50, 0.05};
 const Rgb kCollision{0.85, 0.05, 0.05};
+const Rgb kDeadlock{1.0, 0.85, 0.0};
 
 /// World → pixel mapping of the map area for one view.
 struct Map {
@@ -170,6 +179,20 @@ void collision_marker(cairo_t* cr, double x, double y, const std::string& kind) 
   cairo_fill_preserve(cr);
   cairo_set_source_rgb(cr, 0.35, 0, 0);
   cairo_set_line_width(cr, 1.5);
+  cairo_stroke(cr);
+}
+
+/// A warning triangle where a robot reported a deadlock.
+void deadlock_marker(cairo_t* cr, double x, double y) {
+  const double r = 7;
+  cairo_move_to(cr, x, y - r);
+  cairo_line_to(cr, x + r * 0.95, y + r * 0.7);
+  cairo_line_to(cr, x - r * 0.95, y + r * 0.7);
+  cairo_close_path(cr);
+  set(cr, kDeadlock);
+  cairo_fill_preserve(cr);
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+  cairo_set_line_width(cr, 1.2);
   cairo_stroke(cr);
 }
 
@@ -287,7 +310,31 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
     cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, m.px(p) + 7, m.py(p) - 7, std::to_string(i), 12, Align::left, true);
   }
-  for (const Collision& c : d.collisions) collision_marker(cr, m.px(c.p), m.py(c.p), c.kind);
+  for (const V3& p : d.deadlock_reports) deadlock_marker(cr, m.px(p), m.py(p));
+  // Collisions; repeated contact episodes at one place get a count ("3×") next to their marker.
+  struct Cluster {
+    double x, y;
+    int n;
+  };
+  std::vector<Cluster> clusters;
+  for (const Collision& c : d.collisions) {
+    const double x = m.px(c.p), y = m.py(c.p);
+    collision_marker(cr, x, y, c.kind);
+    auto it = std::find_if(clusters.begin(), clusters.end(),
+                           [&](const Cluster& k) { return std::hypot(k.x - x, k.y - y) < 10; });
+    if (it == clusters.end()) clusters.push_back({x, y, 1});
+    else ++it->n;
+  }
+  for (const Cluster& k : clusters) {
+    if (k.n < 2) continue;
+    const std::string label = std::to_string(k.n) + "×";
+    const double w = text_width(cr, label, 12, true);
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+    cairo_rectangle(cr, k.x + 9, k.y - 2, w + 4, 15);
+    cairo_fill(cr);
+    set(cr, {0.55, 0.0, 0.0});
+    text(cr, k.x + 11, k.y + 10, label, 12, Align::left, true);
+  }
   cairo_restore(cr);
   cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
   cairo_set_line_width(cr, 1);
@@ -410,6 +457,12 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
           [&](double cx, double cy) { collision_marker(cr, cx, cy, "dynamic"); });
   sym_row("collision with teammate, " + count("teammate"),
           [&](double cx, double cy) { collision_marker(cr, cx, cy, "teammate"); });
+  sym_row("n× next to a collision: n contact episodes there", [&](double cx, double cy) {
+    set(cr, {0.55, 0.0, 0.0});
+    text(cr, cx - 8, cy + 5, "3×", 12, Align::left, true);
+  });
+  sym_row("deadlock report (robot asks LH to re-plan), " + std::to_string(d.deadlock_reports.size()),
+          [&](double cx, double cy) { deadlock_marker(cr, cx, cy); });
   y += 8;
   // Robot colours, in columns.
   const int n = static_cast<int>(d.robots.size());
@@ -430,10 +483,9 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
   }
   y += 6;
   cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
-  text(cr, x, std::min(y, canvas.height() - 12.0), std::filesystem::path(run_dir).filename().string().empty()
-                                                          ? run_dir
-                                                          : "mrnav render " + run_dir,
-       10.5);
+  std::string source = "from " + (std::filesystem::path(run_dir) / "events.log").string();
+  if (summary.count("log_hash")) source += ", log hash " + get(summary, "log_hash");
+  text(cr, x, std::min(y, canvas.height() - 12.0), source, 10.5);
 }
 
 }  // namespace
@@ -465,7 +517,7 @@ void render_world(const std::string& run_dir, const std::string& out, View view,
   const double panel_x = m.ox + m.width() + 30;
   const double panel_w = 400;
   const int n_robot_rows = (std::min<int>(static_cast<int>(d.robots.size()), 48) + 1) / 2;
-  const double legend_h = 46 + 26 + 19 * 12 + 40 + 21 * 8 + 8 + 19 * n_robot_rows + 40;
+  const double legend_h = 46 + 26 + 19 * 12 + 40 + 21 * 10 + 8 + 19 * n_robot_rows + 40;
   const int width = static_cast<int>(std::ceil(panel_x + panel_w));
   const int height = static_cast<int>(std::ceil(std::max(m.oy + m.height() + 46, legend_h)));
   Canvas canvas(out, format, width, height);

@@ -173,6 +173,7 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
     throw ConfigError("modules: 'mh' (the medium-horizon planner, DREAM) is not available in this build yet; "
                       "run with --modules lh,sh, sh, lh or none");
   if (modules.lh) prior_map = true_map;
+  checker.set_static_boxes(true_map.known_boxes());  // exact box distances for clearances (14x faster than the octree's)
   dt_ns = seconds_to_ns(sc.timing.physics_step_s);
   control_every = static_cast<int>(std::llround(sc.timing.control_period_s / sc.timing.physics_step_s));
   end_ns = seconds_to_ns(sc.duration_s);

@@ -36,6 +36,16 @@ red='#d90d0d'
 "$mrnav" run "$src/scenarios/demo.yaml" --duration 8 --robots 3 --out "$tmp/run" --quiet || fail "mrnav run (lh,sh)"
 "$mrnav" run "$src/scenarios/demo.yaml" --modules lh --duration 15 --robots 3 --out "$tmp/lh" --quiet || fail "mrnav run (lh)"
 
+# mrnav run --out DIR draws DIR/render.png itself (main.cpp calls mrnav::cli::render_run_dir), and
+# nothing without a log.
+if [[ -s $tmp/run/render.png ]]; then ok "mrnav run --out wrote render.png"
+elif ! grep -q 'render_run_dir' "$src/examples/mrnav/main.cpp"; then
+  echo "note: main.cpp does not call mrnav::cli::render_run_dir yet: mrnav run --out writes no picture"
+else fail "mrnav run --out DIR wrote no DIR/render.png"; fi
+"$mrnav" run "$src/scenarios/demo.yaml" --duration 1 --robots 2 --out "$tmp/nolog" --quiet --no-log || fail "mrnav run --no-log"
+[[ ! -e $tmp/nolog/render.png ]] && ok "no render.png without events.log" || fail "render.png written without events.log"
+rm -f "$tmp/run/render.png" "$tmp/lh/render.png"
+
 for run in run lh; do
   dir=$tmp/$run
   expect "render $run (png)" 0 "wrote $dir/render.png" -- "$mrnav" render "$dir"
@@ -165,6 +175,13 @@ full=$(grep -cE '^S [0-9]+ 0 ' "$tmp/lh/events.log")
 if [[ -n $frames ]] && ((frames < full && frames >= 50)); then ok "replay --max-samples 300 keeps $frames of $full frames"
 else fail "replay --max-samples 300: '$out' (log has $full frames)"; fi
 expect "replay missing log" 2 "events.log: cannot open" -- "$mrnav" replay "$tmp/empty_dir"
+
+# The committed pictures (README "Pictures") stay small.
+for f in "$src"/docs/images/*.png; do
+  [[ -e $f ]] || continue
+  size=$(stat -c %s "$f")
+  ((size < 300000)) && ok "$(basename "$f") is $((size / 1000)) kB" || fail "$f is $size bytes (keep docs/images/*.png under 300 kB)"
+done
 
 echo "$failures failure(s)"
 exit $((failures > 0))

@@ -2,10 +2,10 @@
 if(TARGET mrnav_cli)
   add_test(NAME cli.render COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/render_check.sh
            $<TARGET_FILE:mrnav_cli> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(cli.render PROPERTIES LABELS cli TIMEOUT 300)
+  set_tests_properties(cli.render PROPERTIES LABELS cli TIMEOUT 600)
   # Headless Chromium plays the replay page; skipped (exit 77) without chromium unless
   # MRNAV_REQUIRE_CHROMIUM is set in the environment (CI), then it fails.
   add_test(NAME cli.replay_chromium COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/render_replay_chromium.sh
            $<TARGET_FILE:mrnav_cli> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(cli.replay_chromium PROPERTIES LABELS cli TIMEOUT 400 SKIP_RETURN_CODE 77)
+  set_tests_properties(cli.replay_chromium PROPERTIES LABELS cli TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()

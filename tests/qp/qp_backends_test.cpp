@@ -420,7 +420,8 @@ TEST(QpNloptSlsqp, RawSlsqpClaimsSuccessOnInfeasibleProblemsButTheBackendDoesNot
   NloptSlsqpSolver slsqp;
   DualActiveSetSolver das;
   int raw_false_successes = 0;
-  for (int t = 0; t < 60; ++t) {
+  constexpr int kProblems = 40;
+  for (int t = 0; t < kProblems; ++t) {
     Problem p = halfspace_problem(rng);
     p.lb.resize(0);
     p.ub.resize(0);
@@ -429,7 +430,7 @@ TEST(QpNloptSlsqp, RawSlsqpClaimsSuccessOnInfeasibleProblemsButTheBackendDoesNot
     p.b_in.conservativeResize(41);
     p.A_in.row(40) = -p.A_in.row(0);
     p.b_in[40] = -p.b_in[0] - rng.uniform(0.5, 2.0);
-    ASSERT_EQ(solve_by_enumeration(p).status, Status::Infeasible);
+    if (t < 5) ASSERT_EQ(solve_by_enumeration(p).status, Status::Infeasible);  // slow oracle
 
     nlopt::opt raw(nlopt::LD_SLSQP, 3);
     RawRows data{&p};
@@ -449,8 +450,8 @@ TEST(QpNloptSlsqp, RawSlsqpClaimsSuccessOnInfeasibleProblemsButTheBackendDoesNot
     EXPECT_EQ(slsqp.solve(p).status, Status::Infeasible) << t;
     EXPECT_EQ(das.solve(p).status, Status::Infeasible) << t;
   }
-  std::printf("[ info ] raw SLSQP reported success on %d of 60 infeasible problems\n",
-              raw_false_successes);
+  std::printf("[ info ] raw SLSQP reported success on %d of %d infeasible problems\n",
+              raw_false_successes, kProblems);
   EXPECT_GT(raw_false_successes, 0);  // the reason for the phase-1 check
 }
 

@@ -19,7 +19,7 @@ namespace mrnav::qp {
 struct NloptSlsqpSettings {
   double xtol_rel = 1e-12;  ///< NLopt relative step tolerance on the whitened variables, > 0
   double xtol_abs = 1e-13;  ///< NLopt absolute step tolerance on the whitened variables, >= 0
-  double ftol_rel = 1e-15;  ///< NLopt relative objective tolerance (stops on a repeated point), >= 0
+  double ftol_rel = 1e-15;  ///< NLopt relative objective tolerance (stops at a repeated point)
 };
 
 /// QP by NLopt's SLSQP after eliminating the equalities and whitening the reduced Hessian

@@ -7,7 +7,8 @@
 namespace mrnav::qp {
 
 /// min ½ xᵀHx + gᵀx  s.t.  A_eq x = b_eq,  A_in x <= b_in,  lb <= x <= ub.
-/// Units are the caller's; scale rows and variables to O(1) where possible (tolerances are absolute).
+/// Units are the caller's; scale rows and variables to O(1) where possible (tolerances are
+/// absolute).
 struct Problem {
   Eigen::MatrixXd H;     ///< n x n symmetric PSD, positive definite on the null space of A_eq
   Eigen::VectorXd g;     ///< n
