@@ -430,7 +430,9 @@ TEST(QpNloptSlsqp, RawSlsqpClaimsSuccessOnInfeasibleProblemsButTheBackendDoesNot
     p.b_in.conservativeResize(41);
     p.A_in.row(40) = -p.A_in.row(0);
     p.b_in[40] = -p.b_in[0] - rng.uniform(0.5, 2.0);
-    if (t < 5) ASSERT_EQ(solve_by_enumeration(p).status, Status::Infeasible);  // slow oracle
+    if (t < 5) {  // the oracle is slow on 41 rows; the construction is infeasible anyway
+      ASSERT_EQ(solve_by_enumeration(p).status, Status::Infeasible);
+    }
 
     nlopt::opt raw(nlopt::LD_SLSQP, 3);
     RawRows data{&p};

@@ -71,7 +71,7 @@ struct MediumHorizonOutput {
   GoalSelection<T, DIM> goal_selection;
   SearchStats<T, DIM> search;
   OptimizationStats optimization;
-  std::vector<PathSegment<T, DIM>> path;             ///< the pieces' segments (durations before rescaling)
+  std::vector<PathSegment<T, DIM>> path;             ///< the pieces' segments (durations before rescaling); empty when the goal or search failed
   std::vector<PlanningObstacle<T, DIM>> obstacles;   ///< obstacles as planned against (grown by the margins)
   std::vector<PiecePlane<T, DIM>> planes;            ///< the obstacle planes of the reference
   int start_overlaps = 0;  ///< obstacles the robot's box already touched at the start (ignored)
@@ -126,7 +126,6 @@ class MediumHorizonPlanner {
   Status plan(const MediumHorizonInput<T, DIM>& in, MediumHorizonOutput<T, DIM>& out) {
     out.status = Status::Skipped;
     out.reference.clear();
-    out.path.clear();
     out.planes.clear();
     out.obstacles.clear();
     out.search = SearchStats<T, DIM>{};
@@ -204,6 +203,7 @@ class MediumHorizonPlanner {
   Status fail(MediumHorizonOutput<T, DIM>& out, Stage stage, Status s) {
     out.status = s == Status::Ok ? Status::Numerical : s;
     out.failed_stage = stage;
+    if (stage != Stage::Optimize) out.path.clear();  // (kept otherwise: it is what failed to optimise)
     return out.status;
   }
   void begin(Stage s) {
