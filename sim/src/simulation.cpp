@@ -100,6 +100,7 @@ struct Simulation::Impl {
   std::vector<TimeNs> next_state_report;
   std::vector<TimeNs> next_done_resend;
   std::vector<RobotKinematics> kinematics;
+  std::vector<model::QuadState> states;  ///< robot states read once per control tick
   std::vector<RobotBody> bodies;
   std::vector<robot::ControlTick> last_tick;
   int coordinator_id = 0;
@@ -218,6 +219,7 @@ void Simulation::Impl::start() {
   }
   stacks.reserve(static_cast<std::size_t>(n));
   kinematics.resize(static_cast<std::size_t>(n));
+  states.resize(static_cast<std::size_t>(n));
   bodies.resize(static_cast<std::size_t>(n));
   last_tick.resize(static_cast<std::size_t>(n));
   next_state_report.assign(static_cast<std::size_t>(n), 0);
@@ -308,13 +310,14 @@ void Simulation::Impl::deliver(TimeNs now) {
 void Simulation::Impl::control_tick(TimeNs now) {
   const int n = sc.robots;
   for (int i = 0; i < n; ++i) {
-    const model::QuadState s = dynamics.state(i);
-    kinematics[static_cast<std::size_t>(i)] = RobotKinematics{s.p, s.v, vehicle.box_size_m};
+    const auto iu = static_cast<std::size_t>(i);
+    states[iu] = dynamics.state(i);
+    kinematics[iu] = RobotKinematics{states[iu].p, states[iu].v, vehicle.box_size_m};
   }
   for (int i = 0; i < n; ++i) {
     const auto iu = static_cast<std::size_t>(i);
     auto& stack = stacks[iu];
-    const model::QuadState s = dynamics.state(i);
+    const model::QuadState& s = states[iu];
 
     // Robot side of the LH protocol.
     if (stack.check_arrival(s.p, sc.tasks.goal_tolerance_m)) {
