@@ -5,7 +5,7 @@ seed: 1
 duration_s: 60
 robots: 4
 vehicle: hummingbird
-modules: lh,sh          # the medium-horizon planner (mh) is not in this build yet
+modules: lh,mh,sh       # the full stack: long-, medium- and short-horizon modules
 world:
   kind: forest
   workspace_min: [-8, -8, 0]

@@ -7,7 +7,7 @@ seed: 1
 duration_s: 300
 robots: 8
 vehicle: hummingbird
-modules: lh,sh          # the full stack is lh,mh,sh once the medium-horizon planner lands
+modules: lh,mh,sh       # the full stack (the ablation switches; --modules overrides)
 world:
   kind: maze
   workspace_min: [-15, -15, 0]

@@ -78,7 +78,7 @@ std::string render_markdown(std::vector<RunRecord> records);
 std::string render_csv(std::vector<RunRecord> records);
 /// Number of CSV columns and of trailing machine-dependent ones.
 int csv_columns();
-constexpr int kCsvMachineColumns = 3;
+constexpr int kCsvMachineColumns = 5;
 
 // ---- process pool --------------------------------------------------------------------------------
 

@@ -410,12 +410,17 @@ const std::vector<Column>& columns() {
       {"deadlock_reports", "/lh/deadlock_reports"},
       {"sh_interventions", "/sh/interventions"},
       {"sh_infeasible", "/sh/infeasible"},
+      {"mh_plans", "/mh/plans"},
+      {"mh_failures", "/mh/failures"},
+      {"mh_soft_used", "/mh/soft_used"},
       {"log_lines", "/log_lines"},
       {"log_hash", "/log_hash"},
       // machine-dependent (kCsvMachineColumns): keep these last
       {"wall_time_s", "/wall_time_s"},
       {"real_time_factor", "/real_time_factor"},
       {"peak_rss_mb", "/peak_rss_mb"},
+      {"mh_plan_ms_p50", "/timing/mh_plan_ms/p50"},
+      {"mh_plan_ms_p99", "/timing/mh_plan_ms/p99"},
   };
   return c;
 }

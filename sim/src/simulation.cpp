@@ -16,6 +16,8 @@
 #include "mrnav/comm/messages.hpp"
 #include "mrnav/lh/coordinator.hpp"
 #include "mrnav/map/static_map.hpp"
+#include "mrnav/mh/planner.hpp"
+#include "mrnav/mh/recording.hpp"
 #include "mrnav/robot/onboard_stack.hpp"
 #include "mrnav/sim/channel.hpp"
 #include "mrnav/sim/collision.hpp"
@@ -67,6 +69,18 @@ class ShTimer : public robot::FilterObserver {
   Clock::time_point start_;
 };
 
+/// Measures MH plans: the whole plan() call and its stages (wall time, for timing.mh_* only).
+class MhTimer : public mh::PlanObserver {
+ public:
+  MhTimer(LatencyHistogram& goal, LatencyHistogram& search, LatencyHistogram& opt) : h_{&goal, &search, &opt} {}
+  void on_stage_begin(mh::Stage) override { start_ = Clock::now(); }
+  void on_stage_end(mh::Stage s, Status) override { h_[static_cast<int>(s)]->add(elapsed_us(start_) / 1000.0); }
+
+ private:
+  LatencyHistogram* h_[3];
+  Clock::time_point start_;
+};
+
 }  // namespace
 
 struct Simulation::Impl {
@@ -108,6 +122,10 @@ struct Simulation::Impl {
   // scratch
   SensedScene scene;
   robot::Perception perception;
+  std::vector<AlignedBox<double, 3>> mh_boxes;
+  std::vector<mh::Teammate<double, 3>> mh_teammates;
+  mh::MediumHorizonInput<double, 3> mh_record_in;
+  std::uint64_t mh_recorded = 0;
   std::vector<Contact> contacts, entered;
   std::vector<double> clearances;
   std::vector<comm::TaskAssignment> out;
@@ -117,8 +135,10 @@ struct Simulation::Impl {
   double min_clearance;
   std::uint64_t deadlock_reports = 0;
   LatencyHistogram h_lh_ms, h_sh_us, h_control_us, h_physics_us, h_collision_us;
+  LatencyHistogram h_mh_ms, h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms;
   LhTimer lh_timer{h_lh_ms};
   ShTimer sh_timer{h_sh_us};
+  MhTimer mh_timer{h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms};
   double wall_s = 0;
 
   Impl(const ScenarioParams& s, const RunOptions& o);
@@ -127,6 +147,7 @@ struct Simulation::Impl {
   void step_once();
   void deliver(TimeNs now);
   void control_tick(TimeNs now);
+  void medium_horizon(TimeNs now, int i, const model::QuadState& s);
   void check_collisions(TimeNs now);
   void record_states(TimeNs now);
   void record_obstacles(TimeNs now);
@@ -170,9 +191,6 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
       recorder(events_path(o)),
       min_clearance(s.timing.clearance_cutoff_m) {
   sc.validate();
-  if (modules.mh)
-    throw ConfigError("modules: 'mh' (the medium-horizon planner, DREAM) is not available in this build yet; "
-                      "run with --modules lh,sh, sh, lh or none");
   if (modules.lh) prior_map = true_map;
   checker.set_static_boxes(true_map.known_boxes());  // exact box distances for clearances (14x faster than the octree's)
   dt_ns = seconds_to_ns(sc.timing.physics_step_s);
@@ -236,6 +254,9 @@ void Simulation::Impl::start() {
     stacks.emplace_back(i, vehicle, sc.robot, modules, sc.timing.control_period_s, dynamics.gravity_mps2());
     stacks.back().hold(starts[static_cast<std::size_t>(i)], 0);
     stacks.back().set_filter_observer(&sh_timer);
+    stacks.back().set_plan_observer(&mh_timer);
+    // Each robot re-plans on its own clock: phases spread evenly over one period.
+    stacks.back().set_replan_phase(seconds_to_ns(sc.robot.mh.replan_period_s * static_cast<double>(i) / n));
     // Stagger the periodic reports so that robots do not all talk in the same tick.
     next_state_report[static_cast<std::size_t>(i)] =
         seconds_to_ns(sc.robot.state_report_period_s * (1.0 + static_cast<double>(i) / n));
@@ -244,6 +265,10 @@ void Simulation::Impl::start() {
   perception.teammates.reserve(static_cast<std::size_t>(n));
   perception.dynamic_obstacles.reserve(obstacles.size());
   perception.static_boxes.reserve(static_cast<std::size_t>(std::max(16, sc.robot.sh.max_static_boxes)));
+  mh_teammates.reserve(static_cast<std::size_t>(n));
+  if (modules.mh && !options.mh_record_path.empty()) {
+    std::ofstream(options.mh_record_path, std::ios::trunc);  // a fresh file; records are appended
+  }
   lh_channel.reserve(static_cast<std::size_t>(4 * n + 16));
 
   coordinator = std::make_unique<lh::Coordinator>(prior_map, true_map, world.workspace, sc.lh, rng.stream("lh"));
@@ -341,10 +366,12 @@ void Simulation::Impl::control_tick(TimeNs now) {
       next_state_report[iu] += seconds_to_ns(sc.robot.state_report_period_s);
     }
 
-    // Perception (only SH reads it).
+    // Perception (SH and MH read it).
     perception.clear();
+    const bool plan_now = stack.replan_due(now);
+    if (modules.sh || plan_now) sensor.sense(iu, kinematics, obstacles, scene);
+    if (plan_now) medium_horizon(now, i, s);
     if (modules.sh) {
-      sensor.sense(iu, kinematics, obstacles, scene);
       for (const auto& t : scene.teammates)
         perception.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle.max_accel_mps2});
       for (const auto& o : scene.obstacles)
@@ -360,6 +387,35 @@ void Simulation::Impl::control_tick(TimeNs now) {
     h_control_us.add(us);
     last_tick[iu] = tick;
     dynamics.set_rotor_commands(i, tick.output.rotor_speed_cmd);
+  }
+}
+
+// One MH plan of robot i (its re-planning clock is due): the local static map is the true map's
+// boxes in the planning region (robots sense static obstacles within the region perfectly), the
+// teammates are the sensed ones (part 1 plans against their current boxes).
+void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState& s) {
+  auto& stack = stacks[static_cast<std::size_t>(i)];
+  true_map.boxes_in(stack.mh_region(s.p, world.workspace), mh_boxes);
+  mh_teammates.clear();
+  for (const auto& t : scene.teammates) mh_teammates.push_back({t.position, t.velocity, t.box.half_extents()});
+  robot::MhPerception mp;
+  mp.static_boxes = mh::View<AlignedBox<double, 3>>(mh_boxes);
+  mp.teammates = mh::View<mh::Teammate<double, 3>>(mh_teammates);
+  mp.workspace = world.workspace;
+  if (!options.mh_record_path.empty() && options.mh_record_every > 0 &&
+      stack.mh_counters().plans % static_cast<std::uint64_t>(options.mh_record_every) == 0) {
+    stack.mh_input(now, s, mp, mh_record_in);
+    mh::write_plan_input(options.mh_record_path, mh_record_in,
+                         sc.name + "_r" + std::to_string(i) + "_t" + std::to_string(now / 1000000));
+    ++mh_recorded;
+  }
+  const auto t0 = Clock::now();
+  const Status st = stack.replan(now, s, mp);
+  h_mh_ms.add(elapsed_us(t0) / 1000.0);
+  if (st != Status::Ok) {
+    const auto* out = stack.last_plan();
+    recorder.begin('P').add(now).add(i).add("mh").add("failed").add(mh::to_string(out->failed_stage))
+        .add(to_string(st)).end();
   }
 }
 
@@ -476,7 +532,9 @@ RunSummary Simulation::summary() const {
   s.log_lines = m.recorder.lines();
   s.timing = {timing_of("lh_plan_ms", m.h_lh_ms), timing_of("sh_solve_us", m.h_sh_us),
               timing_of("control_us", m.h_control_us), timing_of("physics_us", m.h_physics_us),
-              timing_of("collision_us", m.h_collision_us)};
+              timing_of("collision_us", m.h_collision_us), timing_of("mh_plan_ms", m.h_mh_ms),
+              timing_of("mh_goal_ms", m.h_mh_goal_ms), timing_of("mh_search_ms", m.h_mh_search_ms),
+              timing_of("mh_opt_ms", m.h_mh_opt_ms)};
   const ChannelStats& cs = m.lh_channel.stats();
   s.messages_sent = cs.sent;
   s.messages_dropped = cs.dropped;
@@ -493,6 +551,16 @@ RunSummary Simulation::summary() const {
     s.sh_intervention_mean_mps2 += c.intervention_sum_mps2;
   }
   if (s.sh_calls) s.sh_intervention_mean_mps2 /= static_cast<double>(s.sh_calls);
+  for (const auto& st : m.stacks) {
+    const auto& c = st.mh_counters();
+    s.mh_plans += c.plans;
+    s.mh_failures += c.failures;
+    for (int k = 0; k < 3; ++k) s.mh_failures_by_stage[k] += c.failures_by_stage[k];
+    s.mh_soft_used += c.soft_used;
+    s.mh_partial += c.partial;
+    s.mh_truncated += c.truncated;
+  }
+  s.mh_recorded = m.mh_recorded;
   const auto& ls = m.coordinator->stats();
   s.lh_tasks_assigned = ls.tasks_assigned;
   s.lh_replans = ls.replans;
@@ -542,6 +610,15 @@ std::string RunSummary::to_json() const {
              {"braking", sh_braking},
              {"intervention_mean_mps2", sh_intervention_mean_mps2},
              {"intervention_max_mps2", sh_intervention_max_mps2}};
+  j["mh"] = {{"plans", mh_plans},
+             {"failures", mh_failures},
+             {"failures_goal", mh_failures_by_stage[0]},
+             {"failures_search", mh_failures_by_stage[1]},
+             {"failures_optimize", mh_failures_by_stage[2]},
+             {"soft_used", mh_soft_used},
+             {"partial", mh_partial},
+             {"truncated", mh_truncated},
+             {"recorded", mh_recorded}};
   j["lh"] = {{"tasks_assigned", lh_tasks_assigned},
              {"replans", lh_replans},
              {"plan_failures", lh_plan_failures},

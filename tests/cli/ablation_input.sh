@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
-# Bad input to the experiment commands exits with status 2 and a clear message; a combination that
-# cannot run in this build (mh) is reported as "n/a (module not available)" in the tables; the long
-# run flushes its summary after every chunk and gives the same log as one uninterrupted run.
+# Bad input to the experiment commands exits with status 2 and a clear message; MH combinations run;
+# the long run flushes its summary after every chunk and gives the same log as one uninterrupted run.
 # Usage: ablation_input.sh MRNAV_BINARY SOURCE_DIR
 source "$(dirname "$0")/ablation_lib.sh"
 
@@ -28,15 +27,14 @@ expect no-out 2 "--out is required" -- "$mrnav" ablation "$tmp/tiny_a.yaml"
 expect merge-nothing 1 "no run summary" -- "$mrnav" merge "$tmp"
 expect merge-no-dir 2 "is not a directory" -- "$mrnav" merge "$tmp/nope"
 
-# mh is not in this build: its rows say so; the others still run; exit 0 as something ran.
-expect mh-not-available 0 "1 n/a" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations SH,MH --duration 1 --jobs 2 --out "$tmp/mh"
-if grep -q '^| MH | n/a (module not available) |' "$tmp/mh/ablation.md" && grep -q '^tiny_a,MH,mh,1,n/a,' "$tmp/mh/ablation.csv"; then
-  ok "n/a rows in ablation.md and ablation.csv"
+# Every module is in this build: MH combinations run and report figures (the "n/a" path of
+# cmd_ablation.cpp remains for a build without a module; nothing here can trigger it).
+expect mh-runs 0 "2 ok" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations SH,MH --duration 1 --jobs 2 --out "$tmp/mh"
+if grep -q '^tiny_a,MH,mh,1,ok,' "$tmp/mh/ablation.csv"; then
+  ok "MH row in ablation.csv"
 else
-  fail "no n/a rows:"; cat "$tmp/mh/ablation.md" "$tmp/mh/ablation.csv"
+  fail "no MH row:"; cat "$tmp/mh/ablation.csv"
 fi
-[[ -e $tmp/mh/runs/tiny_a/mh ]] && fail "an n/a run left a directory"
-expect only-mh 1 "no run could be done" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations MH,MH+SH --duration 1 --out "$tmp/mh2"
 
 # A run that fails is reported with its stderr and does not stop the others; exit status 1.
 sed -e 's/^name: tiny_a/name: crowded/; s/^robots: 2/robots: 300/' "$tmp/tiny_a.yaml" > "$tmp/crowded.yaml"

@@ -35,7 +35,7 @@ EOF
 }
 
 # The CSV without its last three columns (wall_time_s, real_time_factor, peak_rss_mb).
-strip_machine_columns() { sed -E 's/(,[^,]*){3}$//' "$1"; }
+strip_machine_columns() { sed -E 's/(,[^,]*){5}$//' "$1"; }  # kCsvMachineColumns
 
 # same_results NAME DIR_A DIR_B: identical ablation.md and identical CSV (machine columns removed).
 same_results() {

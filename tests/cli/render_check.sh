@@ -33,7 +33,7 @@ robot_colours=('#1f77b4' '#2ca02c' '#9467bd')
 red='#d90d0d'
 
 # A short run with SH (usually no collisions) and one without SH (LH only: usually some).
-"$mrnav" run "$src/scenarios/demo.yaml" --duration 8 --robots 3 --out "$tmp/run" --quiet || fail "mrnav run (lh,sh)"
+"$mrnav" run "$src/scenarios/demo.yaml" --modules lh,sh --duration 8 --robots 3 --out "$tmp/run" --quiet || fail "mrnav run (lh,sh)"
 "$mrnav" run "$src/scenarios/demo.yaml" --modules lh --duration 15 --robots 3 --out "$tmp/lh" --quiet || fail "mrnav run (lh)"
 
 # mrnav run --out DIR draws DIR/render.png itself (main.cpp calls mrnav::cli::render_run_dir), and

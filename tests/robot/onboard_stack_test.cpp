@@ -99,5 +99,72 @@ TEST(OnboardStack, FilterParametersComeFromTheVehicleAndTheControlPeriod) {
   EXPECT_EQ(stack.sh_params().control_period_s, 0.01);
 }
 
+// ---- medium horizon ----
+
+MhPerception open_space(const std::vector<AlignedBox<double, 3>>& boxes) {
+  MhPerception p;
+  p.static_boxes = mh::View<AlignedBox<double, 3>>(boxes);
+  p.workspace = AlignedBox<double, 3>(V(-10, -10, 0), V(10, 10, 4));
+  return p;
+}
+
+TEST(OnboardStackMh, PlansOnItsOwnClockAndAtOnceOnANewAssignment) {
+  OnboardParams params;
+  params.mh.replan_period_s = 0.2;
+  OnboardStack stack(0, model::hummingbird(), params, Modules::parse("lh,mh,sh"), 0.005);
+  stack.set_replan_phase(50'000'000);  // 0.05 s
+  stack.hold(V(0, 0, 1), 0);
+  EXPECT_FALSE(stack.replan_due(kNsPerSecond));  // no desired trajectory yet
+  ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(4, 0, 1)), 10'000'000));
+  EXPECT_TRUE(stack.replan_due(10'000'000));  // the new assignment: at once
+  const std::vector<AlignedBox<double, 3>> none;
+  ASSERT_EQ(stack.replan(10'000'000, at(V(0, 0, 1)), open_space(none)), Status::Ok);
+  EXPECT_EQ(stack.reference().start_ns, 10'000'000);
+  EXPECT_FALSE(stack.replan_due(40'000'000));
+  EXPECT_TRUE(stack.replan_due(50'000'000));  // back on the phase grid 0.05 + k 0.2
+  ASSERT_EQ(stack.replan(50'000'000, at(V(0, 0, 1)), open_space(none)), Status::Ok);
+  EXPECT_FALSE(stack.replan_due(249'999'999));
+  EXPECT_TRUE(stack.replan_due(250'000'000));
+  EXPECT_EQ(stack.mh_counters().plans, 2u);
+  EXPECT_EQ(stack.mh_counters().failures, 0u);
+  // The reference is the plan, not the desired trajectory: it starts at the sensed state and
+  // heads for the goal.
+  const auto& ref = stack.reference();
+  EXPECT_LT((ref.curve.eval(0.0, 0) - V(0, 0, 1)).norm(), 1e-9);
+  EXPECT_GT(ref.curve.eval(1.0, 0).x(), 0.1);
+}
+
+TEST(OnboardStackMh, AFailedPlanKeepsThePreviousReference) {
+  OnboardStack stack(0, model::hummingbird(), OnboardParams{}, Modules::parse("mh"), 0.005);
+  ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(4, 0, 1)), 0));
+  const std::vector<AlignedBox<double, 3>> none;
+  ASSERT_EQ(stack.replan(0, at(V(0, 0, 1)), open_space(none)), Status::Ok);
+  const PiecewiseCurve<double, 3> before = stack.reference().curve;
+  const TimeNs before_start = stack.reference().start_ns;
+  // Forced failure: LH re-plans (a newer plan of the same task) to a desired trajectory that lies
+  // wholly inside an obstacle the prior map did not have, so no goal on it is safe. The
+  // assignment triggers a plan at once.
+  ASSERT_TRUE(stack.accept(assignment(1, 2, V(3, 0, 1), V(4, 0, 1)), 200'000'000));
+  const std::vector<AlignedBox<double, 3>> block{AlignedBox<double, 3>(V(2.5, -10, 0), V(10, 10, 4))};
+  ASSERT_TRUE(stack.replan_due(200'000'000));
+  const Status st = stack.replan(200'000'000, at(V(0, 0, 1)), open_space(block));
+  ASSERT_NE(stack.last_plan(), nullptr);
+  EXPECT_EQ(stack.last_plan()->failed_stage, mh::Stage::Goal);
+  EXPECT_NE(st, Status::Ok);
+  EXPECT_EQ(stack.mh_counters().failures, 1u);
+  EXPECT_EQ(stack.reference().start_ns, before_start);
+  for (double t = 0; t <= before.duration(); t += 0.05)
+    EXPECT_EQ(stack.reference().curve.eval(t, 0), before.eval(t, 0)) << "t = " << t;
+}
+
+TEST(OnboardStackMh, MhOffTracksTheDesiredTrajectoryAndNeverPlans) {
+  OnboardStack stack(0, model::hummingbird(), OnboardParams{}, Modules::parse("lh,sh"), 0.005);
+  ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(4, 0, 1)), 0));
+  EXPECT_FALSE(stack.replan_due(kNsPerSecond));
+  EXPECT_EQ(stack.last_plan(), nullptr);
+  const std::vector<AlignedBox<double, 3>> none;
+  EXPECT_EQ(stack.replan(0, at(V(0, 0, 1)), open_space(none)), Status::Skipped);
+}
+
 }  // namespace
 }  // namespace mrnav::robot

@@ -62,6 +62,10 @@ TEST(Determinism, GoldenHash) {
   EXPECT_EQ(run_hash(kScenario), "ed5d9a211f976ddb");
 }
 
+TEST(Determinism, GoldenHashFullStack) {
+  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "6f2ff4da95826570");
+}
+
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {
   EXPECT_EQ(run_hash(kScenario, "none"), "c0be57ed97398c52");
 }

@@ -6,6 +6,7 @@
 // when it is deadlocked.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "mrnav/core/piecewise_curve.hpp"
 #include "mrnav/core/time.hpp"
 #include "mrnav/lh/desired_trajectory.hpp"
+#include "mrnav/mh/planner.hpp"
 #include "mrnav/model/vehicle.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/sh/safety_filter.hpp"
@@ -37,6 +39,7 @@ struct OnboardParams {
   double state_report_period_s = 1.0;  ///< period of the robot's state reports to LH [s], > 0
   double task_done_resend_s = 1.0;     ///< while waiting for a new task, re-send TaskDone this often [s], > 0
   lh::DeadlockDetectorParams deadlock;  ///< when the robot asks LH to re-plan
+  mh::MediumHorizonParams mh;           ///< the medium-horizon planner (DREAM), used when the MH module is on
   sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
 
   template <class V>
@@ -46,6 +49,7 @@ struct OnboardParams {
     v.field("task_done_resend_s", task_done_resend_s, "re-send period of TaskDone while no new task arrives [s]",
             range::positive());
     v.field("deadlock", deadlock, "robot-side deadlock detection (asks LH for a re-plan)");
+    v.field("mh", mh, "MH planner (DREAM pipeline: goal selection, discrete search, Bézier QP; docs/mh-planner.md)");
     v.field("sh", sh, "SH safety filter (max_accel_mps2, max_speed_mps and control_period_s are "
                       "overwritten by the vehicle's figures and the control period)");
   }
@@ -62,6 +66,24 @@ struct Perception {
     dynamic_obstacles.clear();
     static_boxes.clear();
   }
+};
+
+/// What the medium-horizon planner sees at a planning instant besides the robot's own state (views
+/// of the caller's storage, valid during OnboardStack::replan()).
+struct MhPerception {
+  mh::View<AlignedBox<double, 3>> static_boxes;  ///< the static boxes covering mh_region() (local map)
+  mh::View<mh::Teammate<double, 3>> teammates;   ///< sensed teammates
+  AlignedBox<double, 3> workspace;               ///< the robot's box stays inside
+};
+
+/// Counters of the medium-horizon planner of one robot.
+struct MhCounters {
+  std::uint64_t plans = 0;      ///< plan() calls
+  std::uint64_t failures = 0;   ///< plans that failed (the previous reference was kept)
+  std::uint64_t failures_by_stage[3] = {0, 0, 0};  ///< goal, search, optimize
+  std::uint64_t soft_used = 0;  ///< successful plans whose QP needed the soft retry
+  std::uint64_t partial = 0;    ///< successful plans along a partial search path (goal not reached)
+  std::uint64_t truncated = 0;  ///< successful plans truncated to max_pieces
 };
 
 /// Everything one control tick computed (recorded in the event log).
@@ -95,9 +117,18 @@ class OnboardStack {
         filter_(complete(params.sh, vehicle, control_period_s)),
         deadlock_(params.deadlock) {
     half_extents_ = vehicle.box_size_m / 2.0;
+    if (modules_.mh) {
+      planner_ = std::make_unique<mh::MediumHorizonPlanner<double, 3>>(params.mh);
+      mh_out_ = std::make_unique<mh::MediumHorizonOutput<double, 3>>();
+      replan_period_ns_ = seconds_to_ns(params.mh.replan_period_s);
+    }
   }
 
   void set_filter_observer(FilterObserver* observer) { observer_ = observer; }
+  /// Per-stage hooks of the MH planner (wall-clock timing lives in the caller).
+  void set_plan_observer(mh::PlanObserver* observer) {
+    if (planner_) planner_->set_observer(observer);
+  }
   int id() const { return id_; }
   const Modules& modules() const { return modules_; }
   const model::VehicleParams& vehicle() const { return vehicle_; }
@@ -121,10 +152,69 @@ class OnboardStack {
     desired_.curve = a.desired_trajectory;
     desired_.start_ns = now;
     if (!modules_.mh) reference_ = desired_;
+    else plan_now_ = true;  // plan against the new desired trajectory at once (off the phase grid)
     if (new_task) reached_ = false;
     deadlock_.reset(now);
     return true;
   }
+
+  // ---- medium horizon ----
+
+  /// The first planning instant (the phase of this robot's re-planning clock); later plans follow
+  /// on the grid first + k·mh.replan_period_s. A new assignment also triggers one plan at once,
+  /// without moving the grid (robots keep their own phases).
+  void set_replan_phase(TimeNs first) { next_plan_ns_ = first; }
+  /// True when MH is on, a desired trajectory is held and the re-planning clock is due (or a new
+  /// assignment arrived).
+  bool replan_due(TimeNs now) const {
+    return planner_ && !desired_.empty() && (plan_now_ || now >= next_plan_ns_);
+  }
+  /// The region the static boxes of MhPerception must cover for a plan from `p`.
+  AlignedBox<double, 3> mh_region(const Eigen::Vector3d& p, const AlignedBox<double, 3>& workspace) const {
+    return mh::MediumHorizonPlanner<double, 3>::planning_region(params_.mh, p, workspace);
+  }
+  /// Fills the planner input for a plan at `now` from the sensed `state` (the plan's initial
+  /// position and velocity; the initial acceleration is the last safe acceleration, which is what
+  /// the controller is realising). Exposed so that a caller can record the instance.
+  void mh_input(TimeNs now, const model::QuadState& state, const MhPerception& perception,
+                mh::MediumHorizonInput<double, 3>& in) const {
+    in = mh::MediumHorizonInput<double, 3>{};
+    in.desired = &desired_.curve;
+    in.desired_time = desired_.local_time(now);
+    in.position = state.p;
+    in.velocity = state.v;
+    in.acceleration = tick_.safe_acceleration;
+    in.half_extents = half_extents_;
+    in.workspace = perception.workspace;
+    in.static_boxes = perception.static_boxes;
+    in.teammates = perception.teammates;
+    in.previous = nullptr;  // (the held reference starts at reference_.start_ns, not now; part 1 does not use it)
+  }
+  /// One MH plan at `now` (call when replan_due()). On success the reference becomes the new plan
+  /// (t = 0 at `now`); on failure the previous reference stays and the failure is counted.
+  /// Advances the re-planning clock by whole periods past `now`.
+  Status replan(TimeNs now, const model::QuadState& state, const MhPerception& perception) {
+    if (!planner_) return Status::Skipped;
+    plan_now_ = false;
+    while (next_plan_ns_ <= now) next_plan_ns_ += replan_period_ns_;
+    mh_input(now, state, perception, mh_in_);
+    ++mh_counters_.plans;
+    const Status st = planner_->plan(mh_in_, *mh_out_);
+    if (st == Status::Ok) {
+      reference_.curve = mh_out_->reference;
+      reference_.start_ns = now;
+      if (mh_out_->optimization.soft_used) ++mh_counters_.soft_used;
+      if (mh_out_->search.partial) ++mh_counters_.partial;
+      if (mh_out_->search.truncated) ++mh_counters_.truncated;
+    } else {
+      ++mh_counters_.failures;
+      ++mh_counters_.failures_by_stage[static_cast<int>(mh_out_->failed_stage)];
+    }
+    return st;
+  }
+  /// The last plan's full output (null when MH is off).
+  const mh::MediumHorizonOutput<double, 3>* last_plan() const { return mh_out_.get(); }
+  const MhCounters& mh_counters() const { return mh_counters_; }
 
   /// One control tick: reference sample, desired acceleration, SH, attitude/thrust/rotor speeds.
   const ControlTick& control(TimeNs now, const model::QuadState& state, const Perception& perception) {
@@ -207,6 +297,14 @@ class OnboardStack {
   bool reached_ = false;
   ControlTick tick_;
   FilterObserver* observer_ = nullptr;
+  // MH (only when the module is on; heap-held so that the stack stays cheap to move)
+  std::unique_ptr<mh::MediumHorizonPlanner<double, 3>> planner_;
+  std::unique_ptr<mh::MediumHorizonOutput<double, 3>> mh_out_;
+  mh::MediumHorizonInput<double, 3> mh_in_;
+  TimeNs replan_period_ns_ = 0;
+  TimeNs next_plan_ns_ = 0;
+  bool plan_now_ = false;
+  MhCounters mh_counters_;
 };
 
 }  // namespace mrnav::robot

@@ -71,7 +71,7 @@ struct ScenarioParams {
   double duration_s = 300.0;         ///< simulated time [s], > 0
   int robots = 8;                    ///< number of robots, >= 1
   std::string vehicle = "hummingbird";  ///< vehicle preset: hummingbird, firefly, crazyflie2
-  std::string modules = "lh,sh";     ///< ablation switches: any of lh, mh, sh ("lh,sh"), or none (mh: not in this build yet)
+  std::string modules = "lh,mh,sh";  ///< ablation switches: any of lh, mh, sh ("lh,mh,sh" = the full stack), or none
   WorldParams world;
   PlacementParams placement;         ///< robot_size_m is overwritten by the vehicle's box
   TimingParams timing;
@@ -91,7 +91,7 @@ struct ScenarioParams {
     v.field("duration_s", duration_s, "simulated duration [s]", range::positive());
     v.field("robots", robots, "number of robots", range::at_least(1));
     v.field("vehicle", vehicle, "vehicle preset: hummingbird, firefly or crazyflie2");
-    v.field("modules", modules, "modules on: any of lh, mh, sh joined by ',' (e.g. 'lh,sh'), or 'none'");
+    v.field("modules", modules, "modules on: any of lh, mh, sh joined by ',' (e.g. 'lh,mh,sh'), or 'none'");
     v.field("world", world, "static and dynamic obstacles");
     v.field("placement", placement, "start and goal placement (robot_size_m: taken from the vehicle)");
     v.field("timing", timing, "clocks of the simulation loop");

@@ -21,6 +21,8 @@ namespace mrnav::sim {
 struct RunOptions {
   std::string out_dir;   ///< directory for events.log (created if missing); empty: no files
   bool write_log = true; ///< write events.log into out_dir (the hash is computed either way)
+  std::string mh_record_path;  ///< when set (and MH is on): write MH plan inputs to this file (mh/recording.hpp)
+  int mh_record_every = 10;    ///< record every n-th plan of each robot, >= 1
 };
 
 /// Percentiles of one module's wall time per call.
@@ -49,6 +51,9 @@ struct RunSummary {
   // SH
   std::uint64_t sh_calls = 0, sh_interventions = 0, sh_infeasible = 0, sh_fallbacks = 0, sh_braking = 0;
   double sh_intervention_mean_mps2 = 0, sh_intervention_max_mps2 = 0;
+  // MH
+  std::uint64_t mh_plans = 0, mh_failures = 0, mh_failures_by_stage[3] = {0, 0, 0}, mh_soft_used = 0, mh_partial = 0,
+                mh_truncated = 0, mh_recorded = 0;
   // LH
   std::uint64_t lh_tasks_assigned = 0, lh_replans = 0, lh_plan_failures = 0, lh_resends = 0;
   std::uint64_t deadlock_reports = 0;
