@@ -9,6 +9,7 @@
 // overrides the directory); regenerate with
 //   MRNAV_MH_RECORD_DIR=benchmarks/data build/bin/mrnav_test_mh --gtest_filter='*ClosedLoop*'
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <memory>
@@ -17,6 +18,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "mrnav/core/rng.hpp"
 #include "mrnav/mh/planner.hpp"
 #include "mrnav/mh/recording.hpp"
 #include "mrnav/qp/dual_active_set.hpp"
@@ -316,7 +318,139 @@ void BM_OptimizeScaling(benchmark::State& state) {
 
 }  // namespace
 
+// Moving obstacles (issue 7): a synthetic forest_400-like world — 80 full-height pillars and
+// range(0) boxes (diagonals 1.2-1.6 m) rotating about the vertical axis through the origin at
+// 0.25-0.35 m/s, over x, y in [-15, 15] — and 60 plan instances: a robot at a free random point
+// with a straight 8 m desired line at 1 m/s, given the obstacles within 6 m of it. Each obstacle
+// carries the hypotheses an estimator reports after a few seconds: rotation (its true model) with
+// the rest split over constant velocity and zero; range(1) = 1 puts 0.8 / 0.2 on rotation /
+// constant velocity (two hypotheses above the threshold), 0 puts 0.985 / 0.01 / 0.005 (one).
+void BM_PlanDynamicForest(benchmark::State& state) {
+  using V = Eigen::Vector3d;
+  using B = AlignedBox<double, 3>;
+  Rng rng(2024);
+  const B workspace(V(-15, -15, 0), V(15, 15, 6));
+  std::vector<B> pillars;
+  for (int i = 0; i < 80; ++i) {
+    const double w = rng.uniform(0.3, 0.6);
+    const V c(rng.uniform(-14, 14), rng.uniform(-14, 14), 3);
+    pillars.push_back(B::from_center_size(c, V(w, w, 6)));
+  }
+  struct Obstacle {
+    V p, half;
+    double speed;
+    bool cw;
+  };
+  std::vector<Obstacle> dyn;
+  for (int i = 0; i < state.range(0); ++i) {
+    const double r = rng.uniform(1.0, 14.0), a = rng.uniform(0, 6.283185307179586);
+    const double edge = rng.uniform(1.2, 1.6) / std::sqrt(3.0);
+    dyn.push_back({V(r * std::cos(a), r * std::sin(a), rng.uniform(0.8, 5.2)), V::Constant(edge / 2), rng.uniform(0.25, 0.35), false});
+  }
+  const V half(0.25, 0.25, 0.15);
+  struct Instance {
+    PiecewiseCurve<double, 3> desired;
+    V start;
+    std::vector<B> boxes;
+    std::vector<mh::PredictedObstacle<double, 3>> obs;
+  };
+  std::vector<Instance> instances;
+  const bool two = state.range(1) != 0;
+  while (instances.size() < 60) {
+    const V p(rng.uniform(-12, 12), rng.uniform(-12, 12), rng.uniform(1.0, 5.0));
+    const B robot(p - half, p + half);
+    bool free = true;
+    for (const auto& b : pillars) free &= !robot.inflated(0.3).intersects(b);
+    for (const auto& o : dyn) free &= !robot.inflated(0.3).intersects(B(o.p - o.half, o.p + o.half));
+    if (!free) continue;
+    Instance in;
+    const double a = rng.uniform(0, 6.283185307179586);
+    V end = p + 8.0 * V(std::cos(a), std::sin(a), 0);
+    end = end.cwiseMax(workspace.min + V::Constant(0.5)).cwiseMin(workspace.max - V::Constant(0.5));
+    in.desired = PiecewiseCurve<double, 3>::piecewise_linear_at_speed({p, end}, 1.0);
+    in.start = p;
+    const B region = mh::MediumHorizonPlanner<double, 3>::planning_region(mh::MediumHorizonParams{}, p, workspace);
+    for (const auto& b : pillars)
+      if (b.intersects(region)) in.boxes.push_back(b);
+    for (std::size_t i = 0; i < dyn.size(); ++i) {
+      const auto& o = dyn[i];
+      if ((o.p - p).head<2>().norm() > 6.0) continue;
+      mh::PredictedObstacle<double, 3> po;
+      po.id = static_cast<std::uint32_t>(i);
+      po.position = o.p;
+      po.half_extents = o.half;
+      const mh::BehaviorModel<double, 3> rot(mh::MovementModel<double, 3>::rotation(V::Zero(), o.speed, o.cw));
+      po.velocity = rot.velocity(o.p);
+      const mh::BehaviorModel<double, 3> cv(mh::MovementModel<double, 3>::constant_velocity(po.velocity));
+      const mh::BehaviorModel<double, 3> zero(mh::MovementModel<double, 3>::zero());
+      po.hypotheses[0] = {rot, two ? 0.8 : 0.985};
+      po.hypotheses[1] = {cv, two ? 0.2 : 0.01};
+      po.hypotheses[2] = {zero, two ? 0.0 : 0.005};
+      po.num_hypotheses = two ? 2 : 3;
+      in.obs.push_back(po);
+    }
+    instances.push_back(std::move(in));
+  }
+  mh::MediumHorizonParams params;
+  mh::MediumHorizonPlanner<double, 3> planner(params);
+  StageTimer timer;
+  planner.set_observer(&timer);
+  mh::MediumHorizonOutput<double, 3> out;
+  std::vector<mh::MediumHorizonInput<double, 3>> ins;
+  for (const auto& inst : instances) {
+    mh::MediumHorizonInput<double, 3> in;
+    in.desired = &inst.desired;
+    in.position = inst.start;
+    in.half_extents = half;
+    in.workspace = workspace;
+    in.static_boxes = inst.boxes;
+    in.dynamic_obstacles = inst.obs;
+    ins.push_back(in);
+  }
+  for (const auto& in : ins) planner.plan(in, out);  // warm-up
+  std::vector<double> us;
+  us.reserve(1u << 20);
+  for (auto& v : timer.us) {
+    v.clear();
+    v.reserve(1u << 20);
+  }
+  int failures = 0, soft = 0;
+  double obstacles = 0, hyps = 0, rows = 0, dyn_rows = 0, expansions = 0, dyn_p = 0;
+  const std::size_t allocations_before = g_allocations;
+  for (auto _ : state) {
+    for (const auto& in : ins) {
+      const double t0 = cpu_us();
+      planner.plan(in, out);
+      us.push_back(cpu_us() - t0);
+      failures += out.status != Status::Ok;
+      soft += out.optimization.soft_used;
+      obstacles += out.dynamic.obstacles_considered;
+      hyps += out.dynamic.hypotheses_considered;
+      rows += out.optimization.inequalities;
+      dyn_rows += out.optimization.dynamic_rows;
+      expansions += static_cast<double>(out.search.expansions);
+      dyn_p += out.dynamic.probability;
+    }
+  }
+  const double n = static_cast<double>(us.size());
+  state.counters["allocs_per_plan"] = static_cast<double>(g_allocations - allocations_before) / n;
+  report(state, us, "ms", 1e-3);
+  state.counters["search_median_ms"] = quantile(timer.us[1], 0.5) * 1e-3;
+  state.counters["search_p99_ms"] = quantile(timer.us[1], 0.99) * 1e-3;
+  state.counters["opt_median_ms"] = quantile(timer.us[2], 0.5) * 1e-3;
+  state.counters["opt_p99_ms"] = quantile(timer.us[2], 0.99) * 1e-3;
+  state.counters["failure_rate"] = failures / n;
+  state.counters["soft_rate"] = soft / n;
+  state.counters["mean_dyn_obstacles"] = obstacles / n;
+  state.counters["mean_dyn_hypotheses"] = hyps / n;
+  state.counters["mean_dyn_rows"] = dyn_rows / n;
+  state.counters["mean_rows"] = rows / n;
+  state.counters["mean_expansions"] = expansions / n;
+  state.counters["mean_dyn_probability"] = dyn_p / n;
+}
+
 BENCHMARK(BM_OptimizeScaling)->ArgsProduct({{2, 3, 4, 5}, {0, 1}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlanDynamicForest)->ArgsProduct({{100, 400}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanWorstCaseSearch)->Arg(3000)->Arg(10000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RecordedQp, forest, "forest")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RecordedQp, maze, "maze")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);

@@ -126,6 +126,9 @@ struct Simulation::Impl {
   std::vector<mh::Teammate<double, 3>> mh_teammates;
   mh::MediumHorizonInput<double, 3> mh_record_in;
   std::uint64_t mh_recorded = 0;
+  TimeNs observe_period_ns = 0;  ///< MH's obstacle observations (behaviour estimation)
+  std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
+  double est_center_error_sum = 0;
   std::vector<Contact> contacts, entered;
   std::vector<double> clearances;
   std::vector<comm::TaskAssignment> out;
@@ -195,6 +198,13 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
   checker.set_static_boxes(true_map.known_boxes());  // exact box distances for clearances (14x faster than the octree's)
   dt_ns = seconds_to_ns(sc.timing.physics_step_s);
   control_every = static_cast<int>(std::llround(sc.timing.control_period_s / sc.timing.physics_step_s));
+  {
+    // Obstacle observations for MH's behaviour estimation: at the estimator's sample interval,
+    // rounded up to whole control periods.
+    const TimeNs control_ns = seconds_to_ns(sc.timing.control_period_s);
+    const TimeNs want = seconds_to_ns(sc.robot.estimation.min_sample_interval_s);
+    observe_period_ns = std::max<TimeNs>(1, (want + control_ns - 1) / control_ns) * control_ns;
+  }
   end_ns = seconds_to_ns(sc.duration_s);
   state_period_ns = seconds_to_ns(sc.recorder.state_period_s);
   obstacle_period_ns = seconds_to_ns(sc.recorder.obstacle_period_s);
@@ -369,7 +379,10 @@ void Simulation::Impl::control_tick(TimeNs now) {
     // Perception (SH and MH read it).
     perception.clear();
     const bool plan_now = stack.replan_due(now);
-    if (modules.sh || plan_now) sensor.sense(iu, kinematics, obstacles, scene);
+    const bool observe_now = modules.mh && !obstacles.empty() && now % observe_period_ns == 0;
+    if (modules.sh || plan_now || observe_now) sensor.sense(iu, kinematics, obstacles, scene);
+    if (observe_now)
+      for (const auto& o : scene.obstacles) stack.observe_obstacle(now, o.id, o.position, o.velocity, o.box.half_extents(), s);
     if (plan_now) medium_horizon(now, i, s);
     if (modules.sh) {
       for (const auto& t : scene.teammates)
@@ -412,6 +425,21 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
   const auto t0 = Clock::now();
   const Status st = stack.replan(now, s, mp);
   h_mh_ms.add(elapsed_us(t0) / 1000.0);
+  // Estimator accuracy against the simulator's ground truth (the robot never reads it).
+  for (const auto& o : stack.predicted_obstacles()) {
+    if (o.num_hypotheses == 0 || o.id >= obstacles.size()) continue;
+    int top = 0;
+    for (int h = 1; h < o.num_hypotheses; ++h)
+      if (o.hypotheses[static_cast<std::size_t>(h)].probability > o.hypotheses[static_cast<std::size_t>(top)].probability) top = h;
+    const auto& guess = o.hypotheses[static_cast<std::size_t>(top)].model;
+    const auto& truth = obstacles.behavior(o.id);
+    ++est_predictions;
+    if (guess.movement.kind == truth.movement.kind && guess.interaction.kind == truth.interaction.kind) ++est_top_correct;
+    if (guess.movement.kind == mh::MovementKind::Rotation && truth.movement.kind == mh::MovementKind::Rotation) {
+      ++est_rotation_fits;
+      est_center_error_sum += (guess.movement.center - truth.movement.center).head<2>().norm();
+    }
+  }
   if (st != Status::Ok) {
     const auto* out = stack.last_plan();
     recorder.begin('P').add(now).add(i).add("mh").add("failed").add(mh::to_string(out->failed_stage))
@@ -559,8 +587,17 @@ RunSummary Simulation::summary() const {
     s.mh_soft_used += c.soft_used;
     s.mh_partial += c.partial;
     s.mh_truncated += c.truncated;
+    s.mh_dynamic_obstacles += c.dynamic_obstacles;
+    s.mh_dynamic_considered += c.dynamic_considered;
+    s.mh_hypotheses_considered += c.hypotheses_considered;
+    s.mh_dynamic_rows += c.dynamic_rows;
+    s.mh_unseparable += c.unseparable;
   }
   s.mh_recorded = m.mh_recorded;
+  s.est_predictions = m.est_predictions;
+  s.est_top_correct = m.est_top_correct;
+  s.est_rotation_fits = m.est_rotation_fits;
+  s.est_center_error_mean_m = m.est_rotation_fits ? m.est_center_error_sum / static_cast<double>(m.est_rotation_fits) : 0.0;
   const auto& ls = m.coordinator->stats();
   s.lh_tasks_assigned = ls.tasks_assigned;
   s.lh_replans = ls.replans;
@@ -572,6 +609,7 @@ RunSummary Simulation::summary() const {
 }
 
 std::string RunSummary::to_json() const {
+  const auto per_plan = [&](std::uint64_t x) { return mh_plans ? static_cast<double>(x) / static_cast<double>(mh_plans) : 0.0; };
   nlohmann::ordered_json j;
   j["scenario"] = scenario;
   j["seed"] = seed;
@@ -618,7 +656,18 @@ std::string RunSummary::to_json() const {
              {"soft_used", mh_soft_used},
              {"partial", mh_partial},
              {"truncated", mh_truncated},
-             {"recorded", mh_recorded}};
+             {"recorded", mh_recorded},
+             {"dynamic_obstacles_per_plan", per_plan(mh_dynamic_obstacles)},
+             {"dynamic_considered_per_plan", per_plan(mh_dynamic_considered)},
+             {"hypotheses_per_plan", per_plan(mh_hypotheses_considered)},
+             {"dynamic_rows", mh_dynamic_rows},
+             {"unseparable_windows", mh_unseparable},
+             {"estimation",
+              {{"predictions", est_predictions},
+               {"top_hypothesis_correct", est_top_correct},
+               {"top_hypothesis_accuracy", est_predictions ? static_cast<double>(est_top_correct) / static_cast<double>(est_predictions) : 0.0},
+               {"rotation_fits", est_rotation_fits},
+               {"rotation_center_error_mean_m", est_center_error_mean_m}}}};
   j["lh"] = {{"tasks_assigned", lh_tasks_assigned},
              {"replans", lh_replans},
              {"plan_failures", lh_plan_failures},

@@ -63,7 +63,7 @@ TEST(Determinism, GoldenHash) {
 }
 
 TEST(Determinism, GoldenHashFullStack) {
-  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "6f2ff4da95826570");
+  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "b1d548610d9ee087");
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {

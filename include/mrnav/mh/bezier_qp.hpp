@@ -26,6 +26,7 @@
 #include "mrnav/geometry/swept_box.hpp"
 #include "mrnav/mh/params.hpp"
 #include "mrnav/mh/search.hpp"
+#include "mrnav/mh/timed_plane.hpp"
 #include "mrnav/qp/problem.hpp"
 #include "mrnav/qp/solver.hpp"
 
@@ -47,6 +48,34 @@ struct PiecePlane {
   Hyperplane<T, DIM> plane;       ///< every control point x of the piece: n·x + d <= 0 (robot centre)
 };
 
+/// Makes time-windowed planes that depend on the pieces' durations (dynamic obstacles: the
+/// obstacle's swept box over a piece's window changes when the durations are rescaled). The
+/// optimiser calls it once per attempt with that attempt's durations.
+template <typename T, unsigned DIM>
+class TimedPlaneProvider {
+ public:
+  virtual ~TimedPlaneProvider() = default;
+  /// Appends to `out` (not cleared) the planes for pieces of the given durations [s].
+  virtual void timed_planes(const std::vector<double>& durations, std::vector<TimedPlane<T, DIM>>& out) = 0;
+};
+
+/// The control points of the sub-curve of a degree-n Bézier curve over [u0, u1] ⊂ [0, 1] as
+/// linear combinations of its control points: row j of `S` ((n+1) x (n+1)) holds the weights of
+/// Q_j = blossom(u0 (n - j times), u1 (j times)).
+/// `work` is scratch.
+inline void sub_curve_matrix(int n, double u0, double u1, Eigen::MatrixXd& S, Eigen::MatrixXd& work) {
+  S.setZero(n + 1, n + 1);
+  work.resize(n + 1, n + 1);
+  for (int j = 0; j <= n; ++j) {
+    work.setIdentity();
+    for (int r = 1; r <= n; ++r) {
+      const double tau = r <= n - j ? u0 : u1;
+      for (int m = 0; m + r <= n; ++m) work.row(m) = (1.0 - tau) * work.row(m) + tau * work.row(m + 1);
+    }
+    S.row(j) = work.row(0);
+  }
+}
+
 template <typename T, unsigned DIM>
 struct OptimizationRequest {
   VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();      ///< initial position (robot centre) [m]
@@ -57,6 +86,11 @@ struct OptimizationRequest {
   View<PathSegment<T, DIM>> segments;       ///< one piece each, durations > 0
   View<PlanningObstacle<T, DIM>> obstacles; ///< segments' hit lists index these
   bool stop_at_end = false;                 ///< add the terminal velocity / acceleration cost
+  /// Half-space constraints over time windows of the plan (DSHTs, or any fixed window): the
+  /// robot's box on the own side over [t0, t1], as rows on the control points of the sub-curves.
+  View<TimedPlane<T, DIM>> timed_planes;
+  /// Windowed planes recomputed for every attempt's durations (dynamic obstacles); may be null.
+  TimedPlaneProvider<T, DIM>* timed_plane_provider = nullptr;
 };
 
 struct OptimizationStats {
@@ -73,6 +107,10 @@ struct OptimizationStats {
   int obstacle_groups = 0;   ///< (piece, obstacle) planes
   int obstacle_rows = 0;
   int fixed_row_violations = 0;  ///< rows on control points fixed by the initial state that it violates (skipped)
+  int timed_planes = 0;      ///< timed planes given (fixed and from the provider) in the accepted (or last) QP
+  int dynamic_rows = 0;      ///< rows from DynamicObstacle timed planes
+  int dsht_rows = 0;         ///< rows from Dsht timed planes (never relaxed)
+  int timed_slack_groups = 0;  ///< slack variables on DynamicObstacle timed planes (soft retry)
   int qp_iterations = 0;     ///< summed over solves
   double objective = 0;
   double max_violation = 0;
@@ -145,6 +183,7 @@ class TrajectoryOptimizer {
             stats.max_slack = std::max(stats.max_slack, result_.x[DIM * V_ + g]);
         extract(rq, out);
         accepted_planes_ = planes_;
+        accepted_timed_ = timed_;
         return Status::Ok;
       }
     }
@@ -161,6 +200,9 @@ class TrajectoryOptimizer {
   const qp::Problem& last_problem() const { return problem_; }
   /// The obstacle planes of the accepted solution.
   const std::vector<PiecePlane<T, DIM>>& planes() const { return accepted_planes_; }
+  /// The timed planes of the accepted solution (fixed ones and the provider's for its
+  /// durations), not shifted by the robot's half extents.
+  const std::vector<TimedPlane<T, DIM>>& timed_planes() const { return accepted_timed_; }
   const MediumHorizonParams& params() const { return params_; }
 
  private:
@@ -351,7 +393,29 @@ class TrajectoryOptimizer {
         planes_.push_back(pp);
       }
     }
-    groups_ = soft ? static_cast<int>(planes_.size()) : 0;
+    // Timed planes: the fixed ones and the provider's for this attempt's durations. In the soft
+    // retry every distinct group of softenable ones gets one slack (after the static groups).
+    timed_.clear();
+    for (const auto& tp : rq.timed_planes) timed_.push_back(tp);
+    if (rq.timed_plane_provider) rq.timed_plane_provider->timed_planes(durations_, timed_);
+    timed_slack_.assign(timed_.size(), -1);
+    int timed_groups = 0;
+    if (soft) {
+      timed_group_ids_.clear();
+      for (const auto& tp : timed_)
+        if (tp.softenable()) timed_group_ids_.push_back(tp.group);
+      std::sort(timed_group_ids_.begin(), timed_group_ids_.end());
+      timed_group_ids_.erase(std::unique(timed_group_ids_.begin(), timed_group_ids_.end()), timed_group_ids_.end());
+      timed_groups = static_cast<int>(timed_group_ids_.size());
+      const int base = static_cast<int>(planes_.size());
+      for (std::size_t q = 0; q < timed_.size(); ++q)
+        if (timed_[q].softenable())
+          timed_slack_[q] = base + static_cast<int>(std::lower_bound(timed_group_ids_.begin(), timed_group_ids_.end(), timed_[q].group) -
+                                                    timed_group_ids_.begin());
+    }
+    stats.timed_planes = static_cast<int>(timed_.size());
+    stats.timed_slack_groups = timed_groups;
+    groups_ = soft ? static_cast<int>(planes_.size()) + timed_groups : 0;
     const int N = static_cast<int>(DIM) * V_ + groups_;
 
     // ---- objective (one axis; identical for all) ----
@@ -495,6 +559,7 @@ class TrajectoryOptimizer {
     }
     stats.obstacle_rows = rows_.size() - rows_before_obstacles;
     stats.obstacle_groups = static_cast<int>(planes_.size());
+    timed_rows(rq, soft, stats, tol);
 
     to_dense(rows_, N, problem_.A_in, problem_.b_in);
     to_dense(eq_, N, problem_.A_eq, problem_.b_eq);
@@ -504,6 +569,78 @@ class TrajectoryOptimizer {
     int finite = 0;
     for (int v = 0; v < N; ++v) finite += std::isfinite(problem_.lb[v]) + std::isfinite(problem_.ub[v]);
     stats.bounds = finite;
+  }
+
+  // Σ_j w_j P_{piece, j} over all control points of the piece (weights `w`, C of them); as
+  // functional() otherwise.
+  bool functional_all(int piece, const double* w) {
+    coef_.setZero(V_);
+    bool fixed = true;
+    for (int j = 0; j < C_; ++j) {
+      if (w[j] == 0.0) continue;
+      const int idx = cp_index(piece, j);
+      if (!fixed_[static_cast<std::size_t>(idx)]) fixed = false;
+      coef_ += w[j] * M_.row(idx).transpose();
+    }
+    const bool elim = params_.eliminate_equalities;
+    if (elim) fixed = coef_.cwiseAbs().maxCoeff() == 0.0;
+    for (unsigned k = 0; k < DIM; ++k) {
+      double c = 0;
+      for (int j = 0; j < C_; ++j) {
+        if (w[j] == 0.0) continue;
+        if (elim) c += w[j] * cc_(cp_index(piece, j), k);
+        else if (fixed && j < 3) c += w[j] * fixed_values_(j, k);
+      }
+      fconst_[k] = c;
+    }
+    return !fixed;
+  }
+
+  // Rows of the timed planes: for every piece a window overlaps, the plane (shifted by the
+  // robot's half extents) on every control point of the piece's sub-curve over the overlap. A
+  // window past the plan's end holds at the final point (the curve stays there).
+  void timed_rows(const OptimizationRequest<T, DIM>& rq, bool soft, OptimizationStats& stats, double tol) {
+    stats.dynamic_rows = stats.dsht_rows = 0;
+    if (timed_.empty()) return;
+    const Vector origin = rq.position;
+    double total = 0;
+    for (double d : durations_) total += d;
+    for (std::size_t q = 0; q < timed_.size(); ++q) {
+      const TimedPlane<T, DIM>& tp = timed_[q];
+      if (!(tp.t1 >= tp.t0) || !std::isfinite(static_cast<double>(tp.t0))) continue;
+      const Hyperplane<T, DIM> h = local(tp.plane.shifted_for_box(rq.half_extents), origin);
+      const double a = std::clamp(static_cast<double>(tp.t0), 0.0, total);
+      const double b = std::clamp(static_cast<double>(tp.t1), a, total);
+      const int slack = soft && timed_slack_[q] >= 0 ? static_cast<int>(DIM) * V_ + timed_slack_[q] : -1;
+      double start = 0;
+      for (int i = 0; i < L_; ++i) {
+        const double Ti = durations_[static_cast<std::size_t>(i)];
+        const double stop = start + Ti;
+        const double lo = std::max(a, start), hi = std::min(b, stop);
+        const bool last = i == L_ - 1;
+        // Overlap [lo, hi] with this piece; a window that only touches a junction belongs to the
+        // later piece (the point is the same), except at the plan's end.
+        if (hi < lo || (hi == lo && hi == stop && !last)) {
+          start = stop;
+          continue;
+        }
+        if (h.max_signed_distance(hulls_[static_cast<std::size_t>(i)]) > T(0)) {
+          sub_curve_matrix(n_, (lo - start) / Ti, (hi - start) / Ti, sub_, sub_work_);
+          for (int j = 0; j < C_; ++j) {
+            const double bnd = -static_cast<double>(h.offset);
+            wrow_ = sub_.row(j).transpose();
+            if (!functional_all(i, wrow_.data())) {
+              if (functional_value(h.normal) > bnd + tol) ++stats.fixed_row_violations;
+              continue;
+            }
+            add_row(h.normal, bnd, slack);
+            if (tp.source == TimedPlaneSource::Dsht) ++stats.dsht_rows;
+            else ++stats.dynamic_rows;
+          }
+        }
+        start = stop;
+      }
+    }
   }
 
   // ± rows |functional_k| <= bound on every axis, unless fixed by the initial state.
@@ -562,6 +699,11 @@ class TrajectoryOptimizer {
   std::vector<double> durations_;
   std::vector<Box> corridors_, hulls_;
   std::vector<PiecePlane<T, DIM>> planes_, accepted_planes_;
+  std::vector<TimedPlane<T, DIM>> timed_, accepted_timed_;
+  std::vector<int> timed_slack_;
+  std::vector<std::uint32_t> timed_group_ids_;
+  Eigen::MatrixXd sub_, sub_work_;
+  Eigen::VectorXd wrow_;
   RowBuffer rows_, eq_;
   qp::Problem problem_;
   qp::Result result_;

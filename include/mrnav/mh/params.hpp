@@ -66,6 +66,15 @@ struct MediumHorizonParams {
   double obstacle_margin_m = 0.1;  ///< clearance kept from static obstacles (boxes grown by this) [m], >= 0
   double teammate_margin_m = 0.2;  ///< clearance kept from teammates' current boxes [m], >= 0
 
+  // ---- moving obstacles (part 2) ----
+  double dynamic_margin_m = 0.1;               ///< clearance kept from moving obstacles (boxes grown by this) [m], >= 0
+  double dynamic_min_probability = 0.02;       ///< behaviour hypotheses below this probability are ignored, in [0, 1]
+  double dynamic_rollout_step_s = 0.05;        ///< Euler step of the obstacle predictions and time resolution of their checks [s], > 0
+  double dynamic_horizon_s = 8.0;              ///< predictions hold their position after this [s], > 0
+  double dynamic_interactive_max_speed_mps = 2.0;  ///< bound on an interactive obstacle's push for the reachability pruning [m/s], >= 0
+  int dynamic_max_window_splits = 3;           ///< a piece window admitting no separating plane is halved up to this many times, >= 0
+  double search_time_resolution_s = 0.1;       ///< time bucket of the search's state key when there are moving obstacles [s], > 0
+
   // ---- discrete search ----
   double grid_step_m = 0.5;                  ///< lattice step of the search (anchored at the robot) [m], > 0
   double min_speed_mps = 0.5;                ///< least nominal search speed [m/s], > 0
@@ -108,6 +117,13 @@ struct MediumHorizonParams {
     v.field("planning_radius_m", planning_radius_m, "half width of the planning region around the robot (static boxes must cover it) [m]", range::positive());
     v.field("obstacle_margin_m", obstacle_margin_m, "clearance kept from static obstacles [m]", range::non_negative());
     v.field("teammate_margin_m", teammate_margin_m, "clearance kept from teammates' current boxes [m]", range::non_negative());
+    v.field("dynamic_margin_m", dynamic_margin_m, "clearance kept from moving obstacles [m]", range::non_negative());
+    v.field("dynamic_min_probability", dynamic_min_probability, "behaviour hypotheses below this probability are ignored", range::probability());
+    v.field("dynamic_rollout_step_s", dynamic_rollout_step_s, "Euler step of obstacle predictions and resolution of their checks [s]", range::positive());
+    v.field("dynamic_horizon_s", dynamic_horizon_s, "obstacle predictions hold their position after this [s]", range::positive());
+    v.field("dynamic_interactive_max_speed_mps", dynamic_interactive_max_speed_mps, "bound on an interactive obstacle's push for the reachability pruning [m/s]", range::non_negative());
+    v.field("dynamic_max_window_splits", dynamic_max_window_splits, "halvings of a piece window that admits no separating plane", range::non_negative());
+    v.field("search_time_resolution_s", search_time_resolution_s, "time bucket of the search state key with moving obstacles [s]", range::positive());
     v.field("grid_step_m", grid_step_m, "lattice step of the discrete search [m]", range::positive());
     v.field("min_speed_mps", min_speed_mps, "least nominal search speed [m/s]", range::positive());
     v.field("max_speed_mps", max_speed_mps, "largest nominal search speed [m/s]", range::positive());

@@ -1,7 +1,8 @@
 // The medium-horizon planner MH-NDM (DREAM's pipeline, DESIGN §6.2; docs/mh-planner.md): goal
-// selection on the desired trajectory -> spatio-temporal A* over the static obstacles (and, in
-// part 1, the sensed teammates as boxes at their current positions) -> piecewise Bézier QP. The
-// output is the reference trajectory; on any failure the caller keeps its previous one.
+// selection on the desired trajectory -> spatio-temporal A* over the static obstacles, the sensed
+// teammates (part 1: boxes at their current positions) and the moving obstacles under their
+// behaviour hypotheses (part 2) -> piecewise Bézier QP with per-piece and time-windowed planes.
+// The output is the reference trajectory; on any failure the caller keeps its previous one.
 #pragma once
 
 #include <algorithm>
@@ -14,6 +15,8 @@
 #include "mrnav/core/piecewise_curve.hpp"
 #include "mrnav/core/status.hpp"
 #include "mrnav/mh/bezier_qp.hpp"
+#include "mrnav/mh/dynamic_obstacles.hpp"
+#include "mrnav/mh/estimation.hpp"
 #include "mrnav/mh/goal_selection.hpp"
 #include "mrnav/mh/params.hpp"
 #include "mrnav/mh/search.hpp"
@@ -44,6 +47,24 @@ struct MediumHorizonInput {
   View<T> static_probabilities;            ///< existence probability per box (empty: all 1)
   View<Teammate<T, DIM>> teammates;        ///< sensed teammates
   const PiecewiseCurve<T, DIM>* previous = nullptr;  ///< previous reference (may be null; unused in part 1)
+  /// Moving obstacles with their behaviour hypotheses (BehaviorEstimator::predictions); the
+  /// positions are at the plan's t = 0. Empty: static planning only.
+  View<PredictedObstacle<T, DIM>> dynamic_obstacles;
+  /// Extra half-space constraints over windows of the new plan (part 3: DSHTs), hard.
+  View<TimedPlane<T, DIM>> timed_planes;
+};
+
+/// What the planner did with the moving obstacles (per plan, for the run summary).
+struct DynamicStats {
+  int obstacles = 0;               ///< moving obstacles in the input
+  int obstacles_considered = 0;    ///< with a hypothesis above the threshold that can reach the region
+  int hypotheses_considered = 0;   ///< (obstacle, hypothesis) pairs rolled out by the search
+  int interactive_hypotheses = 0;  ///< of which interactive
+  int hit_pairs = 0;               ///< pairs the path could not avoid (no rows), summed over pieces
+  int timed_planes = 0;            ///< dynamic-obstacle planes of the accepted QP
+  int rows = 0;                    ///< their rows
+  int unseparable = 0;             ///< piece windows of avoided pairs that admitted no plane (no rows)
+  double probability = 0;          ///< the path's P(collision with a moving obstacle) as searched
 };
 
 template <typename T, unsigned DIM>
@@ -74,6 +95,8 @@ struct MediumHorizonOutput {
   std::vector<PathSegment<T, DIM>> path;             ///< the pieces' segments (durations before rescaling); empty when the goal or search failed
   std::vector<PlanningObstacle<T, DIM>> obstacles;   ///< obstacles as planned against (grown by the margins)
   std::vector<PiecePlane<T, DIM>> planes;            ///< the obstacle planes of the reference
+  std::vector<TimedPlane<T, DIM>> timed_planes;      ///< the timed planes of the reference (moving obstacles, DSHTs), unshifted
+  DynamicStats dynamic;
   int start_overlaps = 0;  ///< obstacles the robot's box already touched at the start (ignored)
   int margin_dropped = 0;  ///< obstacles planned against without their margin (the start was inside it)
 };
@@ -127,6 +150,9 @@ class MediumHorizonPlanner {
     out.status = Status::Skipped;
     out.reference.clear();
     out.planes.clear();
+    out.timed_planes.clear();
+    out.dynamic = DynamicStats{};
+    out.dynamic.obstacles = static_cast<int>(in.dynamic_obstacles.size);
     out.obstacles.clear();
     out.search = SearchStats<T, DIM>{};
     out.optimization = OptimizationStats{};
@@ -170,13 +196,24 @@ class MediumHorizonPlanner {
     rq.segments = View<PathSegment<T, DIM>>(out.path);
     rq.obstacles = obstacles;
     rq.stop_at_end = (out.goal_selection.at_end && !out.search.truncated) || out.search.partial;
+    rq.timed_planes = in.timed_planes;
+    if (dynamic_active_) {
+      provider_.reset(&dynamic_, &out.path, h, static_cast<T>(params_.corridor_margin_m));
+      rq.timed_plane_provider = &provider_;
+    }
     const Status os = optimizer_.optimize(rq, *solver_, out.reference, out.optimization, observer_);
+    if (dynamic_active_) {
+      out.dynamic.unseparable = provider_.unseparable;
+      out.dynamic.rows = out.optimization.dynamic_rows;
+    }
     end(Stage::Optimize, os);
     if (os != Status::Ok) {
       out.reference.clear();
       return fail(out, Stage::Optimize, os);
     }
     out.planes = optimizer_.planes();
+    out.timed_planes = optimizer_.timed_planes();
+    for (const auto& tp : out.timed_planes) out.dynamic.timed_planes += tp.source == TimedPlaneSource::DynamicObstacle;
     out.status = Status::Ok;
     return Status::Ok;
   }
@@ -197,6 +234,9 @@ class MediumHorizonPlanner {
     if (!in.half_extents.allFinite() || (in.half_extents.array() < T(0)).any()) return false;
     if (!in.workspace.min.allFinite() || !in.workspace.max.allFinite() || in.workspace.is_empty()) return false;
     if (!in.static_probabilities.empty() && in.static_probabilities.size != in.static_boxes.size) return false;
+    for (const auto& o : in.dynamic_obstacles)
+      if (!o.position.allFinite() || !o.half_extents.allFinite() || o.num_hypotheses < 0 || o.num_hypotheses > kMaxHypotheses)
+        return false;
     return true;
   }
 
@@ -280,7 +320,30 @@ class MediumHorizonPlanner {
     rq.partial = params_.partial_paths;
     rq.max_collision_probability = static_cast<T>(params_.max_collision_probability);
     evaluator_.reset(obstacles, in.half_extents);
-    search_.search(rq, evaluator_, result_);
+    dynamic_active_ = false;
+    if (!in.dynamic_obstacles.empty()) {
+      DynamicObstacleSettings ds;
+      ds.margin_m = params_.dynamic_margin_m;
+      ds.min_probability = params_.dynamic_min_probability;
+      ds.rollout_step_s = params_.dynamic_rollout_step_s;
+      ds.interactive_max_speed_mps = params_.dynamic_interactive_max_speed_mps;
+      ds.planning_radius_m = params_.planning_radius_m;
+      ds.horizon_s = params_.dynamic_horizon_s;
+      ds.plane_at_obstacle = params_.plane_at_obstacle;
+      ds.max_window_splits = params_.dynamic_max_window_splits;
+      dynamic_.reset(&evaluator_, in.dynamic_obstacles, in.position, in.half_extents, ds);
+      dynamic_active_ = !dynamic_.pairs().empty();
+      out.dynamic.obstacles_considered = dynamic_.obstacles_considered();
+      out.dynamic.hypotheses_considered = static_cast<int>(dynamic_.pairs().size());
+      for (const auto& pr : dynamic_.pairs()) out.dynamic.interactive_hypotheses += pr.interactive;
+    }
+    if (dynamic_active_) {
+      const T diag = rq.step * std::sqrt(static_cast<T>(rq.planar ? 2 : DIM));
+      dynamic_.set_local_edges(diag, diag / rq.speed);
+    }
+    rq.time_resolution_s = static_cast<T>(params_.search_time_resolution_s);
+    if (dynamic_active_) search_.search(rq, dynamic_, result_);
+    else search_.search(rq, evaluator_, result_);
     st.status = st.search_status = result_.status;
     st.expansions = result_.expansions;
     st.generated = result_.generated;
@@ -321,6 +384,13 @@ class MediumHorizonPlanner {
       evaluator_.hits(second.from, second.to, second.hits);
       out.path.insert(out.path.begin() + static_cast<std::ptrdiff_t>(longest) + 1, second);
     }
+    // Moving obstacles: which (piece, pair)s the path hits at the search's timing (those get no rows).
+    if (dynamic_active_) {
+      out.dynamic.probability = static_cast<double>(dynamic_.annotate_path(out.path));
+      for (const auto& sg : out.path) out.dynamic.hit_pairs += static_cast<int>(sg.dynamic_hits.size());
+    } else {
+      for (auto& sg : out.path) sg.dynamic_hits.clear();
+    }
     // Durations: every piece at least min_piece_duration_s, the first at least one re-planning
     // period (the part of the plan flown before the next plan starts lies in the first piece).
     for (auto& s : out.path) s.duration = std::max(s.duration, static_cast<T>(params_.min_piece_duration_s));
@@ -334,6 +404,9 @@ class MediumHorizonPlanner {
   qp::Solver* solver_ = nullptr;
   PlanObserver* observer_ = nullptr;
   StaticObstacleEvaluator<T, DIM> evaluator_;
+  DynamicObstacleEvaluator<T, DIM> dynamic_;
+  DynamicPlaneProvider<T, DIM> provider_;
+  bool dynamic_active_ = false;
   SpatioTemporalSearch<T, DIM> search_;
   SearchResult<T, DIM> result_;
   std::vector<std::uint32_t> scratch_a_, scratch_b_;

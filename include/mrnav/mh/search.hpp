@@ -502,6 +502,9 @@ struct PathSegment {
   VectorDIM<T, DIM> to = VectorDIM<T, DIM>::Zero();
   T duration = T(0);
   std::vector<std::uint32_t> hits;  ///< indices into the planner's obstacles, ascending
+  /// (obstacle, hypothesis) pairs of the dynamic-obstacle evaluator this segment hits at the
+  /// search's timing (indices into DynamicObstacleEvaluator::pairs(), ascending; part 2).
+  std::vector<std::uint32_t> dynamic_hits;
 };
 
 /// Merges consecutive FORWARD moves of the same direction into one segment as long as the merged

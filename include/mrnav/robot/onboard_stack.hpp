@@ -40,6 +40,7 @@ struct OnboardParams {
   double task_done_resend_s = 1.0;     ///< while waiting for a new task, re-send TaskDone this often [s], > 0
   lh::DeadlockDetectorParams deadlock;  ///< when the robot asks LH to re-plan
   mh::MediumHorizonParams mh;           ///< the medium-horizon planner (DREAM), used when the MH module is on
+  mh::EstimatorParams estimation;       ///< on-board behaviour estimation of moving obstacles (MH only)
   sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
 
   template <class V>
@@ -50,6 +51,8 @@ struct OnboardParams {
             range::positive());
     v.field("deadlock", deadlock, "robot-side deadlock detection (asks LH for a re-plan)");
     v.field("mh", mh, "MH planner (DREAM pipeline: goal selection, discrete search, Bézier QP; docs/mh-planner.md)");
+    v.field("estimation", estimation, "MH's on-board behaviour-model estimation of moving obstacles "
+                                      "(docs/behavior-estimation.md)");
     v.field("sh", sh, "SH safety filter (max_accel_mps2, max_speed_mps and control_period_s are "
                       "overwritten by the vehicle's figures and the control period)");
   }
@@ -84,6 +87,12 @@ struct MhCounters {
   std::uint64_t soft_used = 0;  ///< successful plans whose QP needed the soft retry
   std::uint64_t partial = 0;    ///< successful plans along a partial search path (goal not reached)
   std::uint64_t truncated = 0;  ///< successful plans truncated to max_pieces
+  // moving obstacles (part 2), summed over plans
+  std::uint64_t dynamic_obstacles = 0;   ///< predicted obstacles passed to the planner
+  std::uint64_t dynamic_considered = 0;  ///< of which could reach the planning region
+  std::uint64_t hypotheses_considered = 0;  ///< (obstacle, hypothesis) pairs the search rolled out
+  std::uint64_t dynamic_rows = 0;        ///< QP rows from moving-obstacle planes (successful plans)
+  std::uint64_t unseparable = 0;         ///< piece windows of avoided pairs without a separating plane
 };
 
 /// Everything one control tick computed (recorded in the event log).
@@ -120,6 +129,7 @@ class OnboardStack {
     if (modules_.mh) {
       planner_ = std::make_unique<mh::MediumHorizonPlanner<double, 3>>(params.mh);
       mh_out_ = std::make_unique<mh::MediumHorizonOutput<double, 3>>();
+      estimator_ = std::make_unique<mh::BehaviorEstimator<double, 3>>(params.estimation);
       replan_period_ns_ = seconds_to_ns(params.mh.replan_period_s);
     }
   }
@@ -173,11 +183,27 @@ class OnboardStack {
   AlignedBox<double, 3> mh_region(const Eigen::Vector3d& p, const AlignedBox<double, 3>& workspace) const {
     return mh::MediumHorizonPlanner<double, 3>::planning_region(params_.mh, p, workspace);
   }
+  /// One observation of a moving obstacle (sensor id, centre, velocity, box half extents) at
+  /// `now`, with the robot's own state (the interaction hypotheses are fitted against it). Ignored
+  /// when MH is off. The estimator keeps a bounded window per obstacle.
+  void observe_obstacle(TimeNs now, std::uint32_t id, const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                        const Eigen::Vector3d& half_extents, const model::QuadState& own) {
+    if (estimator_) estimator_->observe(id, ns_to_seconds(now), p, v, half_extents, own.p, own.v);
+  }
+  /// The behaviour estimator (null when MH is off).
+  const mh::BehaviorEstimator<double, 3>* estimator() const { return estimator_.get(); }
+  /// The moving obstacles as predicted for the last plan.
+  const std::vector<mh::PredictedObstacle<double, 3>>& predicted_obstacles() const { return predicted_; }
+
   /// Fills the planner input for a plan at `now` from the sensed `state` (the plan's initial
   /// position and velocity; the initial acceleration is the last safe acceleration, which is what
   /// the controller is realising). Exposed so that a caller can record the instance.
   void mh_input(TimeNs now, const model::QuadState& state, const MhPerception& perception,
-                mh::MediumHorizonInput<double, 3>& in) const {
+                mh::MediumHorizonInput<double, 3>& in) {
+    if (estimator_) {
+      estimator_->update(ns_to_seconds(now));
+      estimator_->predictions(ns_to_seconds(now), predicted_);
+    }
     in = mh::MediumHorizonInput<double, 3>{};
     in.desired = &desired_.curve;
     in.desired_time = desired_.local_time(now);
@@ -188,6 +214,7 @@ class OnboardStack {
     in.workspace = perception.workspace;
     in.static_boxes = perception.static_boxes;
     in.teammates = perception.teammates;
+    in.dynamic_obstacles = mh::View<mh::PredictedObstacle<double, 3>>(predicted_);
     in.previous = nullptr;  // (the held reference starts at reference_.start_ns, not now; part 1 does not use it)
   }
   /// One MH plan at `now` (call when replan_due()). On success the reference becomes the new plan
@@ -200,7 +227,13 @@ class OnboardStack {
     mh_input(now, state, perception, mh_in_);
     ++mh_counters_.plans;
     const Status st = planner_->plan(mh_in_, *mh_out_);
+    const auto& dyn = mh_out_->dynamic;
+    mh_counters_.dynamic_obstacles += static_cast<std::uint64_t>(dyn.obstacles);
+    mh_counters_.dynamic_considered += static_cast<std::uint64_t>(dyn.obstacles_considered);
+    mh_counters_.hypotheses_considered += static_cast<std::uint64_t>(dyn.hypotheses_considered);
+    mh_counters_.unseparable += static_cast<std::uint64_t>(dyn.unseparable);
     if (st == Status::Ok) {
+      mh_counters_.dynamic_rows += static_cast<std::uint64_t>(dyn.rows);
       reference_.curve = mh_out_->reference;
       reference_.start_ns = now;
       if (mh_out_->optimization.soft_used) ++mh_counters_.soft_used;
@@ -301,6 +334,8 @@ class OnboardStack {
   std::unique_ptr<mh::MediumHorizonPlanner<double, 3>> planner_;
   std::unique_ptr<mh::MediumHorizonOutput<double, 3>> mh_out_;
   mh::MediumHorizonInput<double, 3> mh_in_;
+  std::unique_ptr<mh::BehaviorEstimator<double, 3>> estimator_;
+  std::vector<mh::PredictedObstacle<double, 3>> predicted_;
   TimeNs replan_period_ns_ = 0;
   TimeNs next_plan_ns_ = 0;
   bool plan_now_ = false;

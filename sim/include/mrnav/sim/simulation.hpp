@@ -54,6 +54,11 @@ struct RunSummary {
   // MH
   std::uint64_t mh_plans = 0, mh_failures = 0, mh_failures_by_stage[3] = {0, 0, 0}, mh_soft_used = 0, mh_partial = 0,
                 mh_truncated = 0, mh_recorded = 0;
+  std::uint64_t mh_dynamic_obstacles = 0, mh_dynamic_considered = 0, mh_hypotheses_considered = 0, mh_dynamic_rows = 0,
+                mh_unseparable = 0;
+  // MH behaviour estimation vs the simulator's ground truth (counted at every plan, per predicted obstacle)
+  std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
+  double est_center_error_mean_m = 0;
   // LH
   std::uint64_t lh_tasks_assigned = 0, lh_replans = 0, lh_plan_failures = 0, lh_resends = 0;
   std::uint64_t deadlock_reports = 0;

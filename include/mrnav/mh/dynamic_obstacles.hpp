@@ -1,0 +1,516 @@
+// Moving obstacles in the MH planner (DREAM, DESIGN §6.2 items 2-3; docs/mh-planner.md, part 2):
+// an EdgeEvaluator that rolls every (obstacle, behaviour hypothesis) pair forward over each
+// candidate edge's time window — the interaction model sees the robot moving along the edge —
+// and fills SearchCost::dynamic_probability as 1 - Π_o (1 - Σ_{h hit} p_{o,h}) (the hypotheses
+// of one obstacle are mutually exclusive, obstacles independent); and the TimedPlaneProvider
+// that gives the optimiser, for every (piece, pair) the path avoided, a separating plane between
+// the robot's swept box over the piece's window and the obstacle's swept box over that window.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "mrnav/core/box.hpp"
+#include "mrnav/geometry/separator.hpp"
+#include "mrnav/geometry/swept_box.hpp"
+#include "mrnav/mh/bezier_qp.hpp"
+#include "mrnav/mh/estimation.hpp"
+#include "mrnav/mh/params.hpp"
+#include "mrnav/mh/search.hpp"
+#include "mrnav/mh/timed_plane.hpp"
+
+namespace mrnav::mh {
+
+/// Settings of the dynamic-obstacle terms (from MediumHorizonParams).
+struct DynamicObstacleSettings {
+  double margin_m = 0.1;             ///< obstacle boxes grown by this [m]
+  double min_probability = 0.01;     ///< hypotheses below this are ignored
+  double rollout_step_s = 0.05;      ///< Euler step of the predictions and resolution of the checks [s]
+  double interactive_max_speed_mps = 3.0;  ///< speed bound of interactive hypotheses for the reachability pruning [m/s]
+  double planning_radius_m = 5.0;    ///< obstacles farther than this + their reach from the robot are dropped [m]
+  double horizon_s = 10.0;           ///< predictions stop (hold) after this [s]
+  bool plane_at_obstacle = true;     ///< move planes from the bisector onto the obstacle's swept box
+  int max_window_splits = 3;         ///< a piece window that admits no plane is halved up to this many times
+};
+
+/// One (obstacle, hypothesis) pair the planner considers.
+template <typename T, unsigned DIM>
+struct DynamicPair {
+  std::uint32_t obstacle = 0;  ///< index into the input's dynamic obstacles
+  int hypothesis = 0;          ///< index into its hypotheses
+  T probability = T(0);
+  bool interactive = false;
+  T max_speed = T(0);          ///< bound on the obstacle's speed under the hypothesis [m/s]
+  int state = -1;              ///< interactive: slot in the per-node state arrays
+};
+
+/// Search evaluator for static and moving obstacles (composite: the static part is delegated to
+/// a StaticObstacleEvaluator, which keeps its own annotation).
+template <typename T, unsigned DIM>
+class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
+ public:
+  using Vector = VectorDIM<T, DIM>;
+  using Box = AlignedBox<T, DIM>;
+
+  /// `statics` must outlive the use; the views too. The robot starts at `start` at t = 0.
+  void reset(StaticObstacleEvaluator<T, DIM>* statics, View<PredictedObstacle<T, DIM>> obstacles,
+             const Vector& start, const Vector& half_extents, const DynamicObstacleSettings& settings) {
+    statics_ = statics;
+    obstacles_ = obstacles;
+    start_ = start;
+    half_ = half_extents;
+    shape_ = Box(-half_extents, half_extents);
+    settings_ = settings;
+    dt_ = static_cast<T>(settings.rollout_step_s > 0 ? settings.rollout_step_s : 0.05);
+    max_steps_ = static_cast<std::size_t>(std::ceil(static_cast<T>(settings.horizon_s) / dt_));
+    pairs_.clear();
+    interactive_ = 0;
+    obstacles_considered_ = 0;
+    for (std::uint32_t o = 0; o < obstacles.size; ++o) {
+      const auto& ob = obstacles[o];
+      bool any = false;
+      for (int h = 0; h < ob.num_hypotheses && h < kMaxHypotheses; ++h) {
+        const auto& hy = ob.hypotheses[static_cast<std::size_t>(h)];
+        if (!(hy.probability >= static_cast<T>(settings.min_probability)) || !(hy.probability > T(0))) continue;
+        DynamicPair<T, DIM> p;
+        p.obstacle = o;
+        p.hypothesis = h;
+        p.probability = std::min(hy.probability, T(1));
+        p.interactive = hy.model.interactive();
+        p.max_speed = speed_bound(hy.model, ob.position);
+        // Reachability: an obstacle that cannot come within the planning region over the
+        // horizon is dropped.
+        const T reach = p.max_speed * static_cast<T>(settings.horizon_s) + static_cast<T>(settings.margin_m);
+        const Box region(start - Vector::Constant(static_cast<T>(settings.planning_radius_m)),
+                         start + Vector::Constant(static_cast<T>(settings.planning_radius_m)));
+        if (!boxes_touch(region, obstacle_box(o, ob.position).inflated(reach))) continue;
+        if (p.interactive) p.state = interactive_++;
+        pairs_.push_back(p);
+        any = true;
+      }
+      obstacles_considered_ += any;
+    }
+    pair_of_obstacle_.assign(obstacles.size, 0);
+    mass_.assign(obstacles.size, T(0));
+    cache_.resize(pairs_.size());
+    for (auto& c : cache_) c.clear();
+    buckets_.resize(pairs_.size());
+    for (auto& c : buckets_) c.clear();
+  }
+
+  bool time_dependent() const override { return !pairs_.empty(); }
+  const std::vector<DynamicPair<T, DIM>>& pairs() const { return pairs_; }
+  int obstacles_considered() const { return obstacles_considered_; }
+  std::size_t num_hypotheses_considered() const { return pairs_.size(); }
+  View<PredictedObstacle<T, DIM>> obstacles() const { return obstacles_; }
+  const DynamicObstacleSettings& settings() const { return settings_; }
+
+  std::uint32_t begin_search() override {
+    local_parent_ = std::numeric_limits<std::uint32_t>::max();
+    nodes_.clear();
+    hits_.clear();
+    states_.clear();
+    Node root;
+    root.statics = statics_->begin_search();
+    root.hits = 0;
+    root.state = 0;
+    for (const auto& p : pairs_)
+      if (p.interactive) states_.push_back(obstacles_[p.obstacle].position);
+    nodes_.push_back(root);
+    return 0;
+  }
+
+  /// Edges no longer than `radius_m` and lasting at most `duration_s` (the search's FORWARD
+  /// moves) share, per parent node, the list of pairs that can come near the parent's
+  /// neighbourhood in that time: each is then checked against those few pairs only. 0: off.
+  void set_local_edges(T radius_m, T duration_s) {
+    local_radius_ = radius_m;
+    local_duration_ = duration_s;
+  }
+
+  std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost) override {
+    const Node pn = nodes_[parent];
+    Node child;
+    child.statics = statics_->extend(pn.statics, s, cost);
+    child.hits = pn.hits;
+    child.state = static_cast<std::uint32_t>(states_.size());
+    states_.resize(states_.size() + static_cast<std::size_t>(interactive_));
+    const bool local = local_radius_ > T(0) && (s.to - s.from).norm() <= local_radius_ * (T(1) + T(1e-9)) &&
+                       s.t1 - s.t0 <= local_duration_ * (T(1) + T(1e-9));
+    if (local && (parent != local_parent_ || s.t0 != local_t0_)) {
+      // Pairs that can touch the robot's box within local_radius_ of the parent over
+      // [t0, t0 + local_duration_]; interactive ones always (their state must advance).
+      local_parent_ = parent;
+      local_t0_ = s.t0;
+      local_pairs_.clear();
+      const Box area = swept_box<T, DIM>(shape_, s.from, s.from).inflated(local_radius_);
+      const SearchSegment<T, DIM> probe{s.from, s.from, s.t0, s.t0 + local_duration_};
+      for (std::uint32_t k = 0; k < pairs_.size(); ++k)
+        if (pairs_[k].interactive || may_touch(k, area, probe)) local_pairs_.push_back(k);
+    }
+    auto visit = [&](std::uint32_t k) {
+      const bool hit = segment_hits_pair(k, s, pn.state, child.state);
+      if (hit && !contains(child.hits, k)) {
+        hits_.push_back({k, child.hits});
+        child.hits = static_cast<std::uint32_t>(hits_.size());
+      }
+    };
+    if (local) {
+      for (std::uint32_t k : local_pairs_) visit(k);
+    } else {
+      for (std::uint32_t k = 0; k < pairs_.size(); ++k) visit(k);
+    }
+    cost.dynamic_probability = std::max(cost.dynamic_probability, probability(child.hits));
+    nodes_.push_back(child);
+    return static_cast<std::uint32_t>(nodes_.size() - 1);
+  }
+
+  /// Replays a path (segments with durations, from t = 0) as the search saw it: fills each
+  /// segment's dynamic_hits with the pairs (indices into pairs()) it hits, and returns the
+  /// path's dynamic collision probability.
+  T annotate_path(std::vector<PathSegment<T, DIM>>& path) {
+    std::uint32_t node = begin_search();
+    T t = T(0);
+    SearchCost<T> c;
+    for (auto& seg : path) {
+      SearchSegment<T, DIM> s{seg.from, seg.to, t, t + seg.duration};
+      seg.dynamic_hits.clear();
+      const Node pn = nodes_[node];
+      const std::uint32_t scratch = static_cast<std::uint32_t>(states_.size());
+      states_.resize(states_.size() + static_cast<std::size_t>(interactive_));
+      for (std::uint32_t k = 0; k < pairs_.size(); ++k)
+        if (segment_hits_pair(k, s, pn.state, scratch)) seg.dynamic_hits.push_back(k);
+      node = extend(node, s, c);
+      t = s.t1;
+    }
+    return c.dynamic_probability;
+  }
+
+  /// The obstacle of pair k's swept box over [ta, tb] (plan time), grown by the margin. For an
+  /// interactive pair the robot follows `path` with the given durations (uniformly along each
+  /// segment) — call replay() first with the same durations.
+  Box sweep(std::uint32_t k, T ta, T tb) {
+    const auto& p = pairs_[k];
+    const std::vector<Vector>& traj = p.interactive ? replayed_[static_cast<std::size_t>(p.state)] : table(k, tb);
+    const std::size_t last = traj.size() - 1;
+    const std::size_t k0 = std::min(last, static_cast<std::size_t>(std::max(T(0), std::floor(ta / dt_))));
+    const std::size_t k1 = std::min(last, static_cast<std::size_t>(std::max(T(0), std::ceil(tb / dt_))));
+    Box b = Box::empty();
+    for (std::size_t i = k0; i <= k1; ++i) b.extend(traj[i]);
+    return obstacle_box(p.obstacle, b);
+  }
+
+  /// Rolls every interactive pair along the path at the given durations (robot uniformly along
+  /// each segment), for sweep().
+  void replay(const std::vector<PathSegment<T, DIM>>& path, const std::vector<double>& durations) {
+    replayed_.resize(static_cast<std::size_t>(interactive_));
+    if (interactive_ == 0) return;
+    T total = T(0);
+    for (double d : durations) total += static_cast<T>(d);
+    const std::size_t steps = std::min(max_steps_, static_cast<std::size_t>(std::ceil(total / dt_)) + 1);
+    for (const auto& p : pairs_) {
+      if (!p.interactive) continue;
+      auto& traj = replayed_[static_cast<std::size_t>(p.state)];
+      traj.clear();
+      Vector x = obstacles_[p.obstacle].position;
+      traj.push_back(x);
+      const auto& model = obstacles_[p.obstacle].hypotheses[static_cast<std::size_t>(p.hypothesis)].model;
+      for (std::size_t i = 0; i < steps; ++i) {
+        const T t = static_cast<T>(i) * dt_;
+        Vector rp, rv;
+        robot_on_path(path, durations, t, rp, rv);
+        x = model.step(x, dt_, rp, rv);
+        traj.push_back(x);
+      }
+    }
+  }
+
+ private:
+  struct Node {
+    std::uint32_t statics = 0;
+    std::uint32_t hits = 0;   ///< persistent list of hit pairs (0: empty, else index + 1 into hits_)
+    std::uint32_t state = 0;  ///< offset into states_ of the interactive pairs' positions at the node's time
+  };
+  struct Cell {
+    std::uint32_t pair;
+    std::uint32_t next;
+  };
+
+  Box obstacle_box(std::uint32_t o, const Vector& p) const {
+    const Vector h = obstacles_[o].half_extents + Vector::Constant(static_cast<T>(settings_.margin_m));
+    return Box(p - h, p + h);
+  }
+  Box obstacle_box(std::uint32_t o, const Box& centres) const {
+    const Vector h = obstacles_[o].half_extents + Vector::Constant(static_cast<T>(settings_.margin_m));
+    return Box(centres.min - h, centres.max + h);
+  }
+
+  T speed_bound(const BehaviorModel<T, DIM>& m, const Vector& p) const {
+    T s = T(0);
+    switch (m.movement.kind) {
+      case MovementKind::Zero: s = T(0); break;
+      case MovementKind::ConstantVelocity: s = m.movement.velocity.norm(); break;
+      case MovementKind::GoalAttractive:
+      case MovementKind::Rotation: s = m.movement.speed; break;
+    }
+    (void)p;
+    if (m.interactive()) s += std::min(m.interaction.max_speed, static_cast<T>(settings_.interactive_max_speed_mps));
+    return s;
+  }
+
+  bool contains(std::uint32_t list, std::uint32_t k) const {
+    while (list != 0) {
+      const Cell& c = hits_[list - 1];
+      if (c.pair == k) return true;
+      list = c.next;
+    }
+    return false;
+  }
+
+  // 1 - Π_o (1 - Σ_{h hit} p_{o,h}).
+  T probability(std::uint32_t list) {
+    touched_.clear();
+    for (std::uint32_t l = list; l != 0; l = hits_[l - 1].next) {
+      const auto& p = pairs_[hits_[l - 1].pair];
+      if (mass_[p.obstacle] == T(0)) touched_.push_back(p.obstacle);
+      mass_[p.obstacle] += p.probability;
+    }
+    // Obstacles in ascending order so that the product does not depend on the list's order.
+    std::sort(touched_.begin(), touched_.end());
+    T q = T(1);
+    for (std::uint32_t o : touched_) {
+      q *= T(1) - std::min(mass_[o], T(1));
+      mass_[o] = T(0);
+    }
+    return T(1) - q;
+  }
+
+  // Positions of non-interactive pair k at multiples of dt_, up to time t (lazily extended;
+  // held after the horizon).
+  const std::vector<Vector>& table(std::uint32_t k, T t) {
+    auto& c = cache_[k];
+    const auto& p = pairs_[k];
+    const auto& model = obstacles_[p.obstacle].hypotheses[static_cast<std::size_t>(p.hypothesis)].model;
+    if (c.empty()) c.push_back(obstacles_[p.obstacle].position);
+    const std::size_t need = std::min(max_steps_, static_cast<std::size_t>(std::max(T(0), std::ceil(t / dt_)))) + 1;
+    while (c.size() < need) c.push_back(model.step(c.back(), dt_));
+    return c;
+  }
+
+  // Swept box (grown) of non-interactive pair k over steps [b kBucket, (b + 1) kBucket] of its
+  // table (lazily computed; the table must cover them or end before).
+  const Box& bucket_box(std::uint32_t k, std::size_t b) {
+    auto& boxes = buckets_[k];
+    const auto& traj = cache_[k];
+    while (boxes.size() <= b) {
+      const std::size_t i0 = boxes.size() * kBucket;
+      table(k, static_cast<T>(i0 + kBucket) * dt_);
+      const std::size_t i1 = std::min(traj.size() - 1, i0 + kBucket);
+      Box c = Box::empty();
+      for (std::size_t i = std::min(i0, traj.size() - 1); i <= i1; ++i) c.extend(traj[i]);
+      boxes.push_back(obstacle_box(pairs_[k].obstacle, c));
+    }
+    return boxes[b];
+  }
+
+  // Robot's centre and velocity at time t moving uniformly along each segment of `path` with
+  // `durations` (holding the last point after the end).
+  static void robot_on_path(const std::vector<PathSegment<T, DIM>>& path, const std::vector<double>& durations, T t,
+                            Vector& rp, Vector& rv) {
+    T start = T(0);
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const T d = static_cast<T>(durations[i]);
+      if (t < start + d || i + 1 == path.size()) {
+        const T u = d > T(0) ? std::clamp((t - start) / d, T(0), T(1)) : T(1);
+        rp = path[i].from + u * (path[i].to - path[i].from);
+        rv = (t - start) <= d && d > T(0) ? Vector((path[i].to - path[i].from) / d) : Vector(Vector::Zero());
+        return;
+      }
+      start += d;
+    }
+    rp.setZero();
+    rv.setZero();
+  }
+
+  // Coarse test for non-interactive pair k: can its obstacle touch box `area` during [s.t0, s.t1]?
+  bool may_touch(std::uint32_t k, const Box& area, const SearchSegment<T, DIM>& s) {
+    const auto& p = pairs_[k];
+    const Box reach = obstacle_box(p.obstacle, obstacles_[p.obstacle].position).inflated(p.max_speed * s.t1);
+    if (!boxes_touch(area, reach)) return false;
+    const std::vector<Vector>& traj = table(k, s.t1);
+    const std::size_t b0 = static_cast<std::size_t>(std::floor(s.t0 / dt_)) / kBucket;
+    const std::size_t b1 = std::min(traj.size() - 1, static_cast<std::size_t>(std::ceil(s.t1 / dt_))) / kBucket;
+    for (std::size_t bk = b0; bk <= b1; ++bk)
+      if (boxes_touch(area, bucket_box(k, bk))) return true;
+    return false;
+  }
+
+  // Does the robot, moving uniformly along s over [t0, t1], touch pair k's obstacle? Interactive
+  // pairs are advanced from states_[from_state + slot] to states_[to_state + slot].
+  bool segment_hits_pair(std::uint32_t k, const SearchSegment<T, DIM>& s, std::uint32_t from_state, std::uint32_t to_state) {
+    const auto& p = pairs_[k];
+    const T t0 = s.t0, t1 = std::max(s.t1, s.t0);
+    const Box robot_all = swept_box<T, DIM>(shape_, s.from, s.to);
+    const T len = t1 - t0;
+    const Vector vel = len > T(0) ? Vector((s.to - s.from) / len) : Vector(Vector::Zero());
+    auto robot_at = [&](T t) -> Vector { return len > T(0) ? Vector(s.from + (std::clamp(t, t0, t1) - t0) * vel) : s.to; };
+    if (!p.interactive) {
+      // Quick rejection: the obstacle cannot have come that far, or its swept boxes over the
+      // coarse buckets covering [t0, t1] miss the robot's box over the whole edge.
+      if (!may_touch(k, robot_all, s)) return false;
+      const std::vector<Vector>& traj = table(k, t1);
+      const std::size_t last = traj.size() - 1;
+      const std::size_t k0 = std::min(last, static_cast<std::size_t>(std::floor(t0 / dt_)));
+      const std::size_t k1 = std::min(last, static_cast<std::size_t>(std::ceil(t1 / dt_)));
+      if (k0 == k1) {  // past the horizon (held) or a zero-length window
+        return boxes_touch(robot_all, obstacle_box(p.obstacle, traj[k0]));
+      }
+      for (std::size_t i = k0; i < k1; ++i) {
+        const T a = std::max(t0, static_cast<T>(i) * dt_), b = std::min(t1, static_cast<T>(i + 1) * dt_);
+        Box ob = Box::empty();
+        ob.extend(traj[i]);
+        ob.extend(traj[i + 1]);
+        if (boxes_touch(swept_box<T, DIM>(shape_, robot_at(a), robot_at(b)), obstacle_box(p.obstacle, ob))) return true;
+      }
+      return false;
+    }
+    // Interactive: Euler steps of dt_ from t0 with the robot on the segment.
+    const auto& model = obstacles_[p.obstacle].hypotheses[static_cast<std::size_t>(p.hypothesis)].model;
+    Vector x = states_[from_state + static_cast<std::uint32_t>(p.state)];
+    bool hit = false;
+    T t = t0;
+    const T horizon = static_cast<T>(settings_.horizon_s);
+    if (len <= T(0)) hit = boxes_touch(robot_all, obstacle_box(p.obstacle, x));
+    while (t < t1) {
+      const T h = std::min(dt_, t1 - t);
+      const Vector rp = robot_at(t);
+      const Vector nx = t < horizon ? model.step(x, h, rp, vel) : x;
+      if (!hit) {
+        Box ob = Box::empty();
+        ob.extend(x);
+        ob.extend(nx);
+        hit = boxes_touch(swept_box<T, DIM>(shape_, rp, robot_at(t + h)), obstacle_box(p.obstacle, ob));
+      }
+      x = nx;
+      t += h;
+    }
+    states_[to_state + static_cast<std::uint32_t>(p.state)] = x;
+    return hit;
+  }
+
+  StaticObstacleEvaluator<T, DIM>* statics_ = nullptr;
+  View<PredictedObstacle<T, DIM>> obstacles_;
+  Vector start_ = Vector::Zero(), half_ = Vector::Zero();
+  Box shape_;
+  DynamicObstacleSettings settings_;
+  T dt_ = T(0.05);
+  std::size_t max_steps_ = 200;
+  std::vector<DynamicPair<T, DIM>> pairs_;
+  int interactive_ = 0;
+  int obstacles_considered_ = 0;
+  std::vector<Node> nodes_;
+  std::vector<Cell> hits_;
+  std::vector<Vector> states_;
+  static constexpr std::size_t kBucket = 10;  ///< rollout steps per coarse bucket of the quick rejection
+  std::vector<std::vector<Vector>> cache_, replayed_;
+  std::vector<std::vector<Box>> buckets_;
+  T local_radius_ = T(0), local_duration_ = T(0), local_t0_ = T(0);
+  std::uint32_t local_parent_ = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> local_pairs_;
+  std::vector<std::uint32_t> pair_of_obstacle_, touched_;
+  std::vector<T> mass_;
+};
+
+/// The optimiser's windowed planes for the avoided (piece, pair)s: for each piece and pair the
+/// piece's segment did not hit, the closed-form separator between the robot's box swept along
+/// the segment and the obstacle's box swept over the piece's window (at the attempt's
+/// durations). When these touch, the window is halved (the robot's part of the segment taken
+/// uniformly in time) up to max_window_splits times; windows that still admit no plane are
+/// counted in `unseparable`.
+template <typename T, unsigned DIM>
+class DynamicPlaneProvider final : public TimedPlaneProvider<T, DIM> {
+ public:
+  using Vector = VectorDIM<T, DIM>;
+  using Box = AlignedBox<T, DIM>;
+
+  void reset(DynamicObstacleEvaluator<T, DIM>* evaluator, const std::vector<PathSegment<T, DIM>>* path,
+             const Vector& half_extents, T corridor_margin) {
+    ev_ = evaluator;
+    path_ = path;
+    shape_ = Box(-half_extents, half_extents);
+    corridor_ = corridor_margin;
+    unseparable = 0;
+    calls = 0;
+  }
+
+  void timed_planes(const std::vector<double>& durations, std::vector<TimedPlane<T, DIM>>& out) override {
+    ++calls;
+    if (!ev_ || !path_ || ev_->pairs().empty()) return;
+    const auto& path = *path_;
+    ev_->replay(path, durations);
+    unseparable = 0;
+    T start = T(0);
+    const int splits = std::max(0, ev_->settings().max_window_splits);
+    for (std::size_t i = 0; i < path.size() && i < durations.size(); ++i) {
+      const auto& seg = path[i];
+      const T d = static_cast<T>(durations[i]);
+      Box corridor(seg.from.cwiseMin(seg.to), seg.from.cwiseMax(seg.to));
+      corridor = minkowski_sum(corridor.inflated(corridor_), shape_);
+      for (std::uint32_t k = 0; k < ev_->pairs().size(); ++k) {
+        if (std::binary_search(seg.dynamic_hits.begin(), seg.dynamic_hits.end(), k)) continue;  // not avoided: no rows
+        const Box whole = ev_->sweep(k, start, start + d);
+        if (!boxes_touch(whole, corridor)) continue;  // cannot reach the piece's hull
+        const std::uint32_t group = static_cast<std::uint32_t>(i) * static_cast<std::uint32_t>(ev_->pairs().size()) + k;
+        add(seg, start, d, T(0), T(1), k, group, splits, out);
+      }
+      start += d;
+    }
+  }
+
+  int unseparable = 0;  ///< windows of avoided pairs that admitted no plane at the finest split (last call)
+  int calls = 0;
+
+ private:
+  // Window [u0, u1] (fractions of the piece) of the piece starting at `start` with duration d.
+  void add(const PathSegment<T, DIM>& seg, T start, T d, T u0, T u1, std::uint32_t k, std::uint32_t group, int splits,
+           std::vector<TimedPlane<T, DIM>>& out) {
+    const T ta = start + u0 * d, tb = start + u1 * d;
+    const Vector a = seg.from + u0 * (seg.to - seg.from), b = seg.from + u1 * (seg.to - seg.from);
+    const Box robot = swept_box<T, DIM>(shape_, a, b);
+    const Box ob = ev_->sweep(k, ta, tb);
+    const auto sep = separating_hyperplane_with_margin<T, DIM>(robot, ob);
+    if (!sep || boxes_touch(robot, ob)) {
+      if (splits > 0) {
+        const T um = (u0 + u1) / T(2);
+        add(seg, start, d, u0, um, k, group, splits - 1, out);
+        add(seg, start, d, um, u1, k, group, splits - 1, out);
+      } else {
+        ++unseparable;
+      }
+      return;
+    }
+    TimedPlane<T, DIM> tp;
+    tp.plane = sep->plane;
+    if (ev_->settings().plane_at_obstacle) tp.plane.offset -= sep->margin;
+    tp.t0 = ta;
+    tp.t1 = tb;
+    tp.source = TimedPlaneSource::DynamicObstacle;
+    tp.group = group;
+    out.push_back(tp);
+  }
+
+  DynamicObstacleEvaluator<T, DIM>* ev_ = nullptr;
+  const std::vector<PathSegment<T, DIM>>* path_ = nullptr;
+  Box shape_;
+  T corridor_ = T(1);
+};
+
+extern template class DynamicObstacleEvaluator<double, 3>;
+extern template class DynamicObstacleEvaluator<double, 2>;
+extern template class DynamicPlaneProvider<double, 3>;
+extern template class DynamicPlaneProvider<double, 2>;
+
+}  // namespace mrnav::mh
