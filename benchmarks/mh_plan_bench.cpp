@@ -19,6 +19,7 @@
 #include <benchmark/benchmark.h>
 
 #include "mrnav/core/rng.hpp"
+#include "mrnav/mh/dsht_agent.hpp"
 #include "mrnav/mh/planner.hpp"
 #include "mrnav/mh/recording.hpp"
 #include "mrnav/qp/dual_active_set.hpp"
@@ -449,7 +450,172 @@ void BM_PlanDynamicForest(benchmark::State& state) {
   state.counters["mean_dyn_probability"] = dyn_p / n;
 }
 
+// Part 3: the cost of DSHT rows and of the search's DSHT term. Plan inputs are recorded from a
+// closed loop of 4 robots swapping through the centre (MH only, ideal tracking, perfect channel,
+// 200 ms periods with random phases, 12 s) with the DSHT protocol on; each is then planned
+// (range 0 = 1) with its DSHT rows and held DSHTs (teammates_as_obstacles = false), or
+// (range 0 = 0) from the same state with the part-1 teammate boxes instead.
+struct DshtInstance {
+  std::size_t robot = 0;
+  double desired_time = 0;
+  Eigen::Vector3d p, v, a;
+  TimeNs now = 0;
+  std::vector<mh::TimedPlane<double, 3>> rows;
+  std::vector<mh::Dsht<double, 3>> dshts;
+  std::vector<mh::Teammate<double, 3>> teammates;
+};
+
+struct DshtRecording {
+  std::vector<PiecewiseCurve<double, 3>> desired;
+  std::vector<DshtInstance> instances;
+};
+
+const DshtRecording& dsht_recording() {
+  static const DshtRecording rec = [] {
+    using V = Eigen::Vector3d;
+    DshtRecording r;
+    const int n = 4;
+    const V half(0.25, 0.25, 0.15);
+    std::vector<mh::TeamMember<double, 3>> team(n);
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * M_PI * i / n + 0.1;
+      team[i].start_position = V(3 * std::cos(a), 3 * std::sin(a), 1);
+      team[i].half_extents = half;
+      r.desired.push_back(PiecewiseCurve<double, 3>::piecewise_linear_at_speed({team[i].start_position, -team[i].start_position + V(0, 0, 2)}, 1.0));
+    }
+    mh::MediumHorizonParams prm;
+    prm.teammates_as_obstacles = false;
+    std::vector<mh::DshtAgent<double, 3>> agents;
+    std::vector<std::unique_ptr<mh::MediumHorizonPlanner<double, 3>>> planners;
+    for (int i = 0; i < n; ++i) {
+      agents.emplace_back(mh::DshtParams{}, i, team, 0);
+      planners.push_back(std::make_unique<mh::MediumHorizonPlanner<double, 3>>(prm));
+    }
+    Rng rng(808);
+    const TimeNs period = 200'000'000;
+    std::vector<TimeNs> phase(n);
+    for (int i = 0; i < n; ++i) phase[i] = rng.uniform_int(1, period);
+    const AlignedBox<double, 3> ws(V(-10, -10, 0), V(10, 10, 2));
+    mh::MediumHorizonOutput<double, 3> out;
+    comm::PlanBroadcast<double, 3> msg;
+    std::vector<const mh::Dsht<double, 3>*> held;
+    for (TimeNs k = 0; k < 60; ++k)
+      for (int i = 0; i < n; ++i) {
+        const TimeNs now = phase[i] + k * period;
+        DshtInstance in;
+        in.robot = static_cast<std::size_t>(i);
+        in.now = now;
+        in.desired_time = ns_to_seconds(now);
+        const auto& ex = agents[i].executing();
+        const double lt = ex.local_time(now);
+        in.p = ex.curve.eval(lt);
+        in.v = ex.curve.eval(lt, 1);
+        in.a = ex.curve.eval(lt, 2);
+        agents[i].constraints_for_new_plan(now, in.rows);
+        agents[i].held_dshts(held);
+        for (const auto* d : held) in.dshts.push_back(*d);
+        for (int j = 0; j < n; ++j)
+          if (j != i) {
+            mh::Teammate<double, 3> tm;
+            tm.position = agents[j].executing().position(now);
+            tm.half_extents = half;
+            in.teammates.push_back(tm);
+          }
+        mh::MediumHorizonInput<double, 3> mi;
+        mi.desired = &r.desired[i];
+        mi.desired_time = in.desired_time;
+        mi.position = in.p;
+        mi.velocity = in.v;
+        mi.acceleration = in.a;
+        mi.half_extents = half;
+        mi.workspace = ws;
+        mi.timed_planes = in.rows;
+        mi.dshts = held;
+        mi.plan_start_ns = now;
+        if (planners[i]->plan(mi, out) == Status::Ok) agents[i].on_plan_success(out.reference, now);
+        agents[i].make_broadcast(msg, now);
+        for (int j = 0; j < n; ++j)
+          if (j != i) agents[j].on_message(msg, now);
+        r.instances.push_back(std::move(in));
+      }
+    return r;
+  }();
+  return rec;
+}
+
+void BM_PlanDsht(benchmark::State& state) {
+  using V = Eigen::Vector3d;
+  const DshtRecording& rec = dsht_recording();
+  const bool dsht = state.range(0) != 0;
+  mh::MediumHorizonParams params;
+  params.teammates_as_obstacles = !dsht;
+  mh::MediumHorizonPlanner<double, 3> planner(params);
+  StageTimer timer;
+  planner.set_observer(&timer);
+  mh::MediumHorizonOutput<double, 3> out;
+  const AlignedBox<double, 3> ws(V(-10, -10, 0), V(10, 10, 2));
+  std::vector<std::vector<const mh::Dsht<double, 3>*>> held(rec.instances.size());
+  std::vector<mh::MediumHorizonInput<double, 3>> ins;
+  for (std::size_t k = 0; k < rec.instances.size(); ++k) {
+    const auto& r = rec.instances[k];
+    mh::MediumHorizonInput<double, 3> in;
+    in.desired = &rec.desired[r.robot];
+    in.desired_time = r.desired_time;
+    in.position = r.p;
+    in.velocity = r.v;
+    in.acceleration = r.a;
+    in.half_extents = V(0.25, 0.25, 0.15);
+    in.workspace = ws;
+    if (dsht) {
+      for (const auto& d : r.dshts) held[k].push_back(&d);
+      in.timed_planes = r.rows;
+      in.dshts = held[k];
+      in.plan_start_ns = r.now;
+    } else {
+      in.teammates = r.teammates;
+    }
+    ins.push_back(in);
+  }
+  for (const auto& in : ins) planner.plan(in, out);  // warm-up
+  std::vector<double> us;
+  us.reserve(1u << 20);
+  for (auto& v : timer.us) {
+    v.clear();
+    v.reserve(1u << 20);
+  }
+  int failures = 0;
+  double rows = 0, dsht_rows = 0, timed = 0, expansions = 0;
+  const std::size_t allocations_before = g_allocations;
+  for (auto _ : state) {
+    for (const auto& in : ins) {
+      const double t0 = cpu_us();
+      planner.plan(in, out);
+      us.push_back(cpu_us() - t0);
+      failures += out.status != Status::Ok;
+      rows += out.optimization.inequalities;
+      dsht_rows += out.optimization.dsht_rows;
+      timed += out.dsht.timed_planes;
+      expansions += static_cast<double>(out.search.expansions);
+    }
+  }
+  const double n = static_cast<double>(us.size());
+  state.counters["allocs_per_plan"] = static_cast<double>(g_allocations - allocations_before) / n;
+  report(state, us, "ms", 1e-3);
+  state.counters["search_median_ms"] = quantile(timer.us[1], 0.5) * 1e-3;
+  state.counters["search_p99_ms"] = quantile(timer.us[1], 0.99) * 1e-3;
+  state.counters["opt_median_ms"] = quantile(timer.us[2], 0.5) * 1e-3;
+  state.counters["opt_p99_ms"] = quantile(timer.us[2], 0.99) * 1e-3;
+  state.counters["failure_rate"] = failures / n;
+  state.counters["mean_rows"] = rows / n;
+  state.counters["mean_dsht_rows"] = dsht_rows / n;
+  state.counters["mean_dsht_timed_planes"] = timed / n;
+  state.counters["mean_expansions"] = expansions / n;
+  state.counters["plans"] = static_cast<double>(ins.size());
+  state.SetLabel(dsht ? "dsht" : "teammate_boxes");
+}
+
 BENCHMARK(BM_OptimizeScaling)->ArgsProduct({{2, 3, 4, 5}, {0, 1}})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PlanDsht)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanDynamicForest)->ArgsProduct({{100, 400}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanWorstCaseSearch)->Arg(3000)->Arg(10000)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_RecordedQp, forest, "forest")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);

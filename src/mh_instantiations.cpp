@@ -10,12 +10,16 @@ template class StaticObstacleEvaluator<double, 3>;
 template class StaticObstacleEvaluator<double, 2>;
 template class SpatioTemporalSearch<double, 3>;
 template class SpatioTemporalSearch<double, 2>;
+template class CompositeEvaluator<double, 3>;
+template class CompositeEvaluator<double, 2>;
 template class DynamicObstacleEvaluator<double, 3>;
 template class DynamicObstacleEvaluator<double, 2>;
 template class DynamicPlaneProvider<double, 3>;
 template class DynamicPlaneProvider<double, 2>;
 template class TrajectoryOptimizer<double, 3>;
 template class TrajectoryOptimizer<double, 2>;
+template class DshtSearchEvaluator<double, 3>;
+template class DshtSearchEvaluator<double, 2>;
 template class MediumHorizonPlanner<double, 3>;
 template class MediumHorizonPlanner<double, 2>;
 }  // namespace mrnav::mh

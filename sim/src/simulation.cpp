@@ -98,6 +98,8 @@ struct Simulation::Impl {
   CollisionChecker checker;
   ContactTracker tracker;
   Channel<LhMessage> lh_channel;
+  Channel<comm::PlanBroadcast3d> mh_channel;  ///< robot-to-robot plan broadcasts (DSHTs)
+  comm::PlanBroadcast3d mh_msg;
   std::unique_ptr<lh::Coordinator> coordinator;
   std::vector<robot::OnboardStack> stacks;
   TaskBook tasks;
@@ -190,6 +192,7 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
       sensor(s.sensing, static_cast<std::size_t>(s.robots), rng.stream("sensing")),
       checker(world.static_boxes.empty() ? nullptr : &true_map.octree(), s.collision),
       lh_channel(s.channel, rng.stream("lh_channel")),
+      mh_channel(s.channel, rng.stream("mh_channel")),
       tasks(s.robots, s.tasks),
       recorder(events_path(o)),
       min_clearance(s.timing.clearance_cutoff_m) {
@@ -281,6 +284,13 @@ void Simulation::Impl::start() {
   }
   lh_channel.reserve(static_cast<std::size_t>(4 * n + 16));
 
+  if (modules.mh && sc.robot.teammates == robot::TeammateMode::Dsht) {
+    std::vector<mh::TeamMember<double, 3>> team(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i)
+      team[static_cast<std::size_t>(i)] = {starts[static_cast<std::size_t>(i)], vehicle.box_size_m / 2.0};
+    for (auto& st : stacks) st.enable_dsht(team, 0);
+    mh_channel.reserve(static_cast<std::size_t>(2 * n * n + 16));
+  }
   coordinator = std::make_unique<lh::Coordinator>(prior_map, true_map, world.workspace, sc.lh, rng.stream("lh"));
   coordinator->set_plan_observer(&lh_timer);
   const map::Box3 robot_box = map::Box3::from_center_size(Eigen::Vector3d::Zero(), vehicle.box_size_m);
@@ -326,6 +336,7 @@ void Simulation::Impl::on_assignment(int robot, const comm::TaskAssignment& a, T
 }
 
 void Simulation::Impl::deliver(TimeNs now) {
+  while (auto e = mh_channel.pop_due(now)) stacks[static_cast<std::size_t>(e->to)].on_plan_message(e->message, now);
   while (auto e = lh_channel.pop_due(now)) {
     if (e->to == coordinator_id) {
       out.clear();
@@ -442,9 +453,14 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
   }
   if (st != Status::Ok) {
     const auto* out = stack.last_plan();
-    recorder.begin('P').add(now).add(i).add("mh").add("failed").add(mh::to_string(out->failed_stage))
-        .add(to_string(st)).end();
+    const char* stage = out->status == Status::Ok ? "dsht_check" : mh::to_string(out->failed_stage);
+    recorder.begin('P').add(now).add(i).add("mh").add("failed").add(stage).add(to_string(st)).end();
   }
+  // Every planning instant, successful or not, the robot tells its teammates what it executes and
+  // which DSHTs it holds (docs/dsht-protocol.md: a robot that stops talking pins old DSHTs).
+  if (stack.make_plan_message(mh_msg, now))
+    for (int j = 0; j < sc.robots; ++j)
+      if (j != i) mh_channel.send(now, i, j, mh_msg);
 }
 
 void Simulation::Impl::check_collisions(TimeNs now) {
@@ -502,6 +518,16 @@ void Simulation::Impl::step_once() {
   const auto t0 = Clock::now();
   dynamics.step(sc.timing.physics_step_s);
   obstacles.step(sc.timing.physics_step_s);
+  if (sc.timing.ideal_tracking) {
+    const TimeNs t = (step + 1) * dt_ns;
+    for (int i = 0; i < sc.robots; ++i) {
+      const auto& ref = stacks[static_cast<std::size_t>(i)].reference();
+      model::QuadState q;
+      q.p = ref.curve.eval(ref.local_time(t), 0);
+      q.v = ref.curve.eval(ref.local_time(t), 1);
+      dynamics.set_state(i, q);
+    }
+  }
   h_physics_us.add(elapsed_us(t0));
   ++step;
   const TimeNs after = step * dt_ns;
@@ -592,6 +618,20 @@ RunSummary Simulation::summary() const {
     s.mh_hypotheses_considered += c.hypotheses_considered;
     s.mh_dynamic_rows += c.dynamic_rows;
     s.mh_unseparable += c.unseparable;
+    s.mh_dsht_rejected += c.dsht_rejected;
+    if (const auto* a = st.dsht_agent()) {
+      const auto& d = a->counters();
+      s.mh_dsht_rows += d.timed_planes;
+      s.mh_dsht_pruned += d.pruned + d.released;
+      s.mh_dsht_not_formed += d.not_formed;
+    }
+  }
+  {
+    const ChannelStats& ms = m.mh_channel.stats();
+    s.mh_messages_sent = ms.sent;
+    s.mh_messages_dropped = ms.dropped;
+    s.mh_messages_delivered = ms.delivered;
+    s.mh_messages_reordered = ms.reordered;
   }
   s.mh_recorded = m.mh_recorded;
   s.est_predictions = m.est_predictions;
@@ -662,6 +702,15 @@ std::string RunSummary::to_json() const {
              {"hypotheses_per_plan", per_plan(mh_hypotheses_considered)},
              {"dynamic_rows", mh_dynamic_rows},
              {"unseparable_windows", mh_unseparable},
+             {"dsht_rows", mh_dsht_rows},
+             {"pruned", mh_dsht_pruned},
+             {"dsht_not_formed", mh_dsht_not_formed},
+             {"dsht_rejected", mh_dsht_rejected},
+             {"messages",
+              {{"sent", mh_messages_sent},
+               {"dropped", mh_messages_dropped},
+               {"delivered", mh_messages_delivered},
+               {"reordered", mh_messages_reordered}}},
              {"estimation",
               {{"predictions", est_predictions},
                {"top_hypothesis_correct", est_top_correct},

@@ -63,7 +63,7 @@ TEST(Determinism, GoldenHash) {
 }
 
 TEST(Determinism, GoldenHashFullStack) {
-  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "b1d548610d9ee087");
+  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "3e69b650be718d62");
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {

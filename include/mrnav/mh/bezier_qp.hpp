@@ -110,6 +110,14 @@ struct OptimizationStats {
   int timed_planes = 0;      ///< timed planes given (fixed and from the provider) in the accepted (or last) QP
   int dynamic_rows = 0;      ///< rows from DynamicObstacle timed planes
   int dsht_rows = 0;         ///< rows from Dsht timed planes (never relaxed)
+  /// Dsht rows on control points fixed by the initial state that the state violates by more
+  /// than MediumHorizonParams::dsht_fixed_row_tolerance_m (of the last attempt built). Any
+  /// makes the attempt infeasible: it is not solved.
+  int dsht_fixed_violations = 0;
+  /// Attempts refused (not solved) because of dsht_fixed_violations. When every attempt is
+  /// refused, the optimisation fails with Status::Infeasible and this equals `attempts`.
+  int dsht_refused_attempts = 0;
+  int attempts = 0;          ///< attempts built (solved or refused)
   int timed_slack_groups = 0;  ///< slack variables on DynamicObstacle timed planes (soft retry)
   int qp_iterations = 0;     ///< summed over solves
   double objective = 0;
@@ -166,6 +174,14 @@ class TrajectoryOptimizer {
       const int rescale = soft ? (a == hard_attempts ? 0 : params_.max_duration_rescales) : a;
       const double scale = std::pow(params_.duration_rescale_factor, rescale);
       build(rq, static_cast<T>(scale), soft, stats);
+      ++stats.attempts;
+      if (stats.dsht_fixed_violations > 0) {
+        // A DSHT row the initial state breaks cannot be met by any plan of this attempt; DSHT
+        // rows are never relaxed or skipped, so the attempt is infeasible without a solve.
+        ++stats.dsht_refused_attempts;
+        stats.qp_status = qp::Status::Infeasible;
+        continue;
+      }
       solver.solve_into(problem_, opt, result_);
       ++stats.solves;
       stats.qp_iterations += result_.iterations;
@@ -600,8 +616,9 @@ class TrajectoryOptimizer {
   // robot's half extents) on every control point of the piece's sub-curve over the overlap. A
   // window past the plan's end holds at the final point (the curve stays there).
   void timed_rows(const OptimizationRequest<T, DIM>& rq, bool soft, OptimizationStats& stats, double tol) {
-    stats.dynamic_rows = stats.dsht_rows = 0;
+    stats.dynamic_rows = stats.dsht_rows = stats.dsht_fixed_violations = 0;
     if (timed_.empty()) return;
+    const double dsht_tol = std::max(tol, params_.dsht_fixed_row_tolerance_m);
     const Vector origin = rq.position;
     double total = 0;
     for (double d : durations_) total += d;
@@ -630,7 +647,14 @@ class TrajectoryOptimizer {
             const double bnd = -static_cast<double>(h.offset);
             wrow_ = sub_.row(j).transpose();
             if (!functional_all(i, wrow_.data())) {
-              if (functional_value(h.normal) > bnd + tol) ++stats.fixed_row_violations;
+              // Fixed by the initial state: no row is possible. Obstacle planes count the
+              // violation and go on; a DSHT row must hold, so its violation refuses the attempt.
+              const double v = functional_value(h.normal) - bnd;
+              if (tp.source == TimedPlaneSource::Dsht) {
+                if (v > dsht_tol) ++stats.dsht_fixed_violations;
+              } else if (v > tol) {
+                ++stats.fixed_row_violations;
+              }
               continue;
             }
             add_row(h.normal, bnd, slack);

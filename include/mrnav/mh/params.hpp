@@ -65,6 +65,23 @@ struct MediumHorizonParams {
   // ---- obstacles ----
   double obstacle_margin_m = 0.1;  ///< clearance kept from static obstacles (boxes grown by this) [m], >= 0
   double teammate_margin_m = 0.2;  ///< clearance kept from teammates' current boxes [m], >= 0
+  /// Part 1's teammate handling: sensed teammates become obstacle boxes at their current
+  /// positions. Set false when the teammates come in as DSHTs (part 3): the input's teammates
+  /// are then ignored.
+  bool teammates_as_obstacles = true;
+  /// Part 3: a DSHT row (TimedPlane of source Dsht) on a control point fixed by the initial state
+  /// cannot be enforced; a violation larger than this makes the attempt infeasible. DSHT rows
+  /// carry DshtParams::plane_margin_m (1 mm) beyond the DSHT itself, so a violation below that
+  /// margin (minus the agent's check tolerance) still satisfies the DSHT [m], >= 0.
+  double dsht_fixed_row_tolerance_m = 0.5e-3;
+  /// Part 3: with relevant DSHTs, partial paths are ranked (and their progress measured) by the
+  /// distance to a point this far to the right of the goal, horizontally, as seen from the robot.
+  /// Two robots blocked head-on by a DSHT then both step to their right, the next DSHTs tilt and
+  /// they pass (the right-hand rule). 0: off [m], >= 0
+  double dsht_sidestep_m = 3.0;
+  /// Part 3: the progress towards that point a partial path must make (min_progress_m otherwise):
+  /// small, so that a robot boxed in by DSHTs keeps creeping and its new plans tilt the planes [m], >= 0
+  double dsht_min_progress_m = 0.1;
 
   // ---- moving obstacles (part 2) ----
   double dynamic_margin_m = 0.1;               ///< clearance kept from moving obstacles (boxes grown by this) [m], >= 0
@@ -117,6 +134,10 @@ struct MediumHorizonParams {
     v.field("planning_radius_m", planning_radius_m, "half width of the planning region around the robot (static boxes must cover it) [m]", range::positive());
     v.field("obstacle_margin_m", obstacle_margin_m, "clearance kept from static obstacles [m]", range::non_negative());
     v.field("teammate_margin_m", teammate_margin_m, "clearance kept from teammates' current boxes [m]", range::non_negative());
+    v.field("teammates_as_obstacles", teammates_as_obstacles, "sensed teammates are obstacle boxes at their current positions (false with DSHTs)");
+    v.field("dsht_fixed_row_tolerance_m", dsht_fixed_row_tolerance_m, "violation of a DSHT row on a control point fixed by the initial state that is tolerated [m]", range::non_negative());
+    v.field("dsht_sidestep_m", dsht_sidestep_m, "partial paths aim this far right of the goal when DSHTs are relevant [m]", range::non_negative());
+    v.field("dsht_min_progress_m", dsht_min_progress_m, "progress a partial path must make towards the sidestep point [m]", range::non_negative());
     v.field("dynamic_margin_m", dynamic_margin_m, "clearance kept from moving obstacles [m]", range::non_negative());
     v.field("dynamic_min_probability", dynamic_min_probability, "behaviour hypotheses below this probability are ignored", range::probability());
     v.field("dynamic_rollout_step_s", dynamic_rollout_step_s, "Euler step of obstacle predictions and resolution of their checks [s]", range::positive());

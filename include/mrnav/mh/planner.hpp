@@ -1,7 +1,8 @@
 // The medium-horizon planner MH-NDM (DREAM's pipeline, DESIGN §6.2; docs/mh-planner.md): goal
 // selection on the desired trajectory -> spatio-temporal A* over the static obstacles, the sensed
-// teammates (part 1: boxes at their current positions) and the moving obstacles under their
-// behaviour hypotheses (part 2) -> piecewise Bézier QP with per-piece and time-windowed planes.
+// teammates (part 1: boxes at their current positions; part 3: the DSHTs held with them) and the
+// moving obstacles under their behaviour hypotheses (part 2) -> piecewise Bézier QP with
+// per-piece and time-windowed planes (moving obstacles, DSHT rows).
 // The output is the reference trajectory; on any failure the caller keeps its previous one.
 #pragma once
 
@@ -15,6 +16,7 @@
 #include "mrnav/core/piecewise_curve.hpp"
 #include "mrnav/core/status.hpp"
 #include "mrnav/mh/bezier_qp.hpp"
+#include "mrnav/mh/dsht.hpp"
 #include "mrnav/mh/dynamic_obstacles.hpp"
 #include "mrnav/mh/estimation.hpp"
 #include "mrnav/mh/goal_selection.hpp"
@@ -31,6 +33,40 @@ struct Teammate {
   VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();      ///< box centre [m]
   VectorDIM<T, DIM> velocity = VectorDIM<T, DIM>::Zero();      ///< [m/s] (unused in part 1)
   VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Zero();  ///< [m]
+};
+
+/// The search's DSHT term (part 3): DshtEvaluator's count of the held hyperplanes that each
+/// edge crosses in its windows, plus, at the path's end, those that the resting box crosses in
+/// the windows after it (up to each DSHT's persistent last window): the reference holds its last
+/// point, and the optimiser's rows cover those windows too.
+template <typename T, unsigned DIM>
+class DshtSearchEvaluator final : public EdgeEvaluator<T, DIM> {
+ public:
+  using Vector = VectorDIM<T, DIM>;
+  /// As DshtEvaluator::reset.
+  void reset(const std::vector<const Dsht<T, DIM>*>& held, TimeNs plan_start_ns, const Vector& half,
+             const AlignedBox<T, DIM>& region) {
+    edges_.reset(held, plan_start_ns, half, region);
+  }
+  std::uint32_t begin_search() override { return edges_.begin_search(); }
+  std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost) override {
+    return edges_.extend(parent, s, cost);
+  }
+  bool time_dependent() const override { return edges_.time_dependent(); }
+  void extend_hold(std::uint32_t /*annotation*/, const Vector& position, T t, SearchCost<T>& cost) override {
+    cost.dsht_violations += hold_violations(position, t);
+  }
+  /// Held hyperplanes crossed along s (DshtEvaluator::violations).
+  std::int64_t violations(const SearchSegment<T, DIM>& s) const { return edges_.violations(s); }
+  /// Held hyperplanes that the box resting at `position` from plan time t on crosses.
+  std::int64_t hold_violations(const Vector& position, T t) const {
+    if (edges_.num_relevant() == 0) return 0;
+    return edges_.violations(SearchSegment<T, DIM>{position, position, t, std::max(t, T(kDshtPersistentWindowEnd_s))});
+  }
+  std::size_t num_relevant() const { return edges_.num_relevant(); }
+
+ private:
+  DshtEvaluator<T, DIM> edges_;
 };
 
 /// One planning request. Views and pointers are the caller's and must stay valid during plan().
@@ -50,8 +86,28 @@ struct MediumHorizonInput {
   /// Moving obstacles with their behaviour hypotheses (BehaviorEstimator::predictions); the
   /// positions are at the plan's t = 0. Empty: static planning only.
   View<PredictedObstacle<T, DIM>> dynamic_obstacles;
-  /// Extra half-space constraints over windows of the new plan (part 3: DSHTs), hard.
+  /// Extra half-space constraints over windows of the new plan, hard (part 3: the DSHT rows of
+  /// DshtAgent::constraints_for_new_plan(plan_start_ns, ...), source Dsht: never relaxed, and a
+  /// violation on a control point fixed by the initial state fails the plan).
   View<TimedPlane<T, DIM>> timed_planes;
+  /// Part 3: the DSHTs held with the teammates (DshtAgent::held_dshts) for the search's
+  /// dsht_violations term. Empty: no DSHT term, and time stays out of the search's state key
+  /// (unless there are moving obstacles). Set params.teammates_as_obstacles = false with them.
+  View<const Dsht<T, DIM>*> dshts;
+  /// Part 3: absolute time of the new plan's t = 0 [ns] — the `now` given to
+  /// constraints_for_new_plan and on_plan_success (the DSHT windows are on an absolute grid).
+  TimeNs plan_start_ns = 0;
+};
+
+/// What the planner did with the DSHTs (per plan).
+struct DshtPlanStats {
+  int held = 0;                  ///< DSHTs in the input
+  int relevant = 0;              ///< of which reach into the planning region (the search counts those)
+  int timed_planes = 0;          ///< Dsht TimedPlanes in the input
+  std::int64_t violations = 0;   ///< the found path's dsht_violations as searched (with the rest at its end)
+  int rows = 0;                  ///< DSHT rows of the accepted (or last) QP
+  int fixed_violations = 0;      ///< DSHT rows on fixed control points the initial state violates (last attempt)
+  int refused_attempts = 0;      ///< optimiser attempts refused for them (all refused: the plan fails, Infeasible)
 };
 
 /// What the planner did with the moving obstacles (per plan, for the run summary).
@@ -97,6 +153,7 @@ struct MediumHorizonOutput {
   std::vector<PiecePlane<T, DIM>> planes;            ///< the obstacle planes of the reference
   std::vector<TimedPlane<T, DIM>> timed_planes;      ///< the timed planes of the reference (moving obstacles, DSHTs), unshifted
   DynamicStats dynamic;
+  DshtPlanStats dsht;
   int start_overlaps = 0;  ///< obstacles the robot's box already touched at the start (ignored)
   int margin_dropped = 0;  ///< obstacles planned against without their margin (the start was inside it)
 };
@@ -153,6 +210,9 @@ class MediumHorizonPlanner {
     out.timed_planes.clear();
     out.dynamic = DynamicStats{};
     out.dynamic.obstacles = static_cast<int>(in.dynamic_obstacles.size);
+    out.dsht = DshtPlanStats{};
+    out.dsht.held = static_cast<int>(in.dshts.size);
+    for (const auto& tp : in.timed_planes) out.dsht.timed_planes += tp.source == TimedPlaneSource::Dsht;
     out.obstacles.clear();
     out.search = SearchStats<T, DIM>{};
     out.optimization = OptimizationStats{};
@@ -202,6 +262,9 @@ class MediumHorizonPlanner {
       rq.timed_plane_provider = &provider_;
     }
     const Status os = optimizer_.optimize(rq, *solver_, out.reference, out.optimization, observer_);
+    out.dsht.rows = out.optimization.dsht_rows;
+    out.dsht.fixed_violations = out.optimization.dsht_fixed_violations;
+    out.dsht.refused_attempts = out.optimization.dsht_refused_attempts;
     if (dynamic_active_) {
       out.dynamic.unseparable = provider_.unseparable;
       out.dynamic.rows = out.optimization.dynamic_rows;
@@ -234,6 +297,8 @@ class MediumHorizonPlanner {
     if (!in.half_extents.allFinite() || (in.half_extents.array() < T(0)).any()) return false;
     if (!in.workspace.min.allFinite() || !in.workspace.max.allFinite() || in.workspace.is_empty()) return false;
     if (!in.static_probabilities.empty() && in.static_probabilities.size != in.static_boxes.size) return false;
+    for (const auto* d : in.dshts)
+      if (d == nullptr) return false;
     for (const auto& o : in.dynamic_obstacles)
       if (!o.position.allFinite() || !o.half_extents.allFinite() || o.num_hypotheses < 0 || o.num_hypotheses > kMaxHypotheses)
         return false;
@@ -253,7 +318,8 @@ class MediumHorizonPlanner {
     if (observer_) observer_->on_stage_end(s, st);
   }
 
-  // Static boxes and teammates -> planning obstacles, grown by their margins. An obstacle whose
+  // Static boxes and teammates (part 1, unless teammates_as_obstacles is off) -> planning
+  // obstacles, grown by their margins. An obstacle whose
   // grown box the robot already touches is kept without the margin; one the robot's own box
   // touches cannot be avoided by any plan and is ignored (counted).
   void collect_obstacles(const MediumHorizonInput<T, DIM>& in, const Box& region, MediumHorizonOutput<T, DIM>& out) {
@@ -281,7 +347,7 @@ class MediumHorizonPlanner {
       add(in.static_boxes[i], static_cast<T>(params_.obstacle_margin_m),
           in.static_probabilities.empty() ? T(1) : in.static_probabilities[i], ObstacleSource::Static,
           static_cast<std::uint32_t>(i));
-    for (std::size_t i = 0; i < in.teammates.size; ++i) {
+    for (std::size_t i = 0; params_.teammates_as_obstacles && i < in.teammates.size; ++i) {
       const auto& tm = in.teammates[i];
       add(Box(tm.position - tm.half_extents, tm.position + tm.half_extents), static_cast<T>(params_.teammate_margin_m),
           T(1), ObstacleSource::Teammate, static_cast<std::uint32_t>(i));
@@ -341,16 +407,56 @@ class MediumHorizonPlanner {
       const T diag = rq.step * std::sqrt(static_cast<T>(rq.planar ? 2 : DIM));
       dynamic_.set_local_edges(diag, diag / rq.speed);
     }
+    // DSHTs (part 3): the violation term, composed with the obstacle evaluator. Time enters the
+    // state key only when some held DSHT reaches the planning region.
+    dsht_active_ = false;
+    if (!in.dshts.empty()) {
+      dsht_list_.assign(in.dshts.begin(), in.dshts.end());
+      dsht_.reset(dsht_list_, in.plan_start_ns, in.half_extents, planning_region(in.position, in.workspace));
+      dsht_active_ = dsht_.num_relevant() > 0;
+      out.dsht.relevant = static_cast<int>(dsht_.num_relevant());
+    }
+    // Blocked by DSHTs, partial paths aim to the right of the goal (right-hand rule).
+    T progress_from = distance;
+    double min_progress = params_.min_progress_m;
+    if (dsht_active_ && params_.dsht_sidestep_m > 0 && rq.partial) {
+      Vector dir = out.goal - in.position;
+      if constexpr (DIM == 3) dir[2] = T(0);
+      if (dir.norm() > T(1e-9)) {
+        Vector right = Vector::Zero();
+        right[0] = dir[1];
+        right[1] = -dir[0];
+        rq.use_partial_target = true;
+        rq.partial_target = out.goal + right.normalized() * static_cast<T>(params_.dsht_sidestep_m);
+        rq.partial_target = rq.partial_target.cwiseMax(bounds.min).cwiseMin(bounds.max);
+        progress_from = (rq.partial_target - in.position).norm();
+        min_progress = params_.dsht_min_progress_m;
+      }
+    }
     rq.time_resolution_s = static_cast<T>(params_.search_time_resolution_s);
-    if (dynamic_active_) search_.search(rq, dynamic_, result_);
-    else search_.search(rq, evaluator_, result_);
+    EdgeEvaluator<T, DIM>* obstacles_part = dynamic_active_ ? static_cast<EdgeEvaluator<T, DIM>*>(&dynamic_) : &evaluator_;
+    if (dsht_active_) {
+      composite_.reset({obstacles_part, &dsht_});
+      search_.search(rq, composite_, result_);
+    } else {
+      search_.search(rq, *obstacles_part, result_);
+    }
     st.status = st.search_status = result_.status;
     st.expansions = result_.expansions;
     st.generated = result_.generated;
     st.cost = result_.cost;
+    if (dsht_active_) {
+      // The path as searched, with the rest at its end (partial paths too).
+      SearchCost<T> c;
+      const auto& w = result_.waypoints;
+      for (std::size_t i = 1; i < w.size(); ++i)
+        c.dsht_violations += dsht_.violations(SearchSegment<T, DIM>{w[i - 1].position, w[i].position, w[i - 1].time, w[i].time});
+      if (!w.empty()) c.dsht_violations += dsht_.hold_violations(w.back().position, w.back().time);
+      out.dsht.violations = c.dsht_violations;
+    }
     if (result_.status != Status::Ok) {
       // A partial path only when it makes progress.
-      if (!result_.partial || !(static_cast<double>(distance) - result_.partial_distance_to_goal >= params_.min_progress_m))
+      if (!result_.partial || !(static_cast<double>(progress_from) - result_.partial_distance_to_goal >= min_progress))
         return result_.status;
       st.partial = true;
       st.status = Status::Ok;
@@ -407,11 +513,17 @@ class MediumHorizonPlanner {
   DynamicObstacleEvaluator<T, DIM> dynamic_;
   DynamicPlaneProvider<T, DIM> provider_;
   bool dynamic_active_ = false;
+  DshtSearchEvaluator<T, DIM> dsht_;
+  std::vector<const Dsht<T, DIM>*> dsht_list_;
+  CompositeEvaluator<T, DIM> composite_;
+  bool dsht_active_ = false;
   SpatioTemporalSearch<T, DIM> search_;
   SearchResult<T, DIM> result_;
   std::vector<std::uint32_t> scratch_a_, scratch_b_;
 };
 
+extern template class DshtSearchEvaluator<double, 3>;
+extern template class DshtSearchEvaluator<double, 2>;
 extern template class MediumHorizonPlanner<double, 3>;
 extern template class MediumHorizonPlanner<double, 2>;
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 #include <vector>
 
@@ -44,6 +45,61 @@ class EdgeEvaluator {
   /// True when extend() depends on the segment's times (moving obstacles): the search then keeps
   /// time in its state key (cells reached at different times are different states).
   virtual bool time_dependent() const { return false; }
+  /// The path ends at node `annotation`: the robot holds `position` from time `t` on for ever
+  /// (the reference holds its last point). Add the terms that the hold incurs (DSHT planes of
+  /// later windows that the resting box crosses) to `cost`; terms must not decrease. The search
+  /// calls it on every goal candidate and on partial-path candidates. Default: nothing.
+  virtual void extend_hold(std::uint32_t /*annotation*/, const VectorDIM<T, DIM>& /*position*/, T /*t*/,
+                           SearchCost<T>& /*cost*/) {}
+};
+
+/// Several evaluators as one: each part fills its own terms of SearchCost, in the order given,
+/// and keeps its own annotation; the composite's annotation indexes a tuple of the parts'
+/// annotations (a flat pool, cleared per search and reused, so nothing allocates in steady
+/// state). Time dependent when any part is.
+template <typename T, unsigned DIM>
+class CompositeEvaluator final : public EdgeEvaluator<T, DIM> {
+ public:
+  static constexpr std::size_t kMaxParts = 4;
+
+  /// The parts (not owned; must outlive the use). Null entries are skipped.
+  void reset(std::initializer_list<EdgeEvaluator<T, DIM>*> parts) {
+    n_ = 0;
+    for (auto* p : parts)
+      if (p != nullptr && n_ < kMaxParts) parts_[n_++] = p;
+  }
+  std::size_t num_parts() const { return n_; }
+
+  std::uint32_t begin_search() override {
+    pool_.clear();
+    for (std::size_t k = 0; k < n_; ++k) pool_.push_back(parts_[k]->begin_search());
+    return 0;
+  }
+
+  std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost) override {
+    const std::size_t base = static_cast<std::size_t>(parent) * n_;
+    std::uint32_t a[kMaxParts];
+    for (std::size_t k = 0; k < n_; ++k) a[k] = parts_[k]->extend(pool_[base + k], s, cost);
+    const std::uint32_t id = static_cast<std::uint32_t>(pool_.size() / (n_ > 0 ? n_ : 1));
+    for (std::size_t k = 0; k < n_; ++k) pool_.push_back(a[k]);
+    return n_ > 0 ? id : 0;
+  }
+
+  bool time_dependent() const override {
+    for (std::size_t k = 0; k < n_; ++k)
+      if (parts_[k]->time_dependent()) return true;
+    return false;
+  }
+
+  void extend_hold(std::uint32_t annotation, const VectorDIM<T, DIM>& position, T t, SearchCost<T>& cost) override {
+    const std::size_t base = static_cast<std::size_t>(annotation) * n_;
+    for (std::size_t k = 0; k < n_; ++k) parts_[k]->extend_hold(pool_[base + k], position, t, cost);
+  }
+
+ private:
+  EdgeEvaluator<T, DIM>* parts_[kMaxParts] = {};
+  std::size_t n_ = 0;
+  std::vector<std::uint32_t> pool_;
 };
 
 /// Static obstacles with existence probabilities: a segment hits an obstacle when the robot's box
@@ -139,6 +195,9 @@ struct SearchRequest {
   int max_expansions = 1000;  ///< budget, >= 1
   T time_resolution_s = T(0.1);  ///< time bucket of the state key when the evaluator is time dependent [s]
   bool partial = false;       ///< on failure, also return the path to the best expanded node (see SearchResult::partial)
+  /// Partial paths are ranked by their distance to this point instead of the goal (when set).
+  bool use_partial_target = false;
+  VectorDIM<T, DIM> partial_target = VectorDIM<T, DIM>::Zero();
   /// Nodes whose collision probability (SearchCost::collision_probability) exceeds this are
   /// dropped: probabilities never decrease along a path, so none of their descendants could be
   /// accepted either. 1 keeps every node.
@@ -156,7 +215,7 @@ struct SearchResult {
   /// expanded node that is best by (probability and violation terms, distance to the goal,
   /// cost) — the farthest safe progress towards the goal. Empty when that node is the start.
   bool partial = false;
-  double partial_distance_to_goal = 0;  ///< of the partial path's end [m]
+  double partial_distance_to_goal = 0;  ///< of the partial path's end [m] (to partial_target when used)
 };
 
 /// A* over (cell, direction[, time]) with FORWARD / REACHGOAL moves. Scratch (nodes, heap, hash
@@ -239,9 +298,11 @@ class SpatioTemporalSearch {
       if (rq.partial) {
         // Ranking of partial paths: probability / violation terms, then distance to the goal.
         SearchCost<T> key = g;
-        key.distance_nm = to_nanometres(static_cast<double>((rq.goal - p).norm()));
+        key.distance_nm = to_nanometres(static_cast<double>(((rq.use_partial_target ? rq.partial_target : rq.goal) - p).norm()));
         key.duration_ns = g.distance_nm;
         key.rotations = g.rotations;
+        // The hold after the path's end only adds to the terms (computed when it can matter).
+        if (best_partial < 0 || key < best_partial_key) evaluator.extend_hold(annotation, p, time, key);
         if (best_partial < 0 || key < best_partial_key) {
           best_partial = id;
           best_partial_key = key;
@@ -260,6 +321,7 @@ class SpatioTemporalSearch {
         if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) {
           SearchSegment<T, DIM> s{p, rq.goal, time, time + len * inv_speed};
           const std::uint32_t a = evaluator.extend(annotation, s, c);
+          evaluator.extend_hold(a, rq.goal, s.t1, c);  // the reference rests at the goal
           if ((best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) &&
               !(c.collision_probability() > rq.max_collision_probability)) {
             Node gn;
@@ -559,5 +621,7 @@ extern template class StaticObstacleEvaluator<double, 3>;
 extern template class StaticObstacleEvaluator<double, 2>;
 extern template class SpatioTemporalSearch<double, 3>;
 extern template class SpatioTemporalSearch<double, 2>;
+extern template class CompositeEvaluator<double, 3>;
+extern template class CompositeEvaluator<double, 2>;
 
 }  // namespace mrnav::mh

@@ -17,6 +17,9 @@
 #include "mrnav/core/piecewise_curve.hpp"
 #include "mrnav/core/time.hpp"
 #include "mrnav/lh/desired_trajectory.hpp"
+#include "mrnav/comm/plan_messages.hpp"
+#include "mrnav/mh/dsht.hpp"
+#include "mrnav/mh/dsht_agent.hpp"
 #include "mrnav/mh/planner.hpp"
 #include "mrnav/model/vehicle.hpp"
 #include "mrnav/robot/modules.hpp"
@@ -34,6 +37,31 @@ struct TimedTrajectory {
   double local_time(TimeNs now) const { return ns_to_seconds(now - start_ns); }
 };
 
+/// How MH keeps clear of teammates.
+enum class TeammateMode {
+  Dsht,   ///< DSHTs negotiated over the channel (part 3; provably separated under ideal tracking)
+  Boxes,  ///< sensed teammates as obstacle boxes at their current positions (part 1)
+};
+
+inline const EnumNames<TeammateMode>& teammate_mode_names() {
+  static const EnumNames<TeammateMode> names =
+      enum_names<TeammateMode>({{TeammateMode::Dsht, "dsht"}, {TeammateMode::Boxes, "boxes"}});
+  return names;
+}
+
+/// Which state a new MH plan starts from.
+enum class PlanStart {
+  Auto,       ///< the reference when DSHTs are on (their guarantee needs it), else the sensed state
+  Sensed,     ///< the sensed position and velocity, the last safe acceleration
+  Reference,  ///< the executing reference at now (RLSS/DREAM; tracking error is left to the controller and SH)
+};
+
+inline const EnumNames<PlanStart>& plan_start_names() {
+  static const EnumNames<PlanStart> names = enum_names<PlanStart>(
+      {{PlanStart::Auto, "auto"}, {PlanStart::Sensed, "sensed"}, {PlanStart::Reference, "reference"}});
+  return names;
+}
+
 /// Parameters of the on-board stack (besides the vehicle's).
 struct OnboardParams {
   double state_report_period_s = 1.0;  ///< period of the robot's state reports to LH [s], > 0
@@ -41,6 +69,9 @@ struct OnboardParams {
   lh::DeadlockDetectorParams deadlock;  ///< when the robot asks LH to re-plan
   mh::MediumHorizonParams mh;           ///< the medium-horizon planner (DREAM), used when the MH module is on
   mh::EstimatorParams estimation;       ///< on-board behaviour estimation of moving obstacles (MH only)
+  TeammateMode teammates = TeammateMode::Dsht;  ///< how MH avoids teammates
+  PlanStart plan_start = PlanStart::Auto;       ///< the initial state of each MH plan
+  mh::DshtParams dsht;                  ///< DSHTs (teammates = dsht); every robot must use the same values
   sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
 
   template <class V>
@@ -53,6 +84,11 @@ struct OnboardParams {
     v.field("mh", mh, "MH planner (DREAM pipeline: goal selection, discrete search, Bézier QP; docs/mh-planner.md)");
     v.field("estimation", estimation, "MH's on-board behaviour-model estimation of moving obstacles "
                                       "(docs/behavior-estimation.md)");
+    v.field("teammates", teammates, "how MH avoids teammates: dsht (DSHTs over the channel, docs/dsht-protocol.md) "
+                                    "or boxes (their sensed boxes)", teammate_mode_names());
+    v.field("plan_start", plan_start, "initial state of MH plans: auto (reference with DSHTs, else sensed), "
+                                      "sensed or reference", plan_start_names());
+    v.field("dsht", dsht, "DSHT parameters (teammates = dsht)");
     v.field("sh", sh, "SH safety filter (max_accel_mps2, max_speed_mps and control_period_s are "
                       "overwritten by the vehicle's figures and the control period)");
   }
@@ -93,6 +129,7 @@ struct MhCounters {
   std::uint64_t hypotheses_considered = 0;  ///< (obstacle, hypothesis) pairs the search rolled out
   std::uint64_t dynamic_rows = 0;        ///< QP rows from moving-obstacle planes (successful plans)
   std::uint64_t unseparable = 0;         ///< piece windows of avoided pairs without a separating plane
+  std::uint64_t dsht_rejected = 0;       ///< plans the DSHT agent rejected (counted in failures too)
 };
 
 /// Everything one control tick computed (recorded in the event log).
@@ -127,7 +164,10 @@ class OnboardStack {
         deadlock_(params.deadlock) {
     half_extents_ = vehicle.box_size_m / 2.0;
     if (modules_.mh) {
-      planner_ = std::make_unique<mh::MediumHorizonPlanner<double, 3>>(params.mh);
+      mh::MediumHorizonParams mp = params.mh;
+      // With DSHTs the teammates are kept apart by the DSHT rows, not by their current boxes.
+      if (params.teammates == TeammateMode::Dsht) mp.teammates_as_obstacles = false;
+      planner_ = std::make_unique<mh::MediumHorizonPlanner<double, 3>>(mp);
       mh_out_ = std::make_unique<mh::MediumHorizonOutput<double, 3>>();
       estimator_ = std::make_unique<mh::BehaviorEstimator<double, 3>>(params.estimation);
       replan_period_ns_ = seconds_to_ns(params.mh.replan_period_s);
@@ -183,6 +223,30 @@ class OnboardStack {
   AlignedBox<double, 3> mh_region(const Eigen::Vector3d& p, const AlignedBox<double, 3>& workspace) const {
     return mh::MediumHorizonPlanner<double, 3>::planning_region(params_.mh, p, workspace);
   }
+  /// Turns the DSHT protocol on (MH on and teammates = dsht): `team` holds every robot's start
+  /// point and box half extents in robot-index order; all robots hover at their start points from
+  /// `start_ns`. @throws std::invalid_argument when two start boxes leave no gap.
+  void enable_dsht(const std::vector<mh::TeamMember<double, 3>>& team, TimeNs start_ns) {
+    if (!planner_ || params_.teammates != TeammateMode::Dsht) return;
+    dsht_ = std::make_unique<mh::DshtAgent<double, 3>>(params_.dsht, id_, team, start_ns);
+  }
+  /// The DSHT agent (null unless enabled).
+  const mh::DshtAgent<double, 3>* dsht_agent() const { return dsht_.get(); }
+  /// A teammate's plan broadcast arrived.
+  void on_plan_message(const comm::PlanBroadcast3d& msg, TimeNs now) {
+    if (dsht_) dsht_->on_message(msg, now);
+  }
+  /// The broadcast to send to every teammate after a planning instant (false: nothing to send).
+  bool make_plan_message(comm::PlanBroadcast3d& msg, TimeNs now) {
+    if (!dsht_) return false;
+    dsht_->make_broadcast(msg, now);
+    return true;
+  }
+  /// True when this plan starts from the executing reference (else from the sensed state).
+  bool plans_from_reference() const {
+    return params_.plan_start == PlanStart::Reference || (params_.plan_start == PlanStart::Auto && dsht_ != nullptr);
+  }
+
   /// One observation of a moving obstacle (sensor id, centre, velocity, box half extents) at
   /// `now`, with the robot's own state (the interaction hypotheses are fitted against it). Ignored
   /// when MH is off. The estimator keeps a bounded window per obstacle.
@@ -207,14 +271,36 @@ class OnboardStack {
     in = mh::MediumHorizonInput<double, 3>{};
     in.desired = &desired_.curve;
     in.desired_time = desired_.local_time(now);
-    in.position = state.p;
-    in.velocity = state.v;
-    in.acceleration = tick_.safe_acceleration;
+    if (plans_from_reference() && !reference_.empty()) {
+      const double t = reference_.local_time(now);
+      in.position = reference_.curve.eval(t, 0);
+      in.velocity = reference_.curve.eval(t, 1);
+      in.acceleration = reference_.curve.eval(t, 2);
+    } else {
+      in.position = state.p;
+      in.velocity = state.v;
+      in.acceleration = tick_.safe_acceleration;
+    }
     in.half_extents = half_extents_;
     in.workspace = perception.workspace;
     in.static_boxes = perception.static_boxes;
     in.teammates = perception.teammates;
     in.dynamic_obstacles = mh::View<mh::PredictedObstacle<double, 3>>(predicted_);
+    if (dsht_) {
+      // The held DSHTs as hard rows (the filter leaves out planes the plan cannot reach).
+      dsht_rows_.clear();
+      mh::RowFilter<double, 3> filter;
+      filter.position = in.position;
+      filter.max_speed_mps = Eigen::Vector3d::Constant(
+          params_.mh.limit_mode == mh::LimitMode::PerAxis ? params_.mh.max_velocity_mps
+                                                          : params_.mh.max_velocity_mps / std::sqrt(3.0));
+      filter.max_duration_s = dsht_max_plan_duration();
+      dsht_->constraints_for_new_plan(now, dsht_rows_, &filter);
+      dsht_->held_dshts(dsht_held_);
+      in.timed_planes = mh::View<mh::TimedPlane<double, 3>>(dsht_rows_);
+      in.dshts = dsht_held_;
+      in.plan_start_ns = now;
+    }
     in.previous = nullptr;  // (the held reference starts at reference_.start_ns, not now; part 1 does not use it)
   }
   /// One MH plan at `now` (call when replan_due()). On success the reference becomes the new plan
@@ -232,18 +318,25 @@ class OnboardStack {
     mh_counters_.dynamic_considered += static_cast<std::uint64_t>(dyn.obstacles_considered);
     mh_counters_.hypotheses_considered += static_cast<std::uint64_t>(dyn.hypotheses_considered);
     mh_counters_.unseparable += static_cast<std::uint64_t>(dyn.unseparable);
-    if (st == Status::Ok) {
+    bool accepted = st == Status::Ok;
+    if (accepted && dsht_ && dsht_->on_plan_success(mh_out_->reference, now, now) != mh::PlanVerdict::Accepted) {
+      accepted = false;
+      ++mh_counters_.dsht_rejected;
+    }
+    if (accepted) {
       mh_counters_.dynamic_rows += static_cast<std::uint64_t>(dyn.rows);
       reference_.curve = mh_out_->reference;
       reference_.start_ns = now;
       if (mh_out_->optimization.soft_used) ++mh_counters_.soft_used;
       if (mh_out_->search.partial) ++mh_counters_.partial;
       if (mh_out_->search.truncated) ++mh_counters_.truncated;
-    } else {
+    } else if (st != Status::Ok) {
       ++mh_counters_.failures;
       ++mh_counters_.failures_by_stage[static_cast<int>(mh_out_->failed_stage)];
+    } else {
+      ++mh_counters_.failures;  // DSHT rejection (counted above)
     }
-    return st;
+    return accepted ? Status::Ok : (st == Status::Ok ? Status::Infeasible : st);
   }
   /// The last plan's full output (null when MH is off).
   const mh::MediumHorizonOutput<double, 3>* last_plan() const { return mh_out_.get(); }
@@ -335,6 +428,18 @@ class OnboardStack {
   std::unique_ptr<mh::MediumHorizonOutput<double, 3>> mh_out_;
   mh::MediumHorizonInput<double, 3> mh_in_;
   std::unique_ptr<mh::BehaviorEstimator<double, 3>> estimator_;
+  std::unique_ptr<mh::DshtAgent<double, 3>> dsht_;
+  std::vector<mh::TimedPlane<double, 3>> dsht_rows_;
+  std::vector<const mh::Dsht<double, 3>*> dsht_held_;
+  /// The longest plan the optimiser can return (search pieces at the least speed, every duration
+  /// rescale), for the DSHT row filter.
+  double dsht_max_plan_duration() const {
+    const auto& m = params_.mh;
+    const double reach = 2.0 * m.planning_radius_m * std::sqrt(3.0);
+    double d = std::max(reach / m.min_speed_mps, m.replan_period_s + m.max_pieces * m.min_piece_duration_s);
+    for (int k = 0; k < m.max_duration_rescales; ++k) d *= m.duration_rescale_factor;
+    return d + m.replan_period_s;
+  }
   std::vector<mh::PredictedObstacle<double, 3>> predicted_;
   TimeNs replan_period_ns_ = 0;
   TimeNs next_plan_ns_ = 0;

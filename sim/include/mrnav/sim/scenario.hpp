@@ -23,6 +23,11 @@ struct TimingParams {
   int collision_every_steps = 1;     ///< ground-truth collision check every this many physics steps, >= 1
   int clearance_every_steps = 20;    ///< clearance (min_clearance_m) every this many physics steps, >= 1
   double clearance_cutoff_m = 2.0;   ///< clearances are clipped at this distance [m], > 0
+  /// Ideal tracking: after every physics step each robot is put exactly on its reference
+  /// trajectory (position, velocity; level attitude), so the planners' guarantees can be tested
+  /// without the controller's tracking error. The controller and SH still run; their output only
+  /// shows in the log.
+  bool ideal_tracking = false;
 
   template <class V>
   void visit_fields(V& v) {
@@ -35,6 +40,8 @@ struct TimingParams {
             range::at_least(1));
     v.field("clearance_cutoff_m", clearance_cutoff_m, "clearances are clipped at this distance [m]",
             range::positive());
+    v.field("ideal_tracking", ideal_tracking, "robots follow their reference trajectory exactly (tests the "
+                                              "planners without tracking error)");
   }
 };
 

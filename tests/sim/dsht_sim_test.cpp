@@ -1,0 +1,79 @@
+// DSHTs in the simulator (issue 8): robots that only run MH, with ideal tracking, swap through a
+// crowded centre over a channel that drops half the plan broadcasts and delays the rest by up to
+// 1 s. The DSHT protocol must keep every pair apart (zero teammate contacts) and the robots must
+// still get through. Also: the plan broadcasts really go over the faulty channel, and the full
+// stack runs with DSHTs on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "mrnav/sim/config.hpp"
+#include "mrnav/sim/scenario.hpp"
+#include "mrnav/sim/simulation.hpp"
+
+namespace mrnav::sim {
+namespace {
+
+std::string swap_scene(int robots, double radius, std::uint64_t seed) {
+  std::string y = R"(
+name: swap
+duration_s: 25
+vehicle: hummingbird
+modules: mh
+timing: {ideal_tracking: true}
+world:
+  kind: forest
+  workspace_min: [-8, -8, 0]
+  workspace_max: [8, 8, 3]
+  forest: {num_pillars: 0}
+  dynamic: {count: 0}
+channel: {drop_probability: 0.5, delay_distribution: uniform, delay_min_s: 0.0, delay_max_s: 1.0}
+)";
+  y += "seed: " + std::to_string(seed) + "\nrobots: " + std::to_string(robots) + "\nscript:\n";
+  for (int k = 0; k < robots; ++k) {
+    const double a = 2.0 * M_PI * k / robots;
+    const double x = radius * std::cos(a), yy = radius * std::sin(a);
+    y += "  - {start: [" + std::to_string(x) + ", " + std::to_string(yy) + ", 1.5], goals: [[" + std::to_string(-x) +
+         ", " + std::to_string(-yy) + ", 1.5]]}\n";
+  }
+  return y;
+}
+
+TEST(DshtSimulation, IdealTrackingSwapOverAFaultyChannelNeverTouches) {
+  int arrived = 0, total = 0;
+#if defined(__SANITIZE_ADDRESS__)
+  const std::uint64_t seeds = 1;  // the sanitizer build checks memory; the Release build runs all three
+#else
+  const std::uint64_t seeds = 3;
+#endif
+  for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
+    Simulation sim(load_yaml_string<ScenarioParams>(swap_scene(4, 4.0, seed), "swap"));
+    sim.run();
+    const RunSummary s = sim.summary();
+    EXPECT_EQ(s.collisions_teammate, 0) << "seed " << seed;
+    EXPECT_EQ(s.collisions_static + s.collisions_dynamic, 0) << "seed " << seed;
+    EXPECT_GT(s.min_clearance_m, 0.0) << "seed " << seed;
+    EXPECT_GT(s.mh_dsht_rows, 0u);
+    EXPECT_GT(s.mh_messages_dropped, s.mh_messages_sent / 4);  // the channel really is faulty
+    EXPECT_GT(s.mh_messages_reordered, 0u);
+    EXPECT_EQ(s.mh_dsht_rejected, 0u);  // the optimiser never hands the agent a violating plan
+    arrived += s.tasks.tasks_completed;
+    total += s.tasks.robots;
+  }
+  EXPECT_GE(arrived, total - 1) << arrived << " of " << total << " robots arrived";
+}
+
+TEST(DshtSimulation, TeammateBoxesModeSendsNoPlanBroadcasts) {
+  std::string y = swap_scene(2, 3.0, 1);
+  y += "robot: {teammates: boxes}\n";
+  Simulation sim(load_yaml_string<ScenarioParams>(y, "swap"));
+  sim.run_until(2 * kNsPerSecond);
+  const RunSummary s = sim.summary();
+  EXPECT_EQ(s.mh_messages_sent, 0u);
+  EXPECT_EQ(s.mh_dsht_rows, 0u);
+  EXPECT_GT(s.mh_plans, 0u);
+}
+
+}  // namespace
+}  // namespace mrnav::sim
