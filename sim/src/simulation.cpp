@@ -601,6 +601,7 @@ RunSummary Simulation::summary() const {
     s.sh_infeasible += c.infeasible;
     s.sh_fallbacks += c.fallbacks();
     s.sh_braking += c.braking;
+    s.sh_least_violation += c.least_violation;
     s.sh_intervention_max_mps2 = std::max(s.sh_intervention_max_mps2, c.intervention_max_mps2);
     s.sh_intervention_mean_mps2 += c.intervention_sum_mps2;
   }
@@ -686,6 +687,7 @@ std::string RunSummary::to_json() const {
              {"infeasible", sh_infeasible},
              {"fallbacks", sh_fallbacks},
              {"braking", sh_braking},
+             {"least_violation", sh_least_violation},
              {"intervention_mean_mps2", sh_intervention_mean_mps2},
              {"intervention_max_mps2", sh_intervention_max_mps2}};
   j["mh"] = {{"plans", mh_plans},

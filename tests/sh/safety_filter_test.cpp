@@ -99,7 +99,7 @@ TEST(SafetyFilter, RowsAndBoundsHoldOrFallbackReported) {
   mrnav::sh::SafetyFilterParams params;
   Filter f(params);
   const double tol = params.row_tolerance_mps2;
-  int counts[5] = {0, 0, 0, 0, 0};
+  int counts[6] = {0, 0, 0, 0, 0, 0};
   for (int c = 0; c < 20000; ++c) {
     const Scene s = random_scene(rng);
     const auto out = f.filter(s.in);
@@ -128,21 +128,28 @@ TEST(SafetyFilter, RowsAndBoundsHoldOrFallbackReported) {
         EXPECT_LE(worst_hard, tol) << "case " << c;
         break;
       case Outcome::Braking:
-        break;  // reported fallback
+      case Outcome::LeastViolation:
+        break;  // reported fallbacks (within the bounds, checked above)
     }
   }
   const auto& k = f.counters();
   EXPECT_EQ(k.calls, 20000u);
-  EXPECT_EQ(k.interventions, static_cast<std::uint64_t>(counts[1] + counts[2] + counts[3] + counts[4]));
+  EXPECT_EQ(k.interventions, static_cast<std::uint64_t>(counts[1] + counts[2] + counts[3] + counts[4] + counts[5]));
   EXPECT_EQ(k.softened, static_cast<std::uint64_t>(counts[2]));
   EXPECT_EQ(k.recovering, static_cast<std::uint64_t>(counts[3]));
   EXPECT_EQ(k.braking, static_cast<std::uint64_t>(counts[4]));
-  EXPECT_EQ(k.fallbacks(), k.softened + k.recovering + k.braking);
+  EXPECT_EQ(k.least_violation, static_cast<std::uint64_t>(counts[5]));
+  EXPECT_EQ(k.fallbacks(), k.softened + k.recovering + k.least_violation + k.braking);
   EXPECT_GE(k.infeasible, k.softened);
   // The random scenes exercise every branch.
-  for (int o = 0; o < 5; ++o) EXPECT_GT(counts[o], 20) << mrnav::sh::to_string(static_cast<Outcome>(o));
-  std::printf("outcomes: unchanged %d modified %d softened %d recovering %d braking %d (undefined %llu)\n",
-              counts[0], counts[1], counts[2], counts[3], counts[4], static_cast<unsigned long long>(k.undefined));
+  // every branch but braking, which the least-violation fallback replaces (braking stays for
+  // invalid input and for the fallback switched off: UndefinedRowRecovers).
+  for (int o = 0; o < 6; ++o) {
+    if (static_cast<Outcome>(o) == Outcome::Braking) continue;
+    EXPECT_GT(counts[o], 20) << mrnav::sh::to_string(static_cast<Outcome>(o));
+  }
+  std::printf("outcomes: unchanged %d modified %d softened %d recovering %d least_violation %d braking %d (undefined %llu)\n",
+              counts[0], counts[1], counts[2], counts[3], counts[5], counts[4], static_cast<unsigned long long>(k.undefined));
 }
 
 TEST(SafetyFilter, SafeDesiredAccelerationIsReturnedBitExact) {
@@ -332,14 +339,41 @@ TEST(SafetyFilter, UndefinedRowRecovers) {
   const double push = f.params().recovery_gain_pos * (f.safety_distance_m() - 0.05);
   EXPECT_NEAR(out.safe_acceleration.x(), -push, 1e-9);
   EXPECT_TRUE(f.rows()[0].recovery);
-  // Closing at 2 m/s inside the margin: the row asks for k_v·2 + push > α: braking.
+  // Closing at 2 m/s inside the margin: the row asks for k_v·2 + push > α, no QP can meet it;
+  // the least-violation fallback pushes away at the full bound (the row's direction).
   s.in.velocity = Vec(2.0, 0.0, 0.0);
   out = f.filter(s.in);
-  EXPECT_EQ(out.outcome, Outcome::Braking);
-  EXPECT_TRUE(out.safe_acceleration.isApprox(Vec(-f.params().max_accel_mps2, 0, 0)));
+  EXPECT_EQ(out.outcome, Outcome::LeastViolation);
+  EXPECT_TRUE(out.safe_acceleration.isApprox(Vec(-f.params().max_accel_mps2, 0, 0), 1e-6));
   EXPECT_EQ(f.counters().recovering, 1u);
-  EXPECT_EQ(f.counters().braking, 1u);
+  EXPECT_EQ(f.counters().least_violation, 1u);
   EXPECT_EQ(f.counters().undefined, 2u);
+  // With that fallback off (DESIGN §6.3 as written): full braking.
+  mrnav::sh::SafetyFilterParams p;
+  p.least_violation_fallback = false;
+  Filter g(p);
+  out = g.filter(s.in);
+  EXPECT_EQ(out.outcome, Outcome::Braking);
+  EXPECT_TRUE(out.safe_acceleration.isApprox(Vec(-g.params().max_accel_mps2, 0, 0)));
+  EXPECT_EQ(g.counters().braking, 1u);
+}
+
+TEST(SafetyFilter, LeastViolationMovesAwayFromAnObstacleThatBrakingWouldLetHit) {
+  // An obstacle closing at 3 m/s from +x, inside the margin, while the robot flies at it at
+  // 1 m/s: no acceleration meets the row. Braking only cancels the robot's own velocity along
+  // every axis; the fallback accelerates away along the row's normal at the full bound.
+  Filter f;
+  Scene s;
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.in.velocity = Vec(1.0, 0.5, 0.0);
+  s.in.desired_acceleration = Vec(2.0, 0, 0);
+  s.dynamics = {Agent{Vec(0.62, 0, 0), Vec(-3.0, 0, 0), Vec(0.3, 0.3, 0.3), 0.0}};
+  s.bind();
+  const auto out = f.filter(s.in);
+  EXPECT_EQ(out.outcome, Outcome::LeastViolation);
+  EXPECT_NEAR(out.safe_acceleration.x(), -f.params().max_accel_mps2, 1e-6);  // away, at the bound
+  EXPECT_LT(out.max_row_violation, 1e9);
+  EXPECT_TRUE(out.safe_acceleration.allFinite());
 }
 
 TEST(SafetyFilter, UndefinedRowAndInvalidInputBrake) {

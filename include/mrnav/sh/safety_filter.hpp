@@ -50,6 +50,12 @@ struct SafetyFilterParams {
   bool recover_inside_margin = true;
   double recovery_gain_pos = 4.0;     ///< k_p of the recovery row [1/s²], > 0
   double recovery_gain_vel = 4.0;     ///< k_v of the recovery row [1/s], >= 0
+  /// When the soft QP fails too: the acceleration (within the bounds) that minimises the weighted
+  /// squared violation of every row — teammate rows weighted ρ, obstacle rows obstacle_slack_weight
+  /// — instead of full braking. Braking stops a robot in the path of a moving obstacle that keeps
+  /// coming; this moves it away as far as α allows (our addition to DESIGN §6.3's fallbacks).
+  bool least_violation_fallback = true;
+  double obstacle_slack_weight = 1e6;  ///< penalty on the squared slack of an obstacle row in that fallback, > 0
 
   template <class V>
   void visit_fields(V& v) {
@@ -69,6 +75,8 @@ struct SafetyFilterParams {
     v.field("recover_inside_margin", recover_inside_margin, "inside D_s: recovery row in the QP (true) or braking at once (false, DESIGN §6.3)");
     v.field("recovery_gain_pos", recovery_gain_pos, "k_p of the recovery row d̈ >= k_p (D_s − d) − k_v ḋ [1/s²]", range::positive());
     v.field("recovery_gain_vel", recovery_gain_vel, "k_v of the recovery row [1/s]", range::non_negative());
+    v.field("least_violation_fallback", least_violation_fallback, "when the soft QP fails: least weighted violation of all rows (true) or braking (false, DESIGN §6.3)");
+    v.field("obstacle_slack_weight", obstacle_slack_weight, "penalty on the squared slack of obstacle rows in the least-violation fallback", range::positive());
   }
 };
 
@@ -138,6 +146,7 @@ enum class Outcome {
   SoftenedTeammates,  ///< hard QP infeasible; teammate rows softened (slack), others hard
   Recovering,         ///< inside the margin of some pair (recovery rows), QP solved (hard or soft)
   Braking,            ///< undefined row without recovery, soft QP infeasible too, or invalid input: full braking
+  LeastViolation,     ///< soft QP infeasible too: least weighted violation of every row within the bounds
 };
 
 constexpr const char* to_string(Outcome o) {
@@ -147,6 +156,7 @@ constexpr const char* to_string(Outcome o) {
     case Outcome::SoftenedTeammates: return "softened_teammates";
     case Outcome::Recovering: return "recovering";
     case Outcome::Braking: return "braking";
+    case Outcome::LeastViolation: return "least_violation";
   }
   return "unknown";
 }
@@ -171,13 +181,14 @@ struct SafetyFilterCounters {
   std::uint64_t infeasible = 0;        ///< hard QP not solved (infeasible, or a backend result rejected)
   std::uint64_t rejected = 0;          ///< of those: the backend said Optimal but a row or bound failed our check
   std::uint64_t softened = 0;          ///< fallback 1: teammate rows softened
-  std::uint64_t braking = 0;           ///< fallback 2: braking (any reason)
+  std::uint64_t braking = 0;           ///< fallback 3: braking (any reason)
+  std::uint64_t least_violation = 0;   ///< fallback 2: least weighted violation of all rows
   std::uint64_t recovering = 0;        ///< calls with an undefined row that a QP solved (Outcome::Recovering)
   std::uint64_t undefined = 0;         ///< calls with an undefined row (recovering or braking)
   std::uint64_t invalid_input = 0;     ///< of the braking ones: non-finite input
   double intervention_sum_mps2 = 0.0;  ///< Σ |u_safe − u_des| over the calls
   double intervention_max_mps2 = 0.0;  ///< max |u_safe − u_des|
-  std::uint64_t fallbacks() const { return softened + recovering + braking; }
+  std::uint64_t fallbacks() const { return softened + recovering + least_violation + braking; }
 };
 
 /// Which list a row came from.
@@ -272,8 +283,9 @@ class SafetyFilter {
   std::vector<StaticCandidate> statics_;  // static boxes in range
   int row_capacity_ = 0, team_capacity_ = 0;
   int hard_used_ = 0, soft_used_ = 0;  // rows written into the problems last time
-  qp::Problem hard_, soft_;
-  qp::Result hard_result_, soft_result_;
+  int all_used_ = 0;
+  qp::Problem hard_, soft_, all_soft_;
+  qp::Result hard_result_, soft_result_, all_result_;
   Eigen::VectorXd slack_;  // slacks of the last soft solve
 };
 
@@ -307,11 +319,24 @@ void SafetyFilter<T, DIM>::ensure_capacity(int rows, int teammates) {
     soft_.ub = Eigen::VectorXd::Constant(ns, inf);
     soft_.lb.head(n).setConstant(-a);
     soft_.ub.head(n).setConstant(a);
-    hard_used_ = soft_used_ = 0;
+    const int na = n + row_capacity_;
+    all_soft_.H = Eigen::MatrixXd::Zero(na, na);
+    for (int k = 0; k < na; ++k) all_soft_.H(k, k) = 1.0;  // slack weights are set per call
+    all_soft_.g = Eigen::VectorXd::Zero(na);
+    all_soft_.A_eq.resize(0, 0);
+    all_soft_.b_eq.resize(0);
+    all_soft_.A_in = Eigen::MatrixXd::Zero(row_capacity_, na);
+    all_soft_.b_in = Eigen::VectorXd::Constant(row_capacity_, inf);
+    all_soft_.lb = Eigen::VectorXd::Zero(na);
+    all_soft_.ub = Eigen::VectorXd::Constant(na, inf);
+    all_soft_.lb.head(n).setConstant(-a);
+    all_soft_.ub.head(n).setConstant(a);
+    all_result_.x = Eigen::VectorXd::Zero(na);
+    hard_used_ = soft_used_ = all_used_ = 0;
     hard_result_.x = Eigen::VectorXd::Zero(n);
     soft_result_.x = Eigen::VectorXd::Zero(ns);
     slack_ = Eigen::VectorXd::Zero(team_capacity_);
-    if (external_ == nullptr) own_solver_.reserve(ns, row_capacity_ + 2 * ns);
+    if (external_ == nullptr) own_solver_.reserve(na, row_capacity_ + 2 * na);
   }
   if (static_cast<int>(rows_.capacity()) < row_capacity_) rows_.reserve(row_capacity_);
 }
@@ -557,6 +582,38 @@ typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::filter(const Input& 
         return finish(Outcome::Recovering, u);
       }
       ++counters_.rejected;
+    }
+  }
+
+  // Least violation: slack on every row (teammates ρ, obstacles obstacle_slack_weight), bounds
+  // hard. Always feasible; a solution is accepted when it is finite (it is within the bounds).
+  if (params_.least_violation_fallback && m > 0) {
+    const int na = static_cast<int>(all_soft_.g.size());
+    all_soft_.g.setZero();
+    for (int k = 0; k < n; ++k) all_soft_.g[k] = -static_cast<double>(ud[k]);
+    for (int i = 0; i < m; ++i) {
+      for (int c = 0; c < na; ++c) all_soft_.A_in(i, c) = 0.0;
+      for (int k = 0; k < n; ++k) all_soft_.A_in(i, k) = static_cast<double>(rows_[i].a[k]);
+      all_soft_.A_in(i, n + i) = -1.0;
+      all_soft_.b_in[i] = static_cast<double>(rows_[i].rhs);
+      all_soft_.H(n + i, n + i) = rows_[i].kind == RowKind::Teammate ? params_.teammate_slack_weight
+                                                                     : params_.obstacle_slack_weight;
+    }
+    for (int i = m; i < all_used_; ++i) {
+      all_soft_.b_in[i] = inf;
+      all_soft_.H(n + i, n + i) = 1.0;  // unused slack: any positive weight (it stays 0)
+    }
+    all_used_ = m;
+    solver().solve_into(all_soft_, options_, all_result_);
+    out.qp_status = all_result_.status;
+    out.qp_iterations += all_result_.iterations;
+    if (all_result_.status == qp::Status::Optimal && all_result_.x.size() == na) {
+      Vector u;
+      for (int k = 0; k < n; ++k) u[k] = std::clamp(static_cast<T>(all_result_.x[k]), -alpha, alpha);
+      if (u.allFinite()) {
+        ++counters_.least_violation;
+        return finish(Outcome::LeastViolation, u);
+      }
     }
   }
   return braking();
