@@ -416,7 +416,7 @@ void BM_PlanDynamicForest(benchmark::State& state) {
     v.reserve(1u << 20);
   }
   int failures = 0, soft = 0;
-  double obstacles = 0, hyps = 0, rows = 0, dyn_rows = 0, expansions = 0, dyn_p = 0;
+  double obstacles = 0, hyps = 0, rows = 0, dyn_rows = 0, expansions = 0, dyn_p = 0, escapes = 0, escaped = 0, dodged = 0;
   const std::size_t allocations_before = g_allocations;
   for (auto _ : state) {
     for (const auto& in : ins) {
@@ -431,6 +431,9 @@ void BM_PlanDynamicForest(benchmark::State& state) {
       dyn_rows += out.optimization.dynamic_rows;
       expansions += static_cast<double>(out.search.expansions);
       dyn_p += out.dynamic.probability;
+      escapes += out.search.escape_searched;
+      escaped += out.search.escaped;
+      dodged += out.search.dodged;
     }
   }
   const double n = static_cast<double>(us.size());
@@ -448,6 +451,9 @@ void BM_PlanDynamicForest(benchmark::State& state) {
   state.counters["mean_rows"] = rows / n;
   state.counters["mean_expansions"] = expansions / n;
   state.counters["mean_dyn_probability"] = dyn_p / n;
+  state.counters["escape_search_rate"] = escapes / n;
+  state.counters["escape_kept_rate"] = escaped / n;
+  state.counters["dodge_rate"] = dodged / n;
 }
 
 // Part 3: the cost of DSHT rows and of the search's DSHT term. Plan inputs are recorded from a

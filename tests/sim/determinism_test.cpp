@@ -62,14 +62,14 @@ TEST(Determinism, GoldenHash) {
   EXPECT_EQ(run_hash(kScenario), "ed5d9a211f976ddb");
 }
 
-// The full stack (MH's QP solver, DSHTs) has been checked against its golden value in Release
-// only; the sanitizer build (-O0) checks that two runs in one process agree, until the -O0 value
-// has been confirmed equal (the lh,sh and none values above were).
+// The full stack (MH's QP solver, DSHTs): golden value checked in Release; the sanitizer build
+// (-O0) checks that two runs in one process agree. (The previous full-stack value,
+// 3e69b650be718d62, was confirmed identical at -O0 + ASan; this one has not been yet.)
 TEST(Determinism, GoldenHashFullStack) {
 #if defined(__SANITIZE_ADDRESS__)
   EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), run_hash(kScenario, "lh,mh,sh"));
 #else
-  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "3e69b650be718d62");
+  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "376c650462550649");
 #endif
 }
 

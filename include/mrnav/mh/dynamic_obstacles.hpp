@@ -34,6 +34,8 @@ struct DynamicObstacleSettings {
   double horizon_s = 10.0;           ///< predictions stop (hold) after this [s]
   bool plane_at_obstacle = true;     ///< move planes from the bisector onto the obstacle's swept box
   int max_window_splits = 3;         ///< a piece window that admits no plane is halved up to this many times
+  double hold_s = 0.0;               ///< extend_hold: the box resting at a path's end is checked this long [s]
+  double goal_hold_s = 0.0;          ///< ... at the goal (set_goal) instead [s]
 };
 
 /// One (obstacle, hypothesis) pair the planner considers.
@@ -60,6 +62,7 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
              const Vector& start, const Vector& half_extents, const DynamicObstacleSettings& settings) {
     statics_ = statics;
     obstacles_ = obstacles;
+    has_goal_ = false;
     start_ = start;
     half_ = half_extents;
     shape_ = Box(-half_extents, half_extents);
@@ -99,6 +102,8 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     for (auto& c : cache_) c.clear();
     buckets_.resize(pairs_.size());
     for (auto& c : buckets_) c.clear();
+    steps_.resize(pairs_.size());
+    for (auto& c : steps_) c.clear();
   }
 
   bool time_dependent() const override { return !pairs_.empty(); }
@@ -107,9 +112,13 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   std::size_t num_hypotheses_considered() const { return pairs_.size(); }
   View<PredictedObstacle<T, DIM>> obstacles() const { return obstacles_; }
   const DynamicObstacleSettings& settings() const { return settings_; }
+  /// Edges of the current search (since begin_search) that hit a pair their path had not hit:
+  /// 0 means the moving obstacles did not shape the search.
+  std::size_t hit_edges() const { return hit_edges_; }
 
   std::uint32_t begin_search() override {
     local_parent_ = std::numeric_limits<std::uint32_t>::max();
+    hit_edges_ = 0;
     nodes_.clear();
     hits_.clear();
     states_.clear();
@@ -152,8 +161,10 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
         if (pairs_[k].interactive || may_touch(k, area, probe)) local_pairs_.push_back(k);
     }
     auto visit = [&](std::uint32_t k) {
-      const bool hit = segment_hits_pair(k, s, pn.state, child.state);
+      // (Local edges: the list already passed the coarse test over the edge's area and window.)
+      const bool hit = segment_hits_pair(k, s, pn.state, child.state, local);
       if (hit && !contains(child.hits, k)) {
+        ++hit_edges_;
         hits_.push_back({k, child.hits});
         child.hits = static_cast<std::uint32_t>(hits_.size());
       }
@@ -166,6 +177,41 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     cost.dynamic_probability = std::max(cost.dynamic_probability, probability(child.hits));
     nodes_.push_back(child);
     return static_cast<std::uint32_t>(nodes_.size() - 1);
+  }
+
+  /// The box resting at `position` from t over hold_s (DynamicObstacleSettings::hold_s): the pairs
+  /// it touches that the path did not hit yet add to the dynamic probability.
+  void extend_hold(std::uint32_t annotation, const Vector& position, T t, SearchCost<T>& cost) override {
+    statics_->extend_hold(nodes_[annotation].statics, position, t, cost);
+    const T hold = static_cast<T>(has_goal_ && position == goal_ ? settings_.goal_hold_s : settings_.hold_s);
+    if (!(hold > T(0)) || pairs_.empty()) return;
+    const Node n = nodes_[annotation];
+    const SearchSegment<T, DIM> s{position, position, t, t + hold};
+    const std::uint32_t scratch = static_cast<std::uint32_t>(states_.size());
+    states_.resize(states_.size() + static_cast<std::size_t>(interactive_));
+    std::uint32_t list = n.hits;
+    for (std::uint32_t k = 0; k < pairs_.size(); ++k) {
+      if (contains(n.hits, k) || !segment_hits_pair(k, s, n.state, scratch)) continue;
+      hits_.push_back({k, list});
+      list = static_cast<std::uint32_t>(hits_.size());
+    }
+    if (list != n.hits) cost.dynamic_probability = std::max(cost.dynamic_probability, probability(list));
+    states_.resize(scratch);
+  }
+
+  /// The search's goal: extend_hold at exactly this point uses goal_hold_s.
+  void set_goal(const Vector& goal) {
+    goal_ = goal;
+    has_goal_ = true;
+  }
+
+  /// P(collision with a moving obstacle) of the box hovering at `position` over [0, t1] (starts
+  /// a new search: node annotations of earlier searches become invalid).
+  T hover_probability(const Vector& position, T t1) {
+    const std::uint32_t root = begin_search();
+    SearchCost<T> c;
+    extend(root, SearchSegment<T, DIM>{position, position, T(0), std::max(t1, T(0))}, c);
+    return c.dynamic_probability;
   }
 
   /// Replays a path (segments with durations, from t = 0) as the search saw it: fills each
@@ -300,6 +346,22 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     return c;
   }
 
+  // Grown boxes of non-interactive pair k's obstacle over the rollout steps [i, i + 1], for
+  // i < n (lazily extended; the table must reach step n or end before, as in segment_hits_pair).
+  const std::vector<Box>& step_boxes(std::uint32_t k, std::size_t n) {
+    auto& boxes = steps_[k];
+    const auto& traj = cache_[k];
+    const std::size_t last = traj.size() - 1;
+    const Vector h = obstacles_[pairs_[k].obstacle].half_extents + Vector::Constant(static_cast<T>(settings_.margin_m));
+    while (boxes.size() < n) {
+      const std::size_t i = boxes.size();
+      const Vector& a = traj[std::min(i, last)];
+      const Vector& b = traj[std::min(i + 1, last)];
+      boxes.push_back(Box(a.cwiseMin(b) - h, a.cwiseMax(b) + h));
+    }
+    return boxes;
+  }
+
   // Swept box (grown) of non-interactive pair k over steps [b kBucket, (b + 1) kBucket] of its
   // table (lazily computed; the table must cover them or end before).
   const Box& bucket_box(std::uint32_t k, std::size_t b) {
@@ -309,9 +371,13 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
       const std::size_t i0 = boxes.size() * kBucket;
       table(k, static_cast<T>(i0 + kBucket) * dt_);
       const std::size_t i1 = std::min(traj.size() - 1, i0 + kBucket);
-      Box c = Box::empty();
-      for (std::size_t i = std::min(i0, traj.size() - 1); i <= i1; ++i) c.extend(traj[i]);
-      boxes.push_back(obstacle_box(pairs_[k].obstacle, c));
+      const std::size_t j0 = std::min(i0, traj.size() - 1);
+      Vector lo = traj[j0], hi = traj[j0];
+      for (std::size_t i = j0 + 1; i <= i1; ++i) {
+        lo = lo.cwiseMin(traj[i]);
+        hi = hi.cwiseMax(traj[i]);
+      }
+      boxes.push_back(obstacle_box(pairs_[k].obstacle, Box(lo, hi)));
     }
     return boxes[b];
   }
@@ -350,7 +416,8 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
 
   // Does the robot, moving uniformly along s over [t0, t1], touch pair k's obstacle? Interactive
   // pairs are advanced from states_[from_state + slot] to states_[to_state + slot].
-  bool segment_hits_pair(std::uint32_t k, const SearchSegment<T, DIM>& s, std::uint32_t from_state, std::uint32_t to_state) {
+  bool segment_hits_pair(std::uint32_t k, const SearchSegment<T, DIM>& s, std::uint32_t from_state, std::uint32_t to_state,
+                         bool prefiltered = false) {
     const auto& p = pairs_[k];
     const T t0 = s.t0, t1 = std::max(s.t1, s.t0);
     const Box robot_all = swept_box<T, DIM>(shape_, s.from, s.to);
@@ -360,7 +427,7 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     if (!p.interactive) {
       // Quick rejection: the obstacle cannot have come that far, or its swept boxes over the
       // coarse buckets covering [t0, t1] miss the robot's box over the whole edge.
-      if (!may_touch(k, robot_all, s)) return false;
+      if (!prefiltered && !may_touch(k, robot_all, s)) return false;
       const std::vector<Vector>& traj = table(k, t1);
       const std::size_t last = traj.size() - 1;
       const std::size_t k0 = std::min(last, static_cast<std::size_t>(std::floor(t0 / dt_)));
@@ -368,12 +435,12 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
       if (k0 == k1) {  // past the horizon (held) or a zero-length window
         return boxes_touch(robot_all, obstacle_box(p.obstacle, traj[k0]));
       }
+      const std::vector<Box>& steps = step_boxes(k, k1);
       for (std::size_t i = k0; i < k1; ++i) {
+        // The obstacle's (grown) box over the step against the robot's over the whole edge first.
+        if (!boxes_touch(robot_all, steps[i])) continue;
         const T a = std::max(t0, static_cast<T>(i) * dt_), b = std::min(t1, static_cast<T>(i + 1) * dt_);
-        Box ob = Box::empty();
-        ob.extend(traj[i]);
-        ob.extend(traj[i + 1]);
-        if (boxes_touch(swept_box<T, DIM>(shape_, robot_at(a), robot_at(b)), obstacle_box(p.obstacle, ob))) return true;
+        if (boxes_touch(swept_box<T, DIM>(shape_, robot_at(a), robot_at(b)), steps[i])) return true;
       }
       return false;
     }
@@ -411,12 +478,15 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   std::vector<DynamicPair<T, DIM>> pairs_;
   int interactive_ = 0;
   int obstacles_considered_ = 0;
+  std::size_t hit_edges_ = 0;
+  Vector goal_ = Vector::Zero();
+  bool has_goal_ = false;
   std::vector<Node> nodes_;
   std::vector<Cell> hits_;
   std::vector<Vector> states_;
   static constexpr std::size_t kBucket = 10;  ///< rollout steps per coarse bucket of the quick rejection
   std::vector<std::vector<Vector>> cache_, replayed_;
-  std::vector<std::vector<Box>> buckets_;
+  std::vector<std::vector<Box>> buckets_, steps_;
   T local_radius_ = T(0), local_duration_ = T(0), local_t0_ = T(0);
   std::uint32_t local_parent_ = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint32_t> local_pairs_;

@@ -91,6 +91,30 @@ struct MediumHorizonParams {
   double dynamic_interactive_max_speed_mps = 2.0;  ///< bound on an interactive obstacle's push for the reachability pruning [m/s], >= 0
   int dynamic_max_window_splits = 3;           ///< a piece window admitting no separating plane is halved up to this many times, >= 0
   double search_time_resolution_s = 0.1;       ///< time bucket of the search's state key when there are moving obstacles [s], > 0
+  /// Search budget when moving obstacles make the search time dependent (min with
+  /// max_expansions): time in the state key lets a blocked search re-expand cells at later times
+  /// until the budget is spent, so this bounds the plan's tail, >= 1
+  int dynamic_max_expansions = 800;
+  /// Vertical escape: when planar_if_extruded made the search planar but moving obstacles (which
+  /// do not span the height) threaten the planar result — it is partial, failed, or has a
+  /// dynamic collision probability above 0 — a second search with the vertical moves is run and
+  /// the better of the two is kept (lower collision probability, then reaching the goal, then
+  /// nearer to it, then cheaper)
+  bool dynamic_vertical_escape = true;
+  int dynamic_escape_max_expansions = 500;     ///< budget of that second (3-D) search, >= 1
+  /// The escape search moves vertically only straight up or down (10 directions, not 26)
+  bool dynamic_escape_axis_vertical = true;
+  /// After a path's end the reference holds its last point: the box resting there must stay clear
+  /// of the moving obstacles for this long (checked on partial-path candidates, and on goal
+  /// candidates when the goal is the desired trajectory's end) [s], >= 0
+  double dynamic_hold_s = 2.0;
+  /// The same for a goal inside the desired trajectory, where the robot does not stop: the next
+  /// plans carry it on, so only a short hold is checked [s], >= 0
+  double dynamic_goal_hold_s = 0.5;
+  /// With moving obstacles, a partial path that makes less than min_progress_m progress is still
+  /// flown when its collision probability (with the hold at its end) is below that of hovering at
+  /// the start over the same time: the robot dodges instead of keeping a reference into an obstacle
+  bool dynamic_dodge = true;
 
   // ---- discrete search ----
   double grid_step_m = 0.5;                  ///< lattice step of the search (anchored at the robot) [m], > 0
@@ -145,6 +169,13 @@ struct MediumHorizonParams {
     v.field("dynamic_interactive_max_speed_mps", dynamic_interactive_max_speed_mps, "bound on an interactive obstacle's push for the reachability pruning [m/s]", range::non_negative());
     v.field("dynamic_max_window_splits", dynamic_max_window_splits, "halvings of a piece window that admits no separating plane", range::non_negative());
     v.field("search_time_resolution_s", search_time_resolution_s, "time bucket of the search state key with moving obstacles [s]", range::positive());
+    v.field("dynamic_max_expansions", dynamic_max_expansions, "search budget when moving obstacles make the search time dependent (min with max_expansions)", range::at_least(1));
+    v.field("dynamic_vertical_escape", dynamic_vertical_escape, "when moving obstacles threaten a planar (extruded-world) search, also search with vertical moves and keep the better path");
+    v.field("dynamic_escape_max_expansions", dynamic_escape_max_expansions, "budget of the vertical-escape search (expansions)", range::at_least(1));
+    v.field("dynamic_escape_axis_vertical", dynamic_escape_axis_vertical, "the vertical-escape search moves vertically only straight up or down (10 directions instead of 26)");
+    v.field("dynamic_hold_s", dynamic_hold_s, "the box resting at a path's end (partial, or the desired trajectory's end) must stay clear of moving obstacles this long [s]", range::non_negative());
+    v.field("dynamic_goal_hold_s", dynamic_goal_hold_s, "the same at a goal inside the desired trajectory [s]", range::non_negative());
+    v.field("dynamic_dodge", dynamic_dodge, "with moving obstacles, fly a partial path without progress when it is safer than hovering");
     v.field("grid_step_m", grid_step_m, "lattice step of the discrete search [m]", range::positive());
     v.field("min_speed_mps", min_speed_mps, "least nominal search speed [m/s]", range::positive());
     v.field("max_speed_mps", max_speed_mps, "largest nominal search speed [m/s]", range::positive());

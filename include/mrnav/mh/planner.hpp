@@ -135,6 +135,9 @@ struct SearchStats {
   bool truncated = false;  ///< more than max_pieces segments: the plan ends before the goal
   bool partial = false;    ///< the goal was not reached (status says why); the plan follows the best partial path
   Status search_status = Status::Skipped;  ///< the A*'s own outcome (IterationLimit / NoPath when partial)
+  bool escape_searched = false;  ///< moving obstacles threatened the planar search: a 3-D search was run too
+  bool escaped = false;          ///< ... and its path (with vertical moves) was kept
+  bool dodged = false;           ///< a partial path without progress was kept because it is safer than hovering
 };
 
 template <typename T, unsigned DIM>
@@ -354,6 +357,20 @@ class MediumHorizonPlanner {
     }
   }
 
+  // Is search result a (usable: 2 goal, 1 partial, 0 nothing) better than b? Something to fly
+  // first, then lower collision probability (with the hold at the end), then fewer DSHT
+  // violations, then reaching the goal, then nearer to it, then cheaper.
+  static bool better(const SearchResult<T, DIM>& a, int ua, const SearchResult<T, DIM>& b, int ub) {
+    if ((ua > 0) != (ub > 0)) return ua > 0;
+    if (ua == 0) return false;
+    const T pa = a.held_cost.collision_probability(), pb = b.held_cost.collision_probability();
+    if (pa != pb) return pa < pb;
+    if (a.held_cost.dsht_violations != b.held_cost.dsht_violations) return a.held_cost.dsht_violations < b.held_cost.dsht_violations;
+    if (ua != ub) return ua > ub;
+    if (ua == 1 && a.partial_distance_to_goal != b.partial_distance_to_goal) return a.partial_distance_to_goal < b.partial_distance_to_goal;
+    return a.cost < b.cost;
+  }
+
   bool extruded(const MediumHorizonInput<T, DIM>& in, View<PlanningObstacle<T, DIM>> obstacles) const {
     if constexpr (DIM != 3) {
       return false;
@@ -397,16 +414,24 @@ class MediumHorizonPlanner {
       ds.horizon_s = params_.dynamic_horizon_s;
       ds.plane_at_obstacle = params_.plane_at_obstacle;
       ds.max_window_splits = params_.dynamic_max_window_splits;
+      ds.hold_s = params_.dynamic_hold_s;
+      // The robot stops at the desired trajectory's end; elsewhere the next plans carry it on.
+      ds.goal_hold_s = out.goal_selection.at_end ? params_.dynamic_hold_s : params_.dynamic_goal_hold_s;
       dynamic_.reset(&evaluator_, in.dynamic_obstacles, in.position, in.half_extents, ds);
       dynamic_active_ = !dynamic_.pairs().empty();
+      dynamic_.set_goal(out.goal);
       out.dynamic.obstacles_considered = dynamic_.obstacles_considered();
       out.dynamic.hypotheses_considered = static_cast<int>(dynamic_.pairs().size());
       for (const auto& pr : dynamic_.pairs()) out.dynamic.interactive_hypotheses += pr.interactive;
     }
-    if (dynamic_active_) {
-      const T diag = rq.step * std::sqrt(static_cast<T>(rq.planar ? 2 : DIM));
-      dynamic_.set_local_edges(diag, diag / rq.speed);
-    }
+    // Time in the key (moving obstacles): a smaller budget bounds the re-expansions in time.
+    if (dynamic_active_) rq.max_expansions = std::min(params_.max_expansions, params_.dynamic_max_expansions);
+    auto local_edges = [&](bool planar, bool axis_vertical) {
+      const T diag = rq.step * std::sqrt(static_cast<T>(planar || axis_vertical ? 2 : DIM));
+      evaluator_.set_local_radius(diag);
+      if (dynamic_active_) dynamic_.set_local_edges(diag, diag / rq.speed);
+    };
+    local_edges(rq.planar, false);
     // DSHTs (part 3): the violation term, composed with the obstacle evaluator. Time enters the
     // state key only when some held DSHT reaches the planning region.
     dsht_active_ = false;
@@ -435,15 +460,58 @@ class MediumHorizonPlanner {
     }
     rq.time_resolution_s = static_cast<T>(params_.search_time_resolution_s);
     EdgeEvaluator<T, DIM>* obstacles_part = dynamic_active_ ? static_cast<EdgeEvaluator<T, DIM>*>(&dynamic_) : &evaluator_;
+    EdgeEvaluator<T, DIM>* ev = obstacles_part;
     if (dsht_active_) {
       composite_.reset({obstacles_part, &dsht_});
-      search_.search(rq, composite_, result_);
-    } else {
-      search_.search(rq, *obstacles_part, result_);
+      ev = &composite_;
     }
-    st.status = st.search_status = result_.status;
+    search_.search(rq, *ev, result_);
     st.expansions = result_.expansions;
     st.generated = result_.generated;
+    const bool dynamic_shaped = dynamic_active_ && dynamic_.hit_edges() > 0;
+    // What a search result gives: 2 a path to the goal, 1 a partial path that makes progress, or
+    // (moving obstacles, dynamic_dodge) one that is safer than hovering where the robot is over
+    // the same time; 0 nothing to fly.
+    T hover = T(-1);  // lazily computed; hover_probability() restarts the evaluator's search
+    auto usable = [&](const SearchResult<T, DIM>& r, bool& dodge) -> int {
+      dodge = false;
+      if (r.status == Status::Ok) return 2;
+      if (!r.partial || r.waypoints.empty()) return 0;
+      if (static_cast<double>(progress_from) - r.partial_distance_to_goal >= min_progress) return 1;
+      if (!(dynamic_active_ && params_.dynamic_dodge)) return 0;
+      if (hover < T(0)) hover = dynamic_.hover_probability(in.position, r.waypoints.back().time + static_cast<T>(params_.dynamic_hold_s));
+      dodge = r.held_cost.collision_probability() < hover;
+      return dodge ? 1 : 0;
+    };
+    bool dodge = false;
+    int use = usable(result_, dodge);
+    // Vertical escape: the world's static obstacles are extruded, but the moving ones are not.
+    // When they threaten the planar path, search again with vertical moves and keep the better.
+    // (Only when the moving obstacles shaped the planar search: a search that never met one was
+    // stopped by the static obstacles, which vertical moves do not pass.)
+    if (dynamic_shaped && rq.planar && params_.dynamic_vertical_escape &&
+        (use < 2 || result_.held_cost.dynamic_probability > T(0))) {
+      SearchRequest<T, DIM> rq3 = rq;
+      rq3.planar = false;
+      rq3.vertical_axis_only = params_.dynamic_escape_axis_vertical;
+      rq3.max_expansions = std::min(rq.max_expansions, params_.dynamic_escape_max_expansions);
+      local_edges(false, rq3.vertical_axis_only);
+      search_.search(rq3, *ev, escape_result_);
+      st.expansions += escape_result_.expansions;
+      st.generated += escape_result_.generated;
+      st.escape_searched = true;
+      hover = T(-1);  // (its window depends on the path)
+      bool dodge3 = false;
+      const int use3 = usable(escape_result_, dodge3);
+      if (better(escape_result_, use3, result_, use)) {
+        std::swap(result_, escape_result_);
+        use = use3;
+        dodge = dodge3;
+        st.planar = false;
+        st.escaped = true;
+      }
+    }
+    st.status = st.search_status = result_.status;
     st.cost = result_.cost;
     if (dsht_active_) {
       // The path as searched, with the rest at its end (partial paths too).
@@ -454,11 +522,10 @@ class MediumHorizonPlanner {
       if (!w.empty()) c.dsht_violations += dsht_.hold_violations(w.back().position, w.back().time);
       out.dsht.violations = c.dsht_violations;
     }
-    if (result_.status != Status::Ok) {
-      // A partial path only when it makes progress.
-      if (!result_.partial || !(static_cast<double>(progress_from) - result_.partial_distance_to_goal >= min_progress))
-        return result_.status;
+    if (use == 0) return result_.status;
+    if (use == 1) {
       st.partial = true;
+      st.dodged = dodge;
       st.status = Status::Ok;
     }
     if (result_.cost.collision_probability() > static_cast<T>(params_.max_collision_probability)) {
@@ -518,7 +585,7 @@ class MediumHorizonPlanner {
   CompositeEvaluator<T, DIM> composite_;
   bool dsht_active_ = false;
   SpatioTemporalSearch<T, DIM> search_;
-  SearchResult<T, DIM> result_;
+  SearchResult<T, DIM> result_, escape_result_;
   std::vector<std::uint32_t> scratch_a_, scratch_b_;
 };
 

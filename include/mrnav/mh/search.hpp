@@ -116,10 +116,12 @@ class StaticObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   void reset(View<PlanningObstacle<T, DIM>> obstacles, const Vector& half_extents) {
     obstacles_ = obstacles;
     shape_ = Box(-half_extents, half_extents);
+    local_valid_ = false;
   }
 
   std::uint32_t begin_search() override {
     pool_.clear();
+    local_valid_ = false;
     return 0;
   }
 
@@ -127,17 +129,40 @@ class StaticObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     const Box swept = swept_box<T, DIM>(shape_, s.from, s.to);
     T p = cost.static_probability;
     std::uint32_t list = parent;
-    for (std::uint32_t i = 0; i < obstacles_.size && p < T(1); ++i) {
+    auto visit = [&](std::uint32_t i) {
       const auto& o = obstacles_[i];
-      if (!(o.probability > T(0)) || !boxes_touch(swept, o.box) || contains(list, i)) continue;
+      if (!(o.probability > T(0)) || !boxes_touch(swept, o.box) || contains(list, i)) return;
       p = combine_probability(p, o.probability);
       if (p < T(1)) {  // at 1 nothing more can change: stop recording
         pool_.push_back({i, list});
         list = static_cast<std::uint32_t>(pool_.size());
       }
+    };
+    // Short edges from the same point (the FORWARD moves of one expanded node) share the list of
+    // obstacles near that point: a subset in the same ascending order, so the result is the same.
+    const bool local = local_radius_ > T(0) && (s.to - s.from).squaredNorm() <= local_radius_ * local_radius_ * (T(1) + T(1e-9));
+    if (local) {
+      if (!local_valid_ || s.from != local_from_) {
+        local_valid_ = true;
+        local_from_ = s.from;
+        local_.clear();
+        const Box area = Box(s.from - shape_.max, s.from + shape_.max).inflated(local_radius_ * (T(1) + T(1e-9)));
+        for (std::uint32_t i = 0; i < obstacles_.size; ++i)
+          if (obstacles_[i].probability > T(0) && boxes_touch(area, obstacles_[i].box)) local_.push_back(i);
+      }
+      for (std::size_t j = 0; j < local_.size() && p < T(1); ++j) visit(local_[j]);
+    } else {
+      for (std::uint32_t i = 0; i < obstacles_.size && p < T(1); ++i) visit(i);
     }
     cost.static_probability = p;
     return list;
+  }
+
+  /// Edges no longer than this (the search's FORWARD moves) are checked against the obstacles
+  /// near their start only (a list shared by the edges of one expanded node). 0: off.
+  void set_local_radius(T radius_m) {
+    local_radius_ = radius_m;
+    local_valid_ = false;
   }
 
   /// The robot's swept box from `from` to `to`.
@@ -171,6 +196,10 @@ class StaticObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   View<PlanningObstacle<T, DIM>> obstacles_;
   Box shape_;
   std::vector<Cell> pool_;
+  T local_radius_ = T(0);
+  bool local_valid_ = false;
+  Vector local_from_ = Vector::Zero();
+  std::vector<std::uint32_t> local_;
 };
 
 enum class SearchAction : std::uint8_t { Start, Forward, ReachGoal };
@@ -192,6 +221,9 @@ struct SearchRequest {
   T step = T(0.5);            ///< lattice step [m], > 0
   T speed = T(1);             ///< speed of every move [m/s], > 0
   bool planar = false;        ///< DIM 3: no moves along the last axis
+  /// DIM 3, not planar: moves along the last axis only straight up or down (the 8 horizontal
+  /// directions and 2 vertical ones instead of 26), a cheaper 3-D search (the vertical escape)
+  bool vertical_axis_only = false;
   int max_expansions = 1000;  ///< budget, >= 1
   T time_resolution_s = T(0.1);  ///< time bucket of the state key when the evaluator is time dependent [s]
   bool partial = false;       ///< on failure, also return the path to the best expanded node (see SearchResult::partial)
@@ -216,6 +248,10 @@ struct SearchResult {
   /// cost) — the farthest safe progress towards the goal. Empty when that node is the start.
   bool partial = false;
   double partial_distance_to_goal = 0;  ///< of the partial path's end [m] (to partial_target when used)
+  /// The probability and violation terms of the returned path including the hold at its end
+  /// (EdgeEvaluator::extend_hold; `cost` of a goal path already includes it, a partial path's
+  /// `cost` does not); the additive terms are `cost`'s.
+  SearchCost<T> held_cost;
 };
 
 /// A* over (cell, direction[, time]) with FORWARD / REACHGOAL moves. Scratch (nodes, heap, hash
@@ -237,11 +273,12 @@ class SpatioTemporalSearch {
     out.cost = SearchCost<T>{};
     out.partial = false;
     out.partial_distance_to_goal = 0;
+    out.held_cost = SearchCost<T>{};
     if (!(rq.step > T(0)) || !(rq.speed > T(0)) || rq.max_expansions < 1 || !rq.start.allFinite() ||
         !rq.goal.allFinite() || rq.bounds.is_empty()) {
       return out.status = Status::InvalidInput;
     }
-    setup_directions(rq.planar);
+    setup_directions(rq.planar, rq.vertical_axis_only);
     setup_lattice(rq);
     time_dependent_ = evaluator.time_dependent();
     time_resolution_ = rq.time_resolution_s > T(0) ? rq.time_resolution_s : T(0.1);
@@ -321,7 +358,8 @@ class SpatioTemporalSearch {
         if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) {
           SearchSegment<T, DIM> s{p, rq.goal, time, time + len * inv_speed};
           const std::uint32_t a = evaluator.extend(annotation, s, c);
-          evaluator.extend_hold(a, rq.goal, s.t1, c);  // the reference rests at the goal
+          // The reference rests at the goal (the hold only adds: skipped when already beaten).
+          if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) evaluator.extend_hold(a, rq.goal, s.t1, c);
           if ((best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) &&
               !(c.collision_probability() > rq.max_collision_probability)) {
             Node gn;
@@ -388,6 +426,12 @@ class SpatioTemporalSearch {
       last = best_partial;
     }
     out.cost = nodes_[static_cast<std::size_t>(last)].g;
+    out.held_cost = out.cost;
+    if (out.partial) {
+      out.held_cost.dynamic_probability = best_partial_key.dynamic_probability;
+      out.held_cost.static_probability = best_partial_key.static_probability;
+      out.held_cost.dsht_violations = best_partial_key.dsht_violations;
+    }
     for (std::int32_t id = last; id >= 0; id = nodes_[static_cast<std::size_t>(id)].parent) {
       const Node& n = nodes_[static_cast<std::size_t>(id)];
       SearchWaypoint<T, DIM> w;
@@ -435,13 +479,18 @@ class SpatioTemporalSearch {
     std::uint32_t stamp = 0;
   };
 
-  void setup_directions(bool planar) {
+  void setup_directions(bool planar, bool vertical_axis_only) {
     dirs_.clear();
     units_.clear();
     Cell c = Cell::Constant(-1);
     for (;;) {
       const bool zero = (c.array() == 0).all();
-      const bool vertical = planar && DIM == 3 && c[DIM - 1] != 0;
+      bool vertical = planar && DIM == 3 && c[DIM - 1] != 0;
+      if (!planar && vertical_axis_only && DIM == 3 && c[DIM - 1] != 0) {
+        bool horizontal = false;
+        for (unsigned k = 0; k + 1 < DIM; ++k) horizontal |= c[k] != 0;
+        vertical = horizontal;  // (drops the oblique moves only)
+      }
       if (!zero && !vertical) {
         dirs_.push_back(c);
         units_.push_back(c.template cast<T>().normalized());
