@@ -45,8 +45,10 @@ add_library(mrnav_build_flags INTERFACE)
 target_compile_options(mrnav_build_flags INTERFACE -Wall -Wextra -ffp-contract=off
   $<$<BOOL:${MRNAV_WERROR}>:-Werror>)
 if(MRNAV_SANITIZE)
+  # -O1: the sanitizers' own advice (usable stack traces, a few times slower than Release rather
+  # than the ~100x of -O0 with Eigen). It comes after the build type's flags, so it wins.
   target_compile_options(mrnav_build_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-    -fno-sanitize-recover=undefined)
+    -fno-sanitize-recover=undefined -O1)
   target_link_options(mrnav_build_flags INTERFACE -fsanitize=address,undefined)
 endif()
 

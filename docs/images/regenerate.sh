@@ -1,23 +1,42 @@
 #!/usr/bin/env bash
-# Regenerates the pictures in docs/images/ (README "Pictures", docs/getting-started.md): one LH+SH run
-# of each of the paper's four environments (MH is not in the build yet), the forest_400 run's plots,
-# and a headless-Chromium screenshot of its replay page.
-# Usage: bash docs/images/regenerate.sh [BUILD_DIR (default build)]   (from the source tree's root)
+# Regenerates the pictures in docs/images/ (README "Pictures", docs/getting-started.md): one run of
+# the full stack (LH+MH+SH, the scenarios' default modules) of each of the paper's four environments,
+# 120 simulated seconds, seed 1; the forest_400 run's plots; and a headless-Chromium screenshot of its
+# replay page. Prints each run's metrics, so captions can be checked against them.
+# Usage: bash docs/images/regenerate.sh [BUILD_DIR (default build)] [RUNS_DIR (default: a temporary
+# directory, removed at the end)]   (from the source tree's root)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-mrnav=${1:-build}/bin/mrnav
-runs=$(mktemp -d)
-trap 'rm -rf "$runs"' EXIT
+src=$PWD
+build=${1:-build}
+[[ $build == /* ]] || build=$src/$build
+mrnav=$build/bin/mrnav
+if [[ -n ${2:-} ]]; then
+  mkdir -p "$2"
+  runs=$(cd "$2" && pwd)
+else
+  runs=$(mktemp -d)
+  trap 'rm -rf "$runs"' EXIT
+fi
 cd "$runs"
 for s in forest_400 forest_0 maze_200 maze_0; do
-  "$OLDPWD/$mrnav" run "$OLDPWD/scenarios/$s.yaml" --modules lh,sh --duration 120 --out "runs/$s" --quiet
-  "$OLDPWD/$mrnav" render "runs/$s" --out "$OLDPWD/docs/images/$s.png"
+  "$mrnav" run "$src/scenarios/$s.yaml" --duration 120 --out "runs/$s" --quiet
+  "$mrnav" render "runs/$s" --out "$src/docs/images/$s.png"
+  python3 - "runs/$s/summary.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+c = j["collisions"]
+print(f'{j["scenario"]} [{j["modules"]}]: tasks {j["tasks"]}, completed {j["tasks_completed"]}, '
+      f'collided {j["tasks_collided"]}; collisions static {c["static"]}, dynamic {c["dynamic"]}, '
+      f'teammate {c["teammate"]}; deadlocked robots {j["robots_deadlocked"]}/{j["robots"]}; '
+      f'MH plans {j["mh"]["plans"]}, failed {j["mh"]["failures"]}; log hash {j["log_hash"]}')
+PY
 done
-"$OLDPWD/$mrnav" plot runs/forest_400 --out plots
-for p in clearance plan_events sh_intervention; do cp "plots/$p.png" "$OLDPWD/docs/images/forest_400_$p.png"; done
-"$OLDPWD/$mrnav" replay runs/forest_400 --out replay.html
+"$mrnav" plot runs/forest_400 --out plots
+for p in clearance plan_events sh_intervention mh_plan_time; do cp "plots/$p.png" "$src/docs/images/forest_400_$p.png"; done
+"$mrnav" replay runs/forest_400 --out replay.html
 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking \
   --disable-component-update --disable-sync --hide-scrollbars --user-data-dir="$(mktemp -d -p "$runs")" \
-  --screenshot="$OLDPWD/docs/images/replay.png" --window-size=1100,800 --virtual-time-budget=2000 \
+  --screenshot="$src/docs/images/replay.png" --window-size=1100,800 --virtual-time-budget=2000 \
   "file://$runs/replay.html?t=84&play=1&speed=1&trail=20" 2> /dev/null
-ls -l "$OLDPWD/docs/images/"*.png
+ls -l "$src/docs/images/"*.png

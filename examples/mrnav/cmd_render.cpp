@@ -106,7 +106,7 @@ void add_render_commands(CLI::App& app, Commands& commands) {
   }
   {
     auto a = std::make_shared<RenderArgs>();
-    CLI::App* c = app.add_subcommand("plot", "plot a run over time: speed, clearance, SH intervention, plan events");
+    CLI::App* c = app.add_subcommand("plot", "plot a run: speed, clearance, SH intervention and plan events over time; MH plan times");
     c->add_option("run_dir", a->input, "run directory written by 'mrnav run ... --out DIR'")->required();
     c->add_option("--out", a->out, "directory for the plots (default RUN_DIR/plots)");
     c->add_option("--format", a->format, "png (default) or svg")->check(CLI::IsMember({"png", "svg"}));

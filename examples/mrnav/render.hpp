@@ -1,7 +1,7 @@
 // Pictures, replay and plots of a run directory written by `mrnav run ... --out DIR` (issue 10):
 //   render_world   top (x–y) or side (x–z) picture of the world, paths, goals, collisions, metrics
 //   write_replay   a self-contained HTML page that plays the run in a browser
-//   plot_run       speed, clearance, SH intervention and plan events over time
+//   plot_run       speed, clearance, SH intervention and plan events over time; MH plan times
 //   plot_ablation  the ablation CSV's four metrics per module combination as bar charts
 // All read RUN_DIR/events.log as a stream (memory does not grow with the log) and summary.json.
 #pragma once
@@ -27,8 +27,9 @@ struct ReplayOptions {
 /// Writes the replay page of the run to `out`; returns the number of frames in it.
 std::size_t write_replay(const std::string& run_dir, const std::string& out, const ReplayOptions& options = {});
 
-/// Writes speed, clearance, sh_intervention and plan_events plots (PNG or SVG) into `out_dir`;
-/// returns the paths written.
+/// Writes speed, clearance, sh_intervention, plan_events and mh_plan_time plots (PNG or SVG) into
+/// `out_dir`; returns the paths written. mh_plan_time reads summary.json (plan times are wall-clock
+/// figures, kept out of the hashed log) and scenario.yaml (the re-planning period) when present.
 std::vector<std::string> plot_run(const std::string& run_dir, const std::string& out_dir, Format format);
 
 /// Bar charts of an ablation CSV (columns read by header name) into `out`; returns the path written.

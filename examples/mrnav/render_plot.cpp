@@ -1,7 +1,9 @@
 // Plots of a run (issue 10): per-robot speed, clearance and SH intervention |a_safe − a_des| over
-// time, the plan/task/collision events per robot; and the ablation CSV's four metrics (paper §VI:
-// deadlock, collision and completion rate, average navigation duration) as bar charts.
+// time, the plan/task/collision events per robot, MH plan times (summary.json) with MH's failed plans
+// over time (P lines); and the ablation CSV's four metrics (paper §VI: deadlock, collision and
+// completion rate, average navigation duration) as bar charts.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mrnav/sim/scenario.hpp"
 #include "render.hpp"
 #include "render_log.hpp"
 
@@ -66,6 +69,7 @@ struct PlotData : LogVisitor {
   std::int64_t frame_t = -1;
   std::vector<Event> events;
   std::vector<std::pair<double, double>> plan_durations;  ///< (t, desired trajectory duration)
+  std::vector<std::pair<double, std::string>> mh_failures;  ///< (t, failed stage) of each "P … mh failed"
   double t_end = 0;
 
   void header(const LogHeader& hd) override {
@@ -134,6 +138,10 @@ struct PlotData : LogVisitor {
       long task = 0, plan_id = 0;
       double duration = kNaN;
       if (in >> task >> plan_id >> duration) plan_durations.emplace_back(seconds(t), duration);
+    }
+    if (module == "mh" && what == "failed") {
+      // details: stage status (stage: goal_selection, search, optimization or dsht_check)
+      mh_failures.emplace_back(seconds(t), std::string(details.substr(0, details.find(' '))));
     }
   }
 };
@@ -236,6 +244,7 @@ std::string events_plot(const std::string& path, Format format, const PlotData& 
       {"abandoned", {-0.25, {0.5, 0.5, 0.5}, 3, "task abandoned (T)"}},
       {"lh accepted", {0.0, {0.12, 0.47, 0.71}, 0, "LH plan accepted (P)"}},
       {"robot deadlock_report", {0.0, {1.0, 0.5, 0.05}, 4, "deadlock report (P)"}},
+      {"mh failed", {0.12, {0.45, 0.45, 0.45}, 0, "MH plan failed (P)"}},
       {"collision static", {0.25, {0.85, 0.05, 0.05}, 1, "collision, static (C)"}},
       {"collision dynamic", {0.25, {0.85, 0.05, 0.05}, 4, "collision, dynamic (C)"}},
       {"collision teammate", {0.25, {0.85, 0.05, 0.05}, 3, "collision, teammate (C)"}},
@@ -281,7 +290,7 @@ std::string events_plot(const std::string& path, Format format, const PlotData& 
   const double row_h = a.h / n;
   for (const Event& e : d.events) {
     auto it = styles.find(e.what);
-    if (it == styles.end()) {  // other modules (e.g. MH) get a grey style of their own
+    if (it == styles.end()) {  // P lines of kinds not listed above get a grey style of their own
       it = styles.emplace(e.what, Style{0.1, {0.45, 0.45, 0.45}, static_cast<int>(styles.size() % 5),
                                         e.what + " (P)"}).first;
     }
@@ -316,7 +325,228 @@ std::string events_plot(const std::string& path, Format format, const PlotData& 
   }
   cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
   text(cr, b.x0, page.height - 8,
-       "Other P lines (e.g. of the medium-horizon planner, not in this build yet) get grey markers of their own.", 11);
+       "MH writes a P line only for a failed plan (its plan times are in mh_plan_time); other P kinds get grey markers.",
+       11);
+  canvas.finish();
+  return path;
+}
+
+/// The re-planning period of MH [s] from RUN_DIR/scenario.yaml (written by mrnav run); NaN when the
+/// file is missing or cannot be read (a run directory of another version).
+double replan_period_of(const std::filesystem::path& dir) {
+  const std::filesystem::path yaml = dir / "scenario.yaml";
+  if (!std::filesystem::exists(yaml)) return kNaN;
+  try {
+    return sim::load_scenario(yaml.string()).robot.mh.replan_period_s;
+  } catch (const std::exception&) {
+    return kNaN;
+  }
+}
+
+/// MH plan times: per stage the p50, mean, p99 and max wall time of summary.json's `timing` (a log
+/// scale, with the re-planning period as the real-time limit), and below it the failed plans (the
+/// "P … mh failed" lines) per time bin of simulated time, stacked by the stage that failed. Plan
+/// times are wall-clock figures and so are kept out of the hashed event log: summary.json holds their
+/// histogram, not one value per plan.
+std::string mh_plan_time_plot(const std::string& path, Format format, const PlotData& d,
+                              const std::map<std::string, std::string>& summary, double replan_period_s) {
+  const int width = 1100, height = 760;
+  Canvas canvas(path, format, width, height);
+  cairo_t* cr = canvas.cr();
+  auto number = [&](const std::string& key) {
+    const auto it = summary.find(key);
+    if (it == summary.end()) return kNaN;
+    try {
+      return std::stod(it->second);
+    } catch (const std::exception&) {
+      return kNaN;
+    }
+  };
+  const bool mh_on = d.h.modules.find("mh") != std::string::npos;
+  const double plans = number("mh.plans"), failures = number("mh.failures");
+
+  // ---- top: wall time per stage (log scale) ----
+  struct Stat {
+    const char* key;
+    const char* label;
+  };
+  const Stat stats[] = {{"p50", "median"}, {"mean", "mean"}, {"p99", "99th percentile"}, {"max", "max"}};
+  struct Group {
+    const char* key;
+    const char* label;
+  };
+  const Group groups[] = {{"mh_plan_ms", "whole plan"},
+                          {"mh_goal_ms", "goal selection"},
+                          {"mh_search_ms", "discrete search"},
+                          {"mh_opt_ms", "Bézier QP"}};
+  double v[4][4];
+  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  bool any = false;
+  for (int g = 0; g < 4; ++g)
+    for (int k = 0; k < 4; ++k) {
+      v[g][k] = number(std::string("timing.") + groups[g].key + "." + stats[k].key);
+      if (std::isfinite(v[g][k]) && v[g][k] > 0) lo = std::min(lo, v[g][k]), hi = std::max(hi, v[g][k]), any = true;
+    }
+  const double period_ms = replan_period_s * 1000.0;
+  if (std::isfinite(period_ms) && period_ms > 0) hi = std::max(hi, period_ms), lo = std::min(lo, period_ms);
+  if (!any) lo = 0.01, hi = std::max(hi, 100.0);
+  // Decades from below the smallest value to above the largest, at most 7 of them.
+  const double dhi = std::ceil(std::log10(hi) + 1e-9);
+  const double dlo = std::max(std::floor(std::log10(lo)), dhi - 7);
+  Axes a{80, 60, width - 80.0 - 230, 330};
+  a.xmin = 0;
+  a.xmax = 4;
+  a.ymin = dlo;
+  a.ymax = std::max(dhi, dlo + 1);
+  cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
+  cairo_rectangle(cr, a.x0, a.y0, a.w, a.h);
+  cairo_fill(cr);
+  cairo_set_line_width(cr, 1);
+  for (double e = a.ymin; e <= a.ymax + 1e-9; e += 1) {
+    cairo_set_source_rgb(cr, 0.86, 0.86, 0.86);
+    cairo_move_to(cr, a.x0, std::round(a.py(e)) + 0.5);
+    cairo_line_to(cr, a.x0 + a.w, std::round(a.py(e)) + 0.5);
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    const double ms = std::pow(10.0, e);
+    text(cr, a.x0 - 6, a.py(e), ms >= 1 ? fmt_fixed(ms, 0) : fmt(ms, ms), 12, Align::right, false, true);
+  }
+  cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+  cairo_rectangle(cr, a.x0 + 0.5, a.y0 + 0.5, a.w, a.h);
+  cairo_stroke(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  text(cr, a.x0 + a.w / 2, a.y0 - 30, title_of(d.h, "MH plan time"), 15, Align::centre, true);
+  text(cr, a.x0 + a.w / 2, a.y0 - 10, "wall time per call, this machine (summary.json timing; log scale)", 12,
+       Align::centre);
+  cairo_save(cr);
+  cairo_translate(cr, a.x0 - 56, a.y0 + a.h / 2);
+  cairo_rotate(cr, -M_PI / 2);
+  text(cr, 0, 0, "plan time [ms]", 13, Align::centre);
+  cairo_restore(cr);
+  if (!any) {
+    cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
+    text(cr, a.x0 + a.w / 2, a.y0 + a.h / 2,
+         !mh_on ? "MH is off in this run [" + d.h.modules + "]: no plans"
+                : summary.empty() ? "no summary.json in the run directory: plan times unknown"
+                                  : "no MH plan times in summary.json",
+         14, Align::centre, false, true);
+  }
+  const double bw = std::min(36.0, (a.w / 4 - 30) / 4);
+  for (int g = 0; g < 4; ++g) {
+    const double gx = a.px(g) + (a.w / 4 - 4 * bw) / 2;
+    for (int k = 0; k < 4 && any; ++k) {
+      const double x = gx + bw * k;
+      if (!std::isfinite(v[g][k]) || v[g][k] <= 0) continue;
+      const double y = std::max(a.ymin, std::log10(v[g][k]));
+      set(cr, robot_colour(k));
+      cairo_rectangle(cr, x + 1, a.py(y), bw - 2, a.py(a.ymin) - a.py(y));
+      cairo_fill(cr);
+      cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+      // Three significant digits from 1 ms on, two below.
+      const int decimals = v[g][k] >= 100 ? 0
+                           : v[g][k] >= 1 ? 2 - static_cast<int>(std::floor(std::log10(v[g][k])))
+                                          : std::min(7, 1 - static_cast<int>(std::floor(std::log10(v[g][k]))));
+      const std::string label = fmt_fixed(v[g][k], decimals);
+      text(cr, x + bw / 2, a.py(y) - 4, label, text_width(cr, label, 10) > bw ? 8 : 10, Align::centre);
+    }
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, a.px(g + 0.5), a.y0 + a.h + 18, groups[g].label, 12, Align::centre, true);
+    const double n = number(std::string("timing.") + groups[g].key + ".count");
+    cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
+    text(cr, a.px(g + 0.5), a.y0 + a.h + 34, std::isfinite(n) ? fmt_fixed(n, 0) + " calls" : "", 11, Align::centre);
+  }
+  if (std::isfinite(period_ms) && period_ms > 0) {
+    cairo_set_source_rgb(cr, 0.85, 0.05, 0.05);
+    cairo_set_line_width(cr, 2);  // on whole pixel rows: crisp in the PNG
+    const double dash[] = {6, 4};
+    cairo_set_dash(cr, dash, 2, 0);
+    const double yp = std::round(a.py(std::log10(period_ms)));
+    cairo_move_to(cr, a.x0, yp);
+    cairo_line_to(cr, a.x0 + a.w, yp);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+    text(cr, a.x0 + a.w - 4, a.py(std::log10(period_ms)) - 5,
+         "re-planning period " + fmt_fixed(period_ms, 0) + " ms", 11, Align::right);
+  }
+  double ly = a.y0 + 4;
+  for (int k = 0; k < 4; ++k) {
+    set(cr, robot_colour(k));
+    cairo_rectangle(cr, a.x0 + a.w + 20, ly, 14, 14);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, a.x0 + a.w + 40, ly + 7, stats[k].label, 12, Align::left, false, true);
+    ly += 22;
+  }
+  cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+  if (std::isfinite(plans)) {
+    text(cr, a.x0 + a.w + 20, ly + 16, fmt_fixed(plans, 0) + " plans", 12, Align::left, true);
+    text(cr, a.x0 + a.w + 20, ly + 34,
+         (std::isfinite(failures) ? fmt_fixed(failures, 0) : std::string("?")) + " failed", 12, Align::left, true);
+  }
+
+  // ---- bottom: failed plans per time bin, stacked by stage ----
+  const std::pair<const char*, Rgb> stages[] = {{"goal", {0.549, 0.337, 0.294}},
+                                                {"search", {0.890, 0.467, 0.761}},
+                                                {"optimize", {0.090, 0.745, 0.812}},
+                                                {"dsht_check", {0.737, 0.741, 0.133}}};
+  Axes b{80, 470, a.w, 210};
+  b.xmin = 0;
+  b.xmax = std::max(d.t_end, 1e-3);
+  const double bin = std::max(nice_step(b.xmax, 60), 0.2);
+  const auto bins = static_cast<std::size_t>(std::ceil(b.xmax / bin - 1e-9)) + 1;
+  std::vector<std::array<int, 5>> count(bins, std::array<int, 5>{});
+  std::array<int, 5> total{};
+  for (const auto& [t, stage] : d.mh_failures) {
+    int k = 4;  // a stage this plot does not know
+    for (int j = 0; j < 4; ++j)
+      if (stage == stages[j].first) k = j;
+    const auto i = std::min(bins - 1, static_cast<std::size_t>(std::max(0.0, t) / bin));
+    ++count[i][static_cast<std::size_t>(k)];
+    ++total[static_cast<std::size_t>(k)];
+  }
+  int peak = 1;
+  for (const auto& c : count) peak = std::max(peak, c[0] + c[1] + c[2] + c[3] + c[4]);
+  b.fit_y(0, peak, true);
+  b.frame(cr, "", "simulated time [s]", "failed plans");
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  text(cr, b.x0, b.y0 - 10,
+       "MH plans that failed per " + fmt(bin, bin) + " s (\"P … mh failed\" lines), by the stage that failed", 12,
+       Align::left, true);
+  for (std::size_t i = 0; i < bins; ++i) {
+    double base = 0;
+    for (int k = 0; k < 5; ++k) {
+      const int c = count[i][static_cast<std::size_t>(k)];
+      if (!c) continue;
+      if (k < 4) set(cr, stages[k].second);
+      else cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
+      const double x0 = b.px(static_cast<double>(i) * bin), x1 = std::min(b.px((static_cast<double>(i) + 1) * bin), b.x0 + b.w);
+      cairo_rectangle(cr, x0 + 0.5, b.py(base + c), std::max(1.0, x1 - x0 - 1), b.py(base) - b.py(base + c));
+      cairo_fill(cr);
+      base += c;
+    }
+  }
+  if (d.mh_failures.empty()) {
+    cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
+    text(cr, b.x0 + b.w / 2, b.y0 + b.h / 2, mh_on ? "no MH plan failed" : "MH is off in this run", 14, Align::centre,
+         false, true);
+  }
+  ly = b.y0 + 4;
+  for (int k = 0; k < 5; ++k) {
+    if (k == 4 && !total[4]) continue;
+    if (k < 4) set(cr, stages[k].second);
+    else cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
+    cairo_rectangle(cr, b.x0 + b.w + 20, ly, 14, 14);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, b.x0 + b.w + 40, ly + 7, std::string(k < 4 ? stages[k].first : "other") + ", " + std::to_string(total[static_cast<std::size_t>(k)]),
+         12, Align::left, false, true);
+    ly += 22;
+  }
+  cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
+  text(cr, b.x0, height - 12,
+       "Plan times are wall-clock, so they are not in the hashed event log: summary.json keeps their histogram "
+       "(p50/p99/max/mean), not one value per plan.",
+       11);
   canvas.finish();
   return path;
 }
@@ -386,6 +616,8 @@ std::vector<std::string> plot_run(const std::string& run_dir, const std::string&
                                       : "SH is off in this run: the safe acceleration is the desired one",
                                 true));
   written.push_back(events_plot((out / (std::string("plan_events") + ext)).string(), format, d));
+  written.push_back(mh_plan_time_plot((out / (std::string("mh_plan_time") + ext)).string(), format, d,
+                                      read_summary((dir / "summary.json").string()), replan_period_of(dir)));
   return written;
 }
 

@@ -397,6 +397,9 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
     const double nav = getd(summary, "avg_navigation_duration_s"), clr = getd(summary, "min_clearance_m");
     row("avg. nav. time", std::isfinite(nav) ? fmt_fixed(nav, 2) + " s" : "–");
     row("min. clearance", std::isfinite(clr) ? fmt_fixed(clr, 3) + " m" : "–");
+    const double mh_plans = getd(summary, "mh.plans");
+    if (std::isfinite(mh_plans) && mh_plans > 0)
+      row("MH plans", get(summary, "mh.plans") + ", " + get(summary, "mh.failures", "0") + " failed");
   } else {
     row("tasks", std::to_string(d.tasks_assigned) + " assigned, " + std::to_string(d.tasks_reached) + " reached");
     auto kind = [&](const char* k) {

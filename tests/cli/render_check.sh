@@ -35,6 +35,8 @@ red='#d90d0d'
 # A short run with SH (usually no collisions) and one without SH (LH only: usually some).
 "$mrnav" run "$src/scenarios/demo.yaml" --modules lh,sh --duration 8 --robots 3 --out "$tmp/run" --quiet || fail "mrnav run (lh,sh)"
 "$mrnav" run "$src/scenarios/demo.yaml" --modules lh --duration 15 --robots 3 --out "$tmp/lh" --quiet || fail "mrnav run (lh)"
+# The full stack (the scenario's default modules, lh,mh,sh), for the MH plan-time plot.
+"$mrnav" run "$src/scenarios/demo.yaml" --duration 8 --robots 3 --out "$tmp/mh" --quiet || fail "mrnav run (lh,mh,sh)"
 
 # mrnav run --out DIR draws DIR/render.png itself (main.cpp calls mrnav::cli::render_run_dir), and
 # nothing without a log.
@@ -128,6 +130,45 @@ if stats=$(pngstat "$tmp/run/plots/plan_events.png" --region 80 40 850 400 '#2ba
 else
   fail "plot plan_events.png is not a PNG"; echo "$stats"
 fi
+# MH plan time: the top panel (x in [80, 790), y in [60, 390)) has a bar per statistic (median, mean,
+# p99, max: robot colours 0-3) and the re-planning period as a red dashed line; the bottom panel
+# (y in [470, 680)) stacks the failed plans ("P ... mh failed") in the stage colours.
+mh_stat_colours=("${robot_colours[@]}" '#8c564b')
+stage_colours=('#8c564b' '#e377c2' '#17becf' '#bcbd22')
+expect "plot (lh,mh,sh)" 0 "wrote $tmp/mh/plots/mh_plan_time.png" -- "$mrnav" plot "$tmp/mh"
+plans=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["timing"]["mh_plan_ms"]["count"])' "$tmp/mh/summary.json")
+if stats=$(pngstat "$tmp/mh/plots/mh_plan_time.png" --region 80 60 790 390 "${mh_stat_colours[@]}" "$red" 2>&1); then
+  for c in "${mh_stat_colours[@]}"; do
+    n=$(count_of "$stats" "$c")
+    ((n > 100)) && ok "plot mh_plan_time.png: $plans plans, bars of colour $c ($n pixels)" || fail "plot mh_plan_time.png: $plans plans in summary.json but colour $c on $n pixels"
+  done
+  n=$(count_of "$stats" "$red")
+  ((n > 200)) && ok "plot mh_plan_time.png: re-planning period line ($n red pixels)" || fail "plot mh_plan_time.png: no re-planning period line ($n red pixels)"
+else
+  fail "plot mh_plan_time.png is not a PNG"; echo "$stats"
+fi
+failed=$(grep -cE '^P [0-9]+ [0-9]+ mh failed ' "$tmp/mh/events.log")
+stats=$(pngstat "$tmp/mh/plots/mh_plan_time.png" --region 80 470 790 680 "${stage_colours[@]}")
+n=0
+for c in "${stage_colours[@]}"; do n=$((n + $(count_of "$stats" "$c"))); done
+if ((failed > 0)); then
+  ((n >= 10)) && ok "plot mh_plan_time.png: $failed failed plan(s) in the log, $n stage-coloured pixels" || fail "plot mh_plan_time.png: $failed failed plan(s) but $n stage-coloured pixels"
+else
+  ((n == 0)) && ok "plot mh_plan_time.png: no failed plan in the log, no failure bars" || fail "plot mh_plan_time.png: no failed plan in the log but $n stage-coloured pixels"
+fi
+# A run without MH gets the plot with a note and no bars; one without summary.json still plots.
+stats=$(pngstat "$tmp/run/plots/mh_plan_time.png" --region 80 60 790 390 "${mh_stat_colours[@]}")
+n=0
+for c in "${mh_stat_colours[@]}"; do n=$((n + $(count_of "$stats" "$c"))); done
+((n == 0)) && ok "plot mh_plan_time.png of an lh,sh run: no bars" || fail "plot mh_plan_time.png of an lh,sh run: $n bar pixels"
+expect "plot without summary.json" 0 "mh_plan_time.png" -- "$mrnav" plot "$tmp/nosummary"
+# A synthetic failure line lands in the bottom panel.
+mkdir -p "$tmp/mhfail" && cp "$tmp/mh/summary.json" "$tmp/mhfail/" && grep -vE '^P [0-9]+ [0-9]+ mh failed ' "$tmp/mh/events.log" > "$tmp/mhfail/events.log"
+echo "P 4000000000 1 mh failed search iteration_limit" >> "$tmp/mhfail/events.log"
+"$mrnav" plot "$tmp/mhfail" > /dev/null 2>&1 || fail "plot with a synthetic failure line"
+stats=$(pngstat "$tmp/mhfail/plots/mh_plan_time.png" --region 80 470 790 680 '#e377c2')
+n=$(count_of "$stats" '#e377c2')
+((n >= 10)) && ok "plot mh_plan_time.png: one search failure at t = 4 s, $n pixels" || fail "plot mh_plan_time.png: one search failure at t = 4 s but $n pixels"
 expect "plot svg to a directory" 0 "wrote $tmp/plots_svg/speed.svg" -- "$mrnav" plot "$tmp/lh" --out "$tmp/plots_svg" --format svg
 expect "plot missing log" 2 "events.log: cannot open" -- "$mrnav" plot "$tmp/empty_dir"
 

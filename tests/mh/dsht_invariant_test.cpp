@@ -16,6 +16,7 @@
 #include "mrnav/core/rng.hpp"
 #include "mrnav/mh/dsht.hpp"
 #include "mrnav/mh/dsht_agent.hpp"
+#include "support/volume.hpp"
 
 namespace mrnav::mh {
 namespace {
@@ -347,10 +348,8 @@ TEST(DshtInvariant, HoldsUnderRandomSchedulesAndMessageFates) {
   const auto t0 = std::chrono::steady_clock::now();
 #if defined(MRNAV_DSHT_SCHEDULES)
   constexpr std::uint64_t kSchedules = MRNAV_DSHT_SCHEDULES;
-#elif defined(__SANITIZE_ADDRESS__)  // the sanitizer build (CI's third stage) checks memory, not volume:
-  constexpr std::uint64_t kSchedules = 5000;  // the Release stage runs the full 10^5
 #else
-  constexpr std::uint64_t kSchedules = 100000;
+  constexpr std::uint64_t kSchedules = test::volume(100000, 5000);  // the Release stage shows the 10^5
 #endif
   for (std::uint64_t s = 0; s < kSchedules; ++s) {
     Rng rng = master.stream("schedule", s);
@@ -383,7 +382,7 @@ TEST(DshtInvariant, PruningOnReceiptAloneFails) {
   const auto t0 = std::chrono::steady_clock::now();
   std::uint64_t first_bad = 0;
   bool found = false;
-  for (std::uint64_t s = 0; s < 20000; ++s) {
+  for (std::uint64_t s = 0; s < test::volume(20000, 2000); ++s) {
     Rng rng = master.stream("schedule", s);
     if (!ScheduleRunner<2>(rng.next_u64(), PruningRule::OnReceipt, totals).run() && !found) {
       found = true;

@@ -15,6 +15,7 @@
 #include "mrnav/core/rng.hpp"
 #include "mrnav/mh/dsht.hpp"
 #include "mrnav/mh/dsht_agent.hpp"
+#include "support/volume.hpp"
 
 namespace mrnav::mh {
 namespace {
@@ -183,7 +184,8 @@ TEST(DshtLiveness, RobotsSwapThroughTheCentreUnderAFaultyChannel) {
                        Case{4, 3.0, 0.5, 1000 * kMs}, Case{8, 4.0, 0.0, 0}, Case{8, 4.0, 0.5, 1000 * kMs},
                        Case{8, 4.0, 0.5, 1000 * kMs, 8, true}}) {
     int all = 0;
-    for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const std::uint64_t seeds = test::volume(10, 2);
+    for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
       const SwapResult r = run_swap(c.n, c.radius, seed, c.drop, c.delay, 60.0, c.max_held, c.filter);
       EXPECT_EQ(r.overlaps, 0u);
       EXPECT_EQ(r.rejections, 0u);  // the rows (filtered or not) are at least as strict as the agent's check
@@ -197,10 +199,11 @@ TEST(DshtLiveness, RobotsSwapThroughTheCentreUnderAFaultyChannel) {
           (unsigned long long)r.totals.refused, (unsigned long long)r.totals.check_failed,
           (unsigned long long)r.totals.not_formed, r.plans ? double(r.totals.timed_planes) / double(r.plans) : 0.0);
     }
-    std::printf("[swap n=%d drop=%.1f filter=%d] all arrived in %d of 10 seeds\n", c.n, c.drop, int(c.filter), all);
+    std::printf("[swap n=%d drop=%.1f filter=%d] all arrived in %d of %llu seeds\n", c.n, c.drop, int(c.filter), all,
+                (unsigned long long)seeds);
     // A regression guard for the protocol's progress (deterministic seeds): before re-sends and
     // rule (c) the 8-robot faulty case completed in 0 of 10.
-    EXPECT_EQ(all, 10);
+    EXPECT_EQ(all, static_cast<int>(seeds));
   }
 }
 

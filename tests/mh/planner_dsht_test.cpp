@@ -22,6 +22,7 @@
 #include "mrnav/mh/dsht.hpp"
 #include "mrnav/mh/dsht_agent.hpp"
 #include "mrnav/mh/planner.hpp"
+#include "support/volume.hpp"
 
 namespace mrnav::mh {
 namespace {
@@ -447,7 +448,7 @@ void print(const char* name, std::uint64_t seed, const TeamRun& r) {
 
 TEST(PlannerDsht, TwoRobotsHeadOnEveryAcceptedPlanSatisfiesTheHeldDshts) {
   for (const double drop : {0.0, 0.5}) {
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    for (std::uint64_t seed = 1; seed <= test::volume(3, 1); ++seed) {
       const TeamRun r = run_team(2, 3.0, seed, drop, drop > 0 ? 1000 * kMs : 0, 20.0);
       print(drop > 0 ? "head-on faulty" : "head-on", seed, r);
       EXPECT_GT(r.ok, 0u);
@@ -460,7 +461,8 @@ TEST(PlannerDsht, TwoRobotsHeadOnEveryAcceptedPlanSatisfiesTheHeldDshts) {
 
 TEST(PlannerDsht, ClosedLoopSwapThroughTheCentreUnderAFaultyChannel) {
   int all = 0, arrived = 0, robots = 0;
-  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+  const std::uint64_t seeds = test::volume(10, 1);
+  for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
     const TeamRun r = run_team(4, 3.0, seed, 0.5, 1000 * kMs, 20.0);
     print("swap n=4 drop=0.5 delay<=1s", seed, r);
     EXPECT_EQ(r.overlaps, 0u);
@@ -470,7 +472,8 @@ TEST(PlannerDsht, ClosedLoopSwapThroughTheCentreUnderAFaultyChannel) {
     arrived += r.arrived;
     robots += r.robots;
   }
-  std::printf("[swap n=4] robots arrived %d/%d; all arrived in %d of 10 seeds\n", arrived, robots, all);
+  std::printf("[swap n=4] robots arrived %d/%d; all arrived in %d of %llu seeds\n", arrived, robots, all,
+              (unsigned long long)seeds);
 }
 
 }  // namespace

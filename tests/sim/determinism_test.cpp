@@ -1,6 +1,6 @@
 // Determinism of the whole simulator: the same scenario and seed give the same event-log hash on
 // repeated runs in one process, and the hash equals a golden value recorded once, so that
-// separate processes and Debug (-O0, sanitizers) vs Release (-O3) builds are compared in CI.
+// separate processes and the sanitizer build (Debug, -O1) vs Release (-O3) are compared in CI.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -62,15 +62,10 @@ TEST(Determinism, GoldenHash) {
   EXPECT_EQ(run_hash(kScenario), "ed5d9a211f976ddb");
 }
 
-// The full stack (MH's QP solver, DSHTs): golden value checked in Release; the sanitizer build
-// (-O0) checks that two runs in one process agree. (The previous full-stack value,
-// 3e69b650be718d62, was confirmed identical at -O0 + ASan; this one has not been yet.)
+// The full stack (MH's search and QP solver, DSHTs, estimation), checked in every build type like
+// the others: the Release build is -O3, the sanitizer build -O1.
 TEST(Determinism, GoldenHashFullStack) {
-#if defined(__SANITIZE_ADDRESS__)
-  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), run_hash(kScenario, "lh,mh,sh"));
-#else
   EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "376c650462550649");
-#endif
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {

@@ -11,6 +11,7 @@
 #include "mrnav/sim/config.hpp"
 #include "mrnav/sim/scenario.hpp"
 #include "mrnav/sim/simulation.hpp"
+#include "support/volume.hpp"
 
 namespace mrnav::sim {
 namespace {
@@ -42,11 +43,7 @@ channel: {drop_probability: 0.5, delay_distribution: uniform, delay_min_s: 0.0, 
 
 TEST(DshtSimulation, IdealTrackingSwapOverAFaultyChannelNeverTouches) {
   int arrived = 0, total = 0;
-#if defined(__SANITIZE_ADDRESS__)
-  const std::uint64_t seeds = 1;  // the sanitizer build checks memory; the Release build runs all three
-#else
-  const std::uint64_t seeds = 3;
-#endif
+  const std::uint64_t seeds = test::volume(3, 1);
   for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
     Simulation sim(load_yaml_string<ScenarioParams>(swap_scene(4, 4.0, seed), "swap"));
     sim.run();
