@@ -620,6 +620,7 @@ RunSummary Simulation::summary() const {
     s.mh_dynamic_rows += c.dynamic_rows;
     s.mh_unseparable += c.unseparable;
     s.mh_dsht_rejected += c.dsht_rejected;
+    s.mh_reference_resets += c.reference_resets;
     if (const auto* a = st.dsht_agent()) {
       const auto& d = a->counters();
       s.mh_dsht_rows += d.timed_planes;
@@ -708,6 +709,7 @@ std::string RunSummary::to_json() const {
              {"pruned", mh_dsht_pruned},
              {"dsht_not_formed", mh_dsht_not_formed},
              {"dsht_rejected", mh_dsht_rejected},
+             {"reference_resets", mh_reference_resets},
              {"messages",
               {{"sent", mh_messages_sent},
                {"dropped", mh_messages_dropped},

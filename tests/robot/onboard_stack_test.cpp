@@ -157,6 +157,50 @@ TEST(OnboardStackMh, AFailedPlanKeepsThePreviousReference) {
     EXPECT_EQ(stack.reference().curve.eval(t, 0), before.eval(t, 0)) << "t = " << t;
 }
 
+// Plans from the reference switch to the sensed state once the robot lags the reference by more
+// than reference_reset_m (something held it back); a small tracking error keeps the reference.
+TEST(OnboardStackMh, PlansFromTheSensedStateWhenTheRobotLagsTheReferenceFarBehind) {
+  const double by_default = OnboardParams{}.reference_reset_m;
+  ASSERT_GT(by_default, 0.3);  // the tracking error below must stay under it
+  for (const double reset : {by_default, 0.0}) {
+    OnboardParams params;
+    params.plan_start = PlanStart::Reference;
+    params.teammates = TeammateMode::Boxes;
+    params.reference_reset_m = reset;
+    OnboardStack stack(0, model::hummingbird(), params, Modules::parse("lh,mh,sh"), 0.005);
+    stack.hold(V(0, 0, 1), 0);
+    ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(8, 0, 1)), 0));
+    const std::vector<AlignedBox<double, 3>> none;
+    ASSERT_EQ(stack.replan(0, at(V(0, 0, 1)), open_space(none)), Status::Ok);
+    // 2 s on, the reference is well ahead of the start.
+    const TimeNs later = 2 * kNsPerSecond;
+    const V ahead = stack.reference().curve.eval(stack.reference().local_time(later), 0);
+    ASSERT_GT((ahead - V(0, 0, 1)).norm(), 1.5);
+    mh::MediumHorizonInput<double, 3> in;
+    // Near the reference (0.3 m off): the plan starts on the reference.
+    stack.mh_input(later, at(ahead + V(0, 0.3, 0)), open_space(none), in);
+    EXPECT_LT((in.position - ahead).norm(), 1e-9);
+    EXPECT_TRUE(stack.last_plan_from_reference());
+    EXPECT_EQ(stack.mh_counters().reference_resets, 0u);
+    // Held back at the start: from the sensed state, unless the reset is off.
+    stack.mh_input(later, at(V(0, 0, 1)), open_space(none), in);
+    if (reset > 0) {
+      EXPECT_LT((in.position - V(0, 0, 1)).norm(), 1e-12);
+      EXPECT_LT(in.velocity.norm(), 1e-12);
+      EXPECT_FALSE(stack.last_plan_from_reference());
+      EXPECT_EQ(stack.mh_counters().reference_resets, 1u);
+      // The plan itself: the new reference starts where the robot is.
+      ASSERT_EQ(stack.replan(later, at(V(0, 0, 1)), open_space(none)), Status::Ok);
+      EXPECT_LT((stack.reference().curve.eval(0.0, 0) - V(0, 0, 1)).norm(), 1e-6);
+      EXPECT_EQ(stack.mh_counters().reference_resets, 2u);
+    } else {
+      EXPECT_LT((in.position - ahead).norm(), 1e-9);
+      EXPECT_TRUE(stack.last_plan_from_reference());
+      EXPECT_EQ(stack.mh_counters().reference_resets, 0u);
+    }
+  }
+}
+
 TEST(OnboardStackMh, MhOffTracksTheDesiredTrajectoryAndNeverPlans) {
   OnboardStack stack(0, model::hummingbird(), OnboardParams{}, Modules::parse("lh,sh"), 0.005);
   ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(4, 0, 1)), 0));

@@ -71,6 +71,11 @@ struct OnboardParams {
   mh::EstimatorParams estimation;       ///< on-board behaviour estimation of moving obstacles (MH only)
   TeammateMode teammates = TeammateMode::Dsht;  ///< how MH avoids teammates
   PlanStart plan_start = PlanStart::Auto;       ///< the initial state of each MH plan
+  /// Plans that start from the reference start from the sensed state instead when the robot is
+  /// farther than this from the reference at the planning instant [m]; 0 = never. The robot lags
+  /// that far only when something held it back (SH against a wall or a moving obstacle); the
+  /// reference then runs on alone, and plans from it can lead past walls the robot is behind.
+  double reference_reset_m = 1.0;
   mh::DshtParams dsht;                  ///< DSHTs (teammates = dsht); every robot must use the same values
   sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
 
@@ -88,6 +93,9 @@ struct OnboardParams {
                                     "or boxes (their sensed boxes)", teammate_mode_names());
     v.field("plan_start", plan_start, "initial state of MH plans: auto (reference with DSHTs, else sensed), "
                                       "sensed or reference", plan_start_names());
+    v.field("reference_reset_m", reference_reset_m, "plans from the reference start from the sensed state when the "
+                                                    "robot is farther than this from it [m]; 0 = never",
+            range::non_negative());
     v.field("dsht", dsht, "DSHT parameters (teammates = dsht)");
     v.field("sh", sh, "SH safety filter (max_accel_mps2, max_speed_mps and control_period_s are "
                       "overwritten by the vehicle's figures and the control period)");
@@ -130,6 +138,7 @@ struct MhCounters {
   std::uint64_t dynamic_rows = 0;        ///< QP rows from moving-obstacle planes (successful plans)
   std::uint64_t unseparable = 0;         ///< piece windows of avoided pairs without a separating plane
   std::uint64_t dsht_rejected = 0;       ///< plans the DSHT agent rejected (counted in failures too)
+  std::uint64_t reference_resets = 0;    ///< plans started from the sensed state because the robot lagged the reference by more than reference_reset_m
 };
 
 /// Everything one control tick computed (recorded in the event log).
@@ -271,12 +280,20 @@ class OnboardStack {
     in = mh::MediumHorizonInput<double, 3>{};
     in.desired = &desired_.curve;
     in.desired_time = desired_.local_time(now);
+    last_plan_from_reference_ = false;
     if (plans_from_reference() && !reference_.empty()) {
       const double t = reference_.local_time(now);
       in.position = reference_.curve.eval(t, 0);
       in.velocity = reference_.curve.eval(t, 1);
       in.acceleration = reference_.curve.eval(t, 2);
-    } else {
+      last_plan_from_reference_ = true;
+    }
+    if (last_plan_from_reference_ && params_.reference_reset_m > 0.0 &&
+        (in.position - state.p).norm() > params_.reference_reset_m) {
+      last_plan_from_reference_ = false;
+      ++mh_counters_.reference_resets;
+    }
+    if (!last_plan_from_reference_) {
       in.position = state.p;
       in.velocity = state.v;
       in.acceleration = tick_.safe_acceleration;
@@ -341,6 +358,9 @@ class OnboardStack {
   /// The last plan's full output (null when MH is off).
   const mh::MediumHorizonOutput<double, 3>* last_plan() const { return mh_out_.get(); }
   const MhCounters& mh_counters() const { return mh_counters_; }
+  /// True when the last mh_input() started the plan from the executing reference (false: from
+  /// the sensed state, by plan_start or by a reference reset).
+  bool last_plan_from_reference() const { return last_plan_from_reference_; }
 
   /// One control tick: reference sample, desired acceleration, SH, attitude/thrust/rotor speeds.
   const ControlTick& control(TimeNs now, const model::QuadState& state, const Perception& perception) {
@@ -444,6 +464,7 @@ class OnboardStack {
   TimeNs replan_period_ns_ = 0;
   TimeNs next_plan_ns_ = 0;
   bool plan_now_ = false;
+  bool last_plan_from_reference_ = false;
   MhCounters mh_counters_;
 };
 

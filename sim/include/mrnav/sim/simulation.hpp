@@ -58,6 +58,7 @@ struct RunSummary {
   std::uint64_t mh_dynamic_obstacles = 0, mh_dynamic_considered = 0, mh_hypotheses_considered = 0, mh_dynamic_rows = 0,
                 mh_unseparable = 0;
   std::uint64_t mh_dsht_rows = 0, mh_dsht_pruned = 0, mh_dsht_not_formed = 0, mh_dsht_rejected = 0;
+  std::uint64_t mh_reference_resets = 0;  ///< MH plans started from the sensed state (robot too far from its reference)
   std::uint64_t mh_messages_sent = 0, mh_messages_dropped = 0, mh_messages_delivered = 0, mh_messages_reordered = 0;
   // MH behaviour estimation vs the simulator's ground truth (counted at every plan, per predicted obstacle)
   std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
