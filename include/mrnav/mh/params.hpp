@@ -115,6 +115,14 @@ struct MediumHorizonParams {
   /// flown when its collision probability (with the hold at its end) is below that of hovering at
   /// the start over the same time: the robot dodges instead of keeping a reference into an obstacle
   bool dynamic_dodge = true;
+  /// With moving obstacles, when the search's result is threatened by them (nothing to fly, or
+  /// a dynamic collision probability above 0), it is repeated with the WAIT action — hover in
+  /// the cell for one axis move's time (grid_step_m over the nominal speed), at the cost of the
+  /// distance flown in that time — and it is kept when it is safer. A robot boxed in by moving
+  /// obstacles can then let one pass or slow down instead of planning through it
+  /// (docs/mh-planner.md, "Waiting"). Off by default: in the 300 s runs it removed the
+  /// forest_400 seed 3 contact but maze_200 seed 1 then had contacts and a deadlocked robot
+  bool dynamic_wait = false;
 
   // ---- discrete search ----
   double grid_step_m = 0.5;                  ///< lattice step of the search (anchored at the robot) [m], > 0
@@ -175,6 +183,7 @@ struct MediumHorizonParams {
     v.field("dynamic_escape_axis_vertical", dynamic_escape_axis_vertical, "the vertical-escape search moves vertically only straight up or down (10 directions instead of 26)");
     v.field("dynamic_hold_s", dynamic_hold_s, "the box resting at a path's end (partial, or the desired trajectory's end) must stay clear of moving obstacles this long [s]", range::non_negative());
     v.field("dynamic_goal_hold_s", dynamic_goal_hold_s, "the same at a goal inside the desired trajectory [s]", range::non_negative());
+    v.field("dynamic_wait", dynamic_wait, "when moving obstacles threaten the search's result, search again with a WAIT action (hover in the cell for one axis move's time, costing the distance flown in it) and keep it when it is safer");
     v.field("dynamic_dodge", dynamic_dodge, "with moving obstacles, fly a partial path without progress when it is safer than hovering");
     v.field("grid_step_m", grid_step_m, "lattice step of the discrete search [m]", range::positive());
     v.field("min_speed_mps", min_speed_mps, "least nominal search speed [m/s]", range::positive());

@@ -137,6 +137,8 @@ struct SearchStats {
   Status search_status = Status::Skipped;  ///< the A*'s own outcome (IterationLimit / NoPath when partial)
   bool escape_searched = false;  ///< moving obstacles threatened the planar search: a 3-D search was run too
   bool escaped = false;          ///< ... and its path (with vertical moves) was kept
+  bool wait_searched = false;    ///< moving obstacles threatened the first search: it was repeated with WAIT moves
+  bool waited = false;           ///< ... and that result was kept (before the escape)
   bool dodged = false;           ///< a partial path without progress was kept because it is safer than hovering
 };
 
@@ -485,6 +487,30 @@ class MediumHorizonPlanner {
     };
     bool dodge = false;
     int use = usable(result_, dodge);
+    // Waiting: when moving obstacles shaped the search and its result is threatened (nothing to
+    // fly, or a path with dynamic probability > 0 including the hold), search again with the
+    // WAIT action (hover in a cell so that an obstacle passes) and keep it when it is safer. Only then:
+    // waits would otherwise spend the budget of searches that moving obstacles do not block
+    // (maze traps). The escape search below waits too when this one ran.
+    if (dynamic_shaped && params_.dynamic_wait && (use == 0 || result_.held_cost.dynamic_probability > T(0))) {
+      rq.wait = true;
+      search_.search(rq, *ev, wait_result_);
+      st.expansions += wait_result_.expansions;
+      st.generated += wait_result_.generated;
+      st.wait_searched = true;
+      hover = T(-1);  // (its window depends on the path)
+      bool dodge_w = false;
+      const int use_w = usable(wait_result_, dodge_w);
+      // Kept only when it is safer (or the first had nothing to fly): waiting is for escaping.
+      const bool safer = use_w > 0 && (use == 0 || wait_result_.held_cost.collision_probability() <
+                                                      result_.held_cost.collision_probability());
+      if (safer && better(wait_result_, use_w, result_, use)) {
+        std::swap(result_, wait_result_);
+        use = use_w;
+        dodge = dodge_w;
+        st.waited = true;
+      }
+    }
     // Vertical escape: the world's static obstacles are extruded, but the moving ones are not.
     // When they threaten the planar path, search again with vertical moves and keep the better.
     // (Only when the moving obstacles shaped the planar search: a search that never met one was
@@ -585,7 +611,7 @@ class MediumHorizonPlanner {
   CompositeEvaluator<T, DIM> composite_;
   bool dsht_active_ = false;
   SpatioTemporalSearch<T, DIM> search_;
-  SearchResult<T, DIM> result_, escape_result_;
+  SearchResult<T, DIM> result_, escape_result_, wait_result_;
   std::vector<std::uint32_t> scratch_a_, scratch_b_;
 };
 

@@ -1,7 +1,8 @@
 // MH discrete search (DREAM's spatio-temporal cost-algebraic A*, DESIGN §6.2 step 2): states are
 // (lattice cell, direction, time) on a lattice anchored at the robot; actions are FORWARD (one
 // step along a direction; a change of direction counts one rotation — ROTATE and FORWARD as one
-// macro action) and REACHGOAL (straight to the goal). The cost is SearchCost (lexicographic);
+// macro action), REACHGOAL (straight to the goal) and, when enabled with a time-dependent
+// evaluator, WAIT (hover in the cell for one move's time: lets a moving obstacle pass). The cost is SearchCost (lexicographic);
 // the probability / violation terms come from an EdgeEvaluator, so later parts add dynamic
 // obstacles and DSHTs by adding evaluators, without touching the search.
 #pragma once
@@ -202,14 +203,14 @@ class StaticObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   std::vector<std::uint32_t> local_;
 };
 
-enum class SearchAction : std::uint8_t { Start, Forward, ReachGoal };
+enum class SearchAction : std::uint8_t { Start, Forward, ReachGoal, Wait };
 
 /// One vertex of the found path: where the robot's centre is, when, and how it got there.
 template <typename T, unsigned DIM>
 struct SearchWaypoint {
   VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();
   T time = T(0);
-  int direction = -1;  ///< index of the lattice direction of the move (-1: start / reach-goal)
+  int direction = -1;  ///< index of the lattice direction of the move (-1: start / reach-goal; a wait keeps its parent's)
   SearchAction action = SearchAction::Start;
 };
 
@@ -234,6 +235,13 @@ struct SearchRequest {
   /// dropped: probabilities never decrease along a path, so none of their descendants could be
   /// accepted either. 1 keeps every node.
   T max_collision_probability = T(1);
+  /// WAIT action (only when the evaluator is time dependent): the robot hovers in its cell for
+  /// wait_s and keeps its direction (no rotation). It costs the distance that flying at `speed`
+  /// would cover in that time, so that waiting is never free (a chain of waits cannot starve
+  /// the search) and is chosen only when it lowers a probability / violation term or is no
+  /// dearer than a detour of the same duration.
+  bool wait = false;
+  T wait_s = T(0);  ///< [s]; <= 0: one axis move's time, step / speed
 };
 
 template <typename T, unsigned DIM>
@@ -282,7 +290,8 @@ class SpatioTemporalSearch {
     setup_lattice(rq);
     time_dependent_ = evaluator.time_dependent();
     time_resolution_ = rq.time_resolution_s > T(0) ? rq.time_resolution_s : T(0.1);
-    const std::size_t max_nodes = static_cast<std::size_t>(rq.max_expansions) * (dirs_.size() + 1) + 2;
+    const bool waits = rq.wait && time_dependent_;
+    const std::size_t max_nodes = static_cast<std::size_t>(rq.max_expansions) * (dirs_.size() + (waits ? 2 : 1)) + 2;
     // Distinct keys: at most the lattice's states (cells reachable x directions) unless time is in the key.
     std::size_t states = dirs_.size() + 1;
     for (unsigned k = 0; k < DIM; ++k)
@@ -291,6 +300,9 @@ class SpatioTemporalSearch {
     nodes_.clear();
     heap_.clear();
     const T inv_speed = T(1) / rq.speed;
+    const T wait_s = rq.wait_s > T(0) ? rq.wait_s : rq.step * inv_speed;
+    const std::int64_t wait_nm = to_nanometres(static_cast<double>(wait_s * rq.speed));
+    const std::int64_t wait_ns = to_nanoseconds(static_cast<double>(wait_s));
 
     Node root;
     root.cell = Cell::Zero();
@@ -375,6 +387,38 @@ class SpatioTemporalSearch {
             ++out.generated;
             heap_.push_back({c, best_goal});
             std::push_heap(heap_.begin(), heap_.end(), HeapGreater{});
+          }
+        }
+      }
+      // WAIT in the cell (same direction, so no rotation; the time advances by wait_s)
+      if (waits) {
+        SearchCost<T> c = g;
+        c.distance_nm += wait_nm;
+        c.duration_ns += wait_ns;
+        const T t1 = time + wait_s;
+        const std::uint64_t key = key_of(cell, dir, t1);
+        const std::int32_t existing = table_find(key);
+        const bool pruned = existing >= 0 && (nodes_[static_cast<std::size_t>(existing)].closed ||
+                                              nodes_[static_cast<std::size_t>(existing)].g <= c);
+        if (!pruned && nodes_.size() < max_nodes) {
+          SearchSegment<T, DIM> s{p, p, time, t1};
+          const std::uint32_t a = evaluator.extend(annotation, s, c);
+          if (!(c.collision_probability() > rq.max_collision_probability) &&
+              !(existing >= 0 && nodes_[static_cast<std::size_t>(existing)].g <= c)) {
+            Node child;
+            child.cell = cell;
+            child.dir = static_cast<std::int16_t>(dir);
+            child.action = SearchAction::Wait;
+            child.time = t1;
+            child.g = c;
+            child.annotation = a;
+            child.parent = id;
+            child.key = key;
+            const std::int32_t cid = static_cast<std::int32_t>(nodes_.size());
+            nodes_.push_back(child);
+            table_insert(key, cid);
+            ++out.generated;
+            push(cid, rq);
           }
         }
       }
@@ -621,7 +665,8 @@ struct PathSegment {
 /// Merges consecutive FORWARD moves of the same direction into one segment as long as the merged
 /// swept box touches no obstacle that its moves did not already touch (so every segment's box
 /// keeps a separating hyperplane from every obstacle its moves avoided), and turns the
-/// REACHGOAL move into the last segment (dropped when it has zero length and is not alone).
+/// REACHGOAL move into the last segment (dropped when it has zero length and is not alone);
+/// consecutive WAIT moves become one zero-length (hover) segment with their total duration.
 /// `scratch` vectors avoid allocations. Segments' hit lists are filled.
 template <typename T, unsigned DIM>
 void merge_segments(const std::vector<SearchWaypoint<T, DIM>>& w, const StaticObstacleEvaluator<T, DIM>& ev,
@@ -635,6 +680,7 @@ void merge_segments(const std::vector<SearchWaypoint<T, DIM>>& w, const StaticOb
   auto subset = [](const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
     return std::includes(b.begin(), b.end(), a.begin(), a.end());
   };
+  constexpr int kWaitRun = -3;  // the last segment is a hover (WAIT moves)
   int cur_dir = -2;
   for (std::size_t i = 1; i < w.size(); ++i) {
     const auto& prev = w[i - 1];
@@ -656,12 +702,16 @@ void merge_segments(const std::vector<SearchWaypoint<T, DIM>>& w, const StaticOb
       }
     }
     if (wp.action == SearchAction::ReachGoal && used > 0 && (wp.position - prev.position).squaredNorm() == T(0)) continue;
+    if (wp.action == SearchAction::Wait && used > 0 && cur_dir == kWaitRun) {  // consecutive waits: one hover piece
+      out[used - 1].duration += dt;
+      continue;
+    }
     PathSegment<T, DIM>& s = next_segment();
     s.from = prev.position;
     s.to = wp.position;
     s.duration = dt;
     ev.hits(s.from, s.to, s.hits);
-    cur_dir = wp.action == SearchAction::Forward ? wp.direction : -2;
+    cur_dir = wp.action == SearchAction::Forward ? wp.direction : wp.action == SearchAction::Wait ? kWaitRun : -2;
   }
   out.resize(used);
 }
