@@ -4,6 +4,10 @@
 // tasks, collisions, deadlocks), so memory and safety can be followed over hours.
 //   mrnav long-run [SCENARIO=scenarios/long_run.yaml] --out DIR [--duration S] [--seed N]
 //                  [--modules M] [--robots N] [--chunk S] [--no-log] [--quiet]
+#include <malloc.h>
+#include <sys/resource.h>
+#include <sys/time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -55,6 +59,22 @@ double current_rss_mb() {
   return 0.0;
 }
 
+/// Heap bytes the program holds now [MB] (glibc's in-use arena bytes plus mmapped blocks): unlike
+/// the RSS, it does not count memory the allocator keeps after a free, so a growth in it is the
+/// program's own.
+double heap_in_use_mb() {
+  const struct mallinfo2 mi = mallinfo2();
+  return static_cast<double>(mi.uordblks + mi.hblkhd) / (1024.0 * 1024.0);
+}
+
+/// CPU time this process has used (user + system) [s].
+double cpu_time_s() {
+  struct rusage ru {};
+  if (getrusage(RUSAGE_SELF, &ru) != 0) return 0.0;
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return sec(ru.ru_utime) + sec(ru.ru_stime);
+}
+
 /// scenarios/long_run.yaml in ./ or next to the program (build/bin/../../scenarios).
 std::string default_long_run_scenario() {
   const fs::path exe_dir = fs::path(self_exe()).parent_path();
@@ -88,12 +108,13 @@ int long_run_command(const LongRunArgs& a) {
   std::ofstream csv(csv_path, std::ios::trunc);
   if (!csv) throw std::runtime_error("cannot write " + csv_path.string());
   csv << "sim_time_s,wall_time_s,real_time_factor,chunk_real_time_factor,peak_rss_mb,rss_mb,tasks,tasks_completed,"
-         "tasks_collided,tasks_unfinished,collisions,robots_deadlocked\n";
+         "tasks_collided,tasks_unfinished,collisions,robots_deadlocked,heap_mb,cpu_time_s,cpu_real_time_factor\n";
   csv.flush();
 
   const double total_s = ns_to_seconds(sim.end_time());
   sim::ProgressReporter progress(sc.name + " [" + sc.modules + "]", !a.quiet, 2.0, 5.0);
   const auto start = Clock::now();
+  const double cpu_start = cpu_time_s();
   auto chunk_start = start;
   TimeNs chunk_begin_ns = sim.now();
   const TimeNs chunk_ns = std::max<TimeNs>(1, seconds_to_ns(a.chunk_s));
@@ -118,22 +139,26 @@ int long_run_command(const LongRunArgs& a) {
     const double rtf = wall > 0 ? sim_s / wall : 0.0;
     const double chunk_rtf = chunk_wall > 0 ? chunk_sim / chunk_wall : 0.0;
     const int collisions = summary.collisions_static + summary.collisions_dynamic + summary.collisions_teammate;
-    const double peak = sim::peak_rss_mb(), rss = current_rss_mb();
+    const double peak = sim::peak_rss_mb(), rss = current_rss_mb(), heap = heap_in_use_mb();
+    const double cpu = cpu_time_s() - cpu_start;
+    const double cpu_rtf = cpu > 0 ? sim_s / cpu : 0.0;  // what one unloaded core would reach
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%.3f,%.3f,%.3f,%.1f,%.1f,%d,%d,%d,%d,%d,%d\n", format_double(sim_s).c_str(),
-                  wall, rtf, chunk_rtf, peak, rss, summary.tasks.tasks, summary.tasks.tasks_completed,
-                  summary.tasks.tasks_collided, summary.tasks.tasks_unfinished, collisions,
-                  summary.tasks.robots_deadlocked);
+    std::snprintf(line, sizeof line, "%s,%.3f,%.3f,%.3f,%.1f,%.1f,%d,%d,%d,%d,%d,%d,%.1f,%.3f,%.3f\n",
+                  format_double(sim_s).c_str(), wall, rtf, chunk_rtf, peak, rss, summary.tasks.tasks,
+                  summary.tasks.tasks_completed, summary.tasks.tasks_collided, summary.tasks.tasks_unfinished,
+                  collisions, summary.tasks.robots_deadlocked, heap, cpu, cpu_rtf);
     csv << line;
     csv.flush();
     if (!a.quiet) {
       progress.finish();
       const double eta = rtf > 0 ? (total_s - sim_s) / rtf : 0.0;
       std::snprintf(line, sizeof line,
-                    "long-run: sim %s / %s (%.1f%%) · wall %s · %.1fx real time (chunk %.1fx) · peak RSS %.1f MB "
-                    "(now %.1f) · tasks %d · collisions %d · deadlocked %d · ETA %s\n",
+                    "long-run: sim %s / %s (%.1f%%) · wall %s · %.1fx real time (chunk %.1fx, per CPU second "
+                    "%.1fx) · peak RSS %.1f MB (now %.1f, heap %.1f) · tasks %d · collisions %d · deadlocked %d · "
+                    "ETA %s\n",
                     format_duration(sim_s).c_str(), format_duration(total_s).c_str(), 100.0 * sim_s / total_s,
-                    format_duration(wall).c_str(), rtf, chunk_rtf, peak, rss, summary.tasks.tasks, collisions,
+                    format_duration(wall).c_str(), rtf, chunk_rtf, cpu_rtf, peak, rss, heap, summary.tasks.tasks,
+                    collisions,
                     summary.tasks.robots_deadlocked, format_duration(eta).c_str());
       std::cerr << line;
     }

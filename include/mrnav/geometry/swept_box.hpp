@@ -18,9 +18,10 @@ namespace mrnav {
 // reference point (the curve's position) is at the origin, e.g. AlignedBox::from_center_size(0,
 // size). An empty-size shape (a point at the origin) gives the bound of the positions alone.
 
-/// Swept box of `shape` moving along the segment from `from` to `to`.
+/// Swept box of `shape` moving along the segment from `from` to `to`. Inline (despite the
+/// explicit instantiations below): the search calls it in its innermost loops.
 template <typename T, unsigned DIM>
-AlignedBox<T, DIM> swept_box(const AlignedBox<T, DIM>& shape, const detail::NonDeducedT<VectorDIM<T, DIM>>& from,
+inline AlignedBox<T, DIM> swept_box(const AlignedBox<T, DIM>& shape, const detail::NonDeducedT<VectorDIM<T, DIM>>& from,
                              const detail::NonDeducedT<VectorDIM<T, DIM>>& to) {
   return AlignedBox<T, DIM>(from.cwiseMin(to) + shape.min, from.cwiseMax(to) + shape.max);
 }

@@ -129,6 +129,16 @@ struct MovementModel {
 };
 
 /// An interaction model: which kind and its parameters.
+/// d^k for the repulsive push: the usual exponents 0, 1 and 2 without std::pow (which the
+/// search calls once per rollout step of every interactive hypothesis); others through it.
+template <typename T>
+T repulsive_power(T d, T k) {
+  if (k == T(2)) return d * d;
+  if (k == T(1)) return d;
+  if (k == T(0)) return T(1);
+  return std::pow(d, k);
+}
+
 template <typename T, unsigned DIM>
 struct InteractionModel {
   using Vector = VectorDIM<T, DIM>;
@@ -164,7 +174,7 @@ struct InteractionModel {
         const Vector away = p - robot_p;
         const T d = away.norm();
         if (!(d > T(0)) || d > cutoff_m) return desired_v;  // coincident: no defined direction
-        T push = strength / std::pow(d, exponent);
+        T push = strength / repulsive_power(d, exponent);
         if (push > max_speed) push = max_speed;
         return desired_v + (push / d) * away;
       }

@@ -322,9 +322,14 @@ class DshtEvaluator final : public EdgeEvaluator<T, DIM> {
     const TimeNs a = start_ns_ + seconds_to_ns(static_cast<double>(s.t0));
     const TimeNs b = std::max(a, start_ns_ + seconds_to_ns(static_cast<double>(s.t1)));
     const T span = s.t1 - s.t0;
+    // The box swept over the whole segment contains the box swept over any part of it, so a
+    // plane it stays clear of (by more than rounding) is not crossed in any window: the exact
+    // per-window test below runs only for planes the whole segment's box reaches (most do not).
+    const Box whole = swept_box<T, DIM>(shape_, s.from, s.to);
     for (const auto* d : held_) {
       const std::size_t k_end = d->window_index(b);
       for (std::size_t k = d->window_index(a); k <= k_end; ++k) {
+        if (d->planes[k].max_signed_distance(whole) < -kClearOfRounding) continue;
         // Part of the segment inside the window (linear in time between its end points).
         const TimeNs lo = std::max(a, d->window_begin(k));
         const TimeNs hi = std::min(b, d->window_end(k));
@@ -340,6 +345,9 @@ class DshtEvaluator final : public EdgeEvaluator<T, DIM> {
   std::size_t num_relevant() const { return held_.size(); }
 
  private:
+  // Far above the rounding of a signed distance in a workspace of tens of metres (~1e-14 m),
+  // far below any clearance that matters.
+  static constexpr T kClearOfRounding = T(1e-9);
   std::vector<const Dsht<T, DIM>*> held_;
   TimeNs start_ns_ = 0;
   Box shape_;

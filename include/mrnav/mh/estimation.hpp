@@ -282,7 +282,7 @@ class BehaviorEstimator {
     const Vector away = s.p - s.rp;
     const T d = away.norm();
     if (!(d > T(0)) || d > static_cast<T>(params_.repulsive_cutoff_m)) return Vector::Zero();
-    return away / (d * std::pow(d, static_cast<T>(params_.repulsive_exponent)));
+    return away / (d * repulsive_power(d, static_cast<T>(params_.repulsive_exponent)));
   }
 
   InteractionModel<T, DIM> repulsive(T f) const {
