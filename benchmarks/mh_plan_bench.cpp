@@ -8,12 +8,16 @@
 // own columns include that noise. Data: benchmarks/data/mh_{qp,plan}_{forest,maze}.txt (MRNAV_MH_DATA_DIR
 // overrides the directory); regenerate with
 //   MRNAV_MH_RECORD_DIR=benchmarks/data build/bin/mrnav_test_mh --gtest_filter='*ClosedLoop*'
+// and benchmarks/data/mh_plan_forest_400.txt (BM_PlanRecordedForest400: the full stack's plans in
+// forest_400, moving obstacles and DSHTs included) as benchmarks/data/README.md says.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -77,17 +81,20 @@ const std::vector<mh::RecordedQp>& qps(const std::string& set) {
 }
 
 const std::vector<mh::RecordedPlanInput>& plans(const std::string& set) {
-  static std::vector<mh::RecordedPlanInput> forest, maze;
+  static std::vector<mh::RecordedPlanInput> forest, maze, forest_400;
   static bool loaded = false;
   if (!loaded) {
     loaded = true;
-    try {
-      forest = mh::read_plan_inputs(data_dir() + "/mh_plan_forest.txt");
-      maze = mh::read_plan_inputs(data_dir() + "/mh_plan_maze.txt");
-    } catch (const std::exception&) {
+    for (auto [v, f] : {std::pair{&forest, "/mh_plan_forest.txt"}, std::pair{&maze, "/mh_plan_maze.txt"},
+                        std::pair{&forest_400, "/mh_plan_forest_400.txt"}}) {
+      try {
+        *v = mh::read_plan_inputs(data_dir() + f);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+      }
     }
   }
-  return set == "forest" ? forest : maze;
+  return set == "forest" ? forest : set == "maze" ? maze : forest_400;
 }
 
 // The QPs the default planner builds for the recorded plan inputs (every attempt).
@@ -620,6 +627,156 @@ void BM_PlanDsht(benchmark::State& state) {
   state.SetLabel(dsht ? "dsht" : "teammate_boxes");
 }
 
+// Recorded forest_400 plans (issue 7): every input as the full stack planned it in the simulator
+// (`mrnav run scenarios/forest_400.yaml --modules lh,mh,sh --seed 1 --mh-record FILE
+// --mh-record-every K`, see benchmarks/data/README.md) — static boxes, moving obstacles with their
+// behaviour hypotheses, DSHT rows and held DSHTs — replayed through a planner with the recorded
+// parameters (so each replay is the simulator's plan). One pass plans every instance; the
+// counters are per plan: median / p99 / max over instances of each instance's median CPU time
+// over the passes, the pooled mean, and the split over the stages (goal, search, optimisation:
+// medians, p99s and each stage's share of the total time), and what the search and the optimiser
+// did. The slowest instances are listed on stderr once (where the tail comes from). Arg 1 replays
+// without the vertical-escape search (other plans, for attribution only).
+void BM_PlanRecordedForest400(benchmark::State& state) {
+  const auto& inputs = plans("forest_400");
+  if (inputs.empty()) {
+    state.SkipWithError("no recorded plan inputs (benchmarks/data/mh_plan_forest_400.txt)");
+    return;
+  }
+  // One planner per distinct recorded parameter set (the run has one).
+  std::vector<std::string> keys;
+  std::vector<std::unique_ptr<mh::MediumHorizonPlanner<double, 3>>> planners;
+  std::vector<std::size_t> planner_of;
+  for (const auto& r : inputs) {
+    mh::MediumHorizonParams prm = r.params ? *r.params : mh::MediumHorizonParams{};
+    if (state.range(0) == 1) prm.dynamic_vertical_escape = false;  // (attribution: what the escape search costs)
+    const std::string key = mh::params_to_text(prm);
+    std::size_t k = 0;
+    while (k < keys.size() && keys[k] != key) ++k;
+    if (k == keys.size()) {
+      keys.push_back(key);
+      planners.push_back(std::make_unique<mh::MediumHorizonPlanner<double, 3>>(prm));
+    }
+    planner_of.push_back(k);
+  }
+  StageTimer timer;
+  for (auto& p : planners) p->set_observer(&timer);
+  mh::MediumHorizonOutput<double, 3> out;
+  std::vector<mh::MediumHorizonInput<double, 3>> ins;
+  for (const auto& r : inputs) ins.push_back(r.input());
+  const std::size_t n_in = ins.size();
+  for (std::size_t i = 0; i < n_in; ++i) planners[planner_of[i]]->plan(ins[i], out);  // warm-up
+  std::vector<std::vector<double>> per(n_in), stage_per[3];
+  for (auto& s3 : stage_per) s3.assign(n_in, {});
+  for (auto& v : timer.us) {
+    v.clear();
+    v.reserve(1u << 16);
+  }
+  std::vector<double> pooled;
+  pooled.reserve(1u << 20);
+  for (auto& v : per) v.reserve(4096);
+  int failures = 0, soft = 0, waits = 0, escapes = 0;
+  double expansions = 0, rows = 0, dyn_rows = 0, dsht_rows = 0, hyps = 0, inter = 0, solves = 0, dyn_obs = 0,
+         dsht_relevant = 0, stage_sum[3] = {0, 0, 0}, total_sum = 0;
+  std::vector<Status> status(n_in);
+  std::vector<int> inst_exp(n_in), inst_solves(n_in), inst_hyps(n_in), inst_rows(n_in);
+  std::vector<bool> inst_wait(n_in), inst_escape(n_in);
+  const std::size_t allocations_before = g_allocations;
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < n_in; ++i) {
+      const std::size_t before[3] = {timer.us[0].size(), timer.us[1].size(), timer.us[2].size()};
+      const double t0 = cpu_us();
+      planners[planner_of[i]]->plan(ins[i], out);
+      const double t = cpu_us() - t0;
+      per[i].push_back(t);
+      pooled.push_back(t);
+      total_sum += t;
+      for (int k = 0; k < 3; ++k) {
+        double st = 0;
+        for (std::size_t j = before[k]; j < timer.us[k].size(); ++j) st += timer.us[k][j];
+        stage_per[k][i].push_back(st);
+        stage_sum[k] += st;
+      }
+      failures += out.status != Status::Ok;
+      soft += out.optimization.soft_used;
+      waits += out.search.wait_searched;
+      escapes += out.search.escape_searched;
+      expansions += static_cast<double>(out.search.expansions);
+      rows += out.optimization.inequalities;
+      dyn_rows += out.optimization.dynamic_rows;
+      dsht_rows += out.optimization.dsht_rows;
+      hyps += out.dynamic.hypotheses_considered;
+      inter += out.dynamic.interactive_hypotheses;
+      dyn_obs += out.dynamic.obstacles_considered;
+      dsht_relevant += out.dsht.relevant;
+      solves += out.optimization.solves;
+      status[i] = out.status;
+      inst_exp[i] = static_cast<int>(out.search.expansions);
+      inst_solves[i] = out.optimization.solves;
+      inst_hyps[i] = out.dynamic.hypotheses_considered;
+      inst_rows[i] = out.optimization.inequalities;
+      inst_wait[i] = out.search.wait_searched;
+      inst_escape[i] = out.search.escape_searched;
+    }
+  }
+  const double n = static_cast<double>(pooled.size());
+  std::vector<double> med(n_in), med_stage[3];
+  for (std::size_t i = 0; i < n_in; ++i) med[i] = quantile(per[i], 0.5);
+  for (int k = 0; k < 3; ++k) {
+    med_stage[k].resize(n_in);
+    for (std::size_t i = 0; i < n_in; ++i) med_stage[k][i] = quantile(stage_per[k][i], 0.5);
+  }
+  state.counters["allocs_per_plan"] = static_cast<double>(g_allocations - allocations_before) / n;
+  // CPU time per plan (Google Benchmark's own time columns are per pass over all instances).
+  state.counters["cpu_per_plan"] = benchmark::Counter(n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["median_ms"] = quantile(med, 0.5) * 1e-3;
+  state.counters["p99_ms"] = quantile(med, 0.99) * 1e-3;
+  state.counters["max_ms"] = quantile(med, 1.0) * 1e-3;
+  state.counters["mean_ms"] = total_sum / n * 1e-3;
+  state.counters["pooled_p99_ms"] = quantile(pooled, 0.99) * 1e-3;
+  const char* names[3] = {"goal", "search", "opt"};
+  for (int k = 0; k < 3; ++k) {
+    state.counters[std::string(names[k]) + "_median_ms"] = quantile(med_stage[k], 0.5) * 1e-3;
+    state.counters[std::string(names[k]) + "_p99_ms"] = quantile(med_stage[k], 0.99) * 1e-3;
+    state.counters[std::string(names[k]) + "_share"] = total_sum > 0 ? stage_sum[k] / total_sum : 0;
+  }
+  state.counters["failure_rate"] = failures / n;
+  state.counters["soft_rate"] = soft / n;
+  state.counters["wait_search_rate"] = waits / n;
+  state.counters["escape_search_rate"] = escapes / n;
+  state.counters["mean_expansions"] = expansions / n;
+  state.counters["mean_qp_solves"] = solves / n;
+  state.counters["mean_rows"] = rows / n;
+  state.counters["mean_dyn_rows"] = dyn_rows / n;
+  state.counters["mean_dsht_rows"] = dsht_rows / n;
+  state.counters["mean_dyn_obstacles"] = dyn_obs / n;
+  state.counters["mean_dyn_hypotheses"] = hyps / n;
+  state.counters["mean_interactive_hyps"] = inter / n;
+  state.counters["mean_dsht_relevant"] = dsht_relevant / n;
+  state.counters["plans"] = static_cast<double>(n_in);
+  state.SetLabel(std::string(keys.size() == 1 ? "recorded params" : std::to_string(keys.size()) + " param sets") +
+                 (state.range(0) == 1 ? ", no vertical escape (not the simulator's plans)" : ""));
+  // Where the tail comes from: the slowest instances, once per process and variant.
+  static bool listed[2] = {false, false};
+  if (!listed[state.range(0) != 0]) {
+    listed[state.range(0) != 0] = true;
+    std::vector<std::size_t> order(n_in);
+    for (std::size_t i = 0; i < n_in; ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return med[a] > med[b]; });
+    std::fprintf(stderr, "slowest recorded forest_400 plans (CPU ms: total goal/search/opt; expansions, qp solves, hypotheses, rows, wait/escape search, status):\n");
+    for (std::size_t j = 0; j < std::min<std::size_t>(8, n_in); ++j) {
+      const std::size_t i = order[j];
+      std::fprintf(stderr, "  %-28s %7.2f  %5.2f/%6.2f/%6.2f  exp %6d  solves %d  hyps %3d  rows %4d  %s%s  %s\n",
+                   inputs[i].name.c_str(), med[i] * 1e-3, med_stage[0][i] * 1e-3, med_stage[1][i] * 1e-3,
+                   med_stage[2][i] * 1e-3, inst_exp[i], inst_solves[i], inst_hyps[i], inst_rows[i],
+                   inst_wait[i] ? "W" : "-", inst_escape[i] ? "E" : "-", to_string(status[i]));
+    }
+  }
+}
+
+// range(0): 0 = the recorded parameters (the simulator's plans); 1 = the same without the
+// vertical-escape search (dynamic_vertical_escape = false), to show what that search costs.
+BENCHMARK(BM_PlanRecordedForest400)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_OptimizeScaling)->ArgsProduct({{2, 3, 4, 5}, {0, 1}})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PlanDsht)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_PlanDynamicForest)->ArgsProduct({{100, 400}, {0, 1}})->Unit(benchmark::kMillisecond);

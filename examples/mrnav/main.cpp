@@ -50,6 +50,9 @@ struct RunArgs {
   std::string out;
   bool quiet = false;
   bool no_log = false;
+  std::string mh_record;
+  int mh_record_every = 10;
+  int mh_record_first = 0;
 };
 
 int run_command(const RunArgs& args) {
@@ -63,6 +66,9 @@ int run_command(const RunArgs& args) {
   mrnav::sim::RunOptions options;
   options.out_dir = args.out;
   options.write_log = !args.no_log;
+  options.mh_record_path = args.mh_record;
+  options.mh_record_every = args.mh_record_every;
+  options.mh_record_first = args.mh_record_first;
   if (!args.out.empty()) {
     std::filesystem::create_directories(args.out);
     write_file_atomic((std::filesystem::path(args.out) / "scenario.yaml").string(), mrnav::sim::to_yaml(sc, true) + "\n");
@@ -114,6 +120,14 @@ void add_run_commands(CLI::App& app, Commands& commands) {
   run_cmd->add_option("--out", run->out, "directory for summary.json, events.log and scenario.yaml");
   run_cmd->add_flag("--quiet", run->quiet, "print nothing but errors");
   run_cmd->add_flag("--no-log", run->no_log, "do not write events.log (its hash is still computed)");
+  run_cmd->add_option("--mh-record", run->mh_record,
+                      "write MH plan inputs (moving obstacles, DSHTs and planner parameters included) to this file, "
+                      "for benchmarks/mh_plan_bench (format: include/mrnav/mh/recording.hpp)");
+  run_cmd->add_option("--mh-record-every", run->mh_record_every, "record every n-th MH plan of each robot (default 10)")
+      ->check(CLI::PositiveNumber);
+  run_cmd->add_option("--mh-record-first", run->mh_record_first,
+                      "the first MH plan of each robot to record, counting from 0 (default 0)")
+      ->check(CLI::NonNegativeNumber);
   commands.push_back({run_cmd, [run] { return run_command(*run); }});
 
   CLI::App* ref_cmd =

@@ -127,7 +127,9 @@ struct Simulation::Impl {
   std::vector<AlignedBox<double, 3>> mh_boxes;
   std::vector<mh::Teammate<double, 3>> mh_teammates;
   mh::MediumHorizonInput<double, 3> mh_record_in;
+  mh::MediumHorizonParams mh_record_params;  ///< the robots' planner parameters, as recorded with each input
   std::uint64_t mh_recorded = 0;
+  std::uint64_t mh_record_extra_resets = 0, mh_record_extra_rows = 0;  ///< counted by the recording's mh_input calls
   TimeNs observe_period_ns = 0;  ///< MH's obstacle observations (behaviour estimation)
   std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
   double est_center_error_sum = 0;
@@ -281,6 +283,9 @@ void Simulation::Impl::start() {
   mh_teammates.reserve(static_cast<std::size_t>(n));
   if (modules.mh && !options.mh_record_path.empty()) {
     std::ofstream(options.mh_record_path, std::ios::trunc);  // a fresh file; records are appended
+    // As OnboardStack builds its planner's.
+    mh_record_params = sc.robot.mh;
+    if (sc.robot.teammates == robot::TeammateMode::Dsht) mh_record_params.teammates_as_obstacles = false;
   }
   lh_channel.reserve(static_cast<std::size_t>(4 * n + 16));
 
@@ -426,11 +431,20 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
   mp.static_boxes = mh::View<AlignedBox<double, 3>>(mh_boxes);
   mp.teammates = mh::View<mh::Teammate<double, 3>>(mh_teammates);
   mp.workspace = world.workspace;
-  if (!options.mh_record_path.empty() && options.mh_record_every > 0 &&
-      stack.mh_counters().plans % static_cast<std::uint64_t>(options.mh_record_every) == 0) {
+  const std::uint64_t plan_number = stack.mh_counters().plans;
+  const std::uint64_t record_first = static_cast<std::uint64_t>(std::max(0, options.mh_record_first));
+  if (!options.mh_record_path.empty() && options.mh_record_every > 0 && plan_number >= record_first &&
+      (plan_number - record_first) % static_cast<std::uint64_t>(options.mh_record_every) == 0) {
+    // mh_input() is the one replan() calls next (same result); the counters it bumps are taken
+    // back out of the summary, so that recording does not change it.
+    const std::uint64_t resets = stack.mh_counters().reference_resets;
+    const std::uint64_t rows = stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0;
     stack.mh_input(now, s, mp, mh_record_in);
+    mh_record_extra_resets += stack.mh_counters().reference_resets - resets;
+    mh_record_extra_rows += (stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0) - rows;
     mh::write_plan_input(options.mh_record_path, mh_record_in,
-                         sc.name + "_r" + std::to_string(i) + "_t" + std::to_string(now / 1000000));
+                         sc.name + "_r" + std::to_string(i) + "_t" + std::to_string(now / 1000000), true,
+                         &mh_record_params);
     ++mh_recorded;
   }
   const auto t0 = Clock::now();
@@ -636,6 +650,8 @@ RunSummary Simulation::summary() const {
     s.mh_messages_reordered = ms.reordered;
   }
   s.mh_recorded = m.mh_recorded;
+  s.mh_reference_resets -= m.mh_record_extra_resets;
+  s.mh_dsht_rows -= m.mh_record_extra_rows;
   s.est_predictions = m.est_predictions;
   s.est_top_correct = m.est_top_correct;
   s.est_rotation_fits = m.est_rotation_fits;

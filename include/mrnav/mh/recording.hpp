@@ -12,15 +12,30 @@
 //   A_in <k>   then k triplets;               b_in then m_in values
 //   lb <0|n> values;  ub <0|n> values        (inf / -inf allowed)
 //   end
-// Plan record:
-//   mrnav_plan 1 <name>
+// Plan record (version 2; version 1 records, which end after "teammates", are still read):
+//   mrnav_plan 2 <name>
 //   desired <pieces>, each "<duration> <control points> x y z ..."; desired_time <t>
 //   position / velocity / acceleration / half_extents x y z; workspace min max
 //   static_boxes <k> (min max each); probabilities <0|k> values; teammates <k> (p v h each)
+//   dynamic_obstacles <k>, each "<id> p v h <m>" then m hypothesis lines
+//       "<probability> <movement kind> <its parameters> [<field> <value(s)>]...
+//        <interaction kind> <its parameters> [<field> <value(s)>]..."
+//     movement kinds and their parameters: zero; constant_velocity velocity; goal_attractive goal
+//     speed slowdown_radius; rotation center speed <clockwise 0|1>. Interaction kinds: none;
+//     repulsive strength exponent cutoff max_speed. Then any other field of the model that is not
+//     bit for bit at its default, by name (velocity, goal, center, speed, slowdown_radius,
+//     clockwise; strength, exponent, cutoff, max_speed): the whole model reads back exactly.
+//   timed_planes <k>, each "n d t0 t1 <dynamic_obstacle|dsht> <group>"
+//   plan_start_ns <ns>
+//   dshts <k>, each "<own_plan> <other_plan> <first_ns> <window_ns> <planes> <runs>" then `runs`
+//       lines "<count> n d" (runs of bit-identical planes; the counts sum to `planes`)
+//   params <0|k>: the planner's MediumHorizonParams as k lines "<key> <value>" (0: not recorded)
 //   end
+// Parse errors name the source (file or "<stream>"), the line, the record and what was expected.
 #pragma once
 
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -40,12 +55,13 @@ void write_qp_instance(std::ostream& out, const qp::Problem& p, std::string_view
 /// Appends (or, with append = false, writes a new file). @throws std::runtime_error if the file cannot be written.
 void write_qp_instance(const std::string& path, const qp::Problem& p, std::string_view name = "qp", bool append = true);
 /// Every QP record of the stream / file. @throws std::runtime_error on malformed input or a missing file.
-std::vector<RecordedQp> read_qp_instances(std::istream& in);
+std::vector<RecordedQp> read_qp_instances(std::istream& in, std::string_view source = "<stream>");
 std::vector<RecordedQp> read_qp_instances(const std::string& path);
 
 /// A plan input with its own storage; input() views it.
 struct RecordedPlanInput {
   std::string name;
+  int version = 2;  ///< format version it was read from (1: no moving obstacles, DSHTs or params)
   PiecewiseCurve<double, 3> desired;
   double desired_time = 0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero(),
@@ -54,16 +70,35 @@ struct RecordedPlanInput {
   std::vector<AlignedBox<double, 3>> static_boxes;
   std::vector<double> static_probabilities;
   std::vector<Teammate<double, 3>> teammates;
+  std::vector<PredictedObstacle<double, 3>> dynamic_obstacles;
+  std::vector<TimedPlane<double, 3>> timed_planes;
+  std::vector<Dsht<double, 3>> dshts;
+  TimeNs plan_start_ns = 0;
+  /// The parameters of the planner that planned it (when recorded): construct the replaying
+  /// MediumHorizonPlanner with them to reproduce the plan.
+  std::optional<MediumHorizonParams> params;
 
-  /// The planner input viewing this record (valid while the record lives and is not modified).
+  /// The planner input viewing this record (valid while the record lives and is not modified;
+  /// the DSHT pointers live in the record and are rebuilt by every call).
   MediumHorizonInput<double, 3> input() const;
+
+ private:
+  mutable std::vector<const Dsht<double, 3>*> dsht_views_;
 };
 
-/// Appends one plan record (the input's views are copied; `previous` is not recorded).
-void write_plan_input(std::ostream& out, const MediumHorizonInput<double, 3>& in, std::string_view name = "plan");
+/// Appends one plan record (the input's views are copied; `previous` is not recorded), with the
+/// planner's parameters when `params` is given.
+void write_plan_input(std::ostream& out, const MediumHorizonInput<double, 3>& in, std::string_view name = "plan",
+                      const MediumHorizonParams* params = nullptr);
 void write_plan_input(const std::string& path, const MediumHorizonInput<double, 3>& in, std::string_view name = "plan",
-                      bool append = true);
-std::vector<RecordedPlanInput> read_plan_inputs(std::istream& in);
+                      bool append = true, const MediumHorizonParams* params = nullptr);
+/// Writes `r` (with its params) as read: write -> read -> write gives the same text.
+void write_plan_input(std::ostream& out, const RecordedPlanInput& r);
+std::vector<RecordedPlanInput> read_plan_inputs(std::istream& in, std::string_view source = "<stream>");
 std::vector<RecordedPlanInput> read_plan_inputs(const std::string& path);
+
+/// The parameters as "key value" lines (the record's params section) and back. Unknown keys,
+/// bad values and a failing validate() throw std::runtime_error naming the key.
+std::string params_to_text(const MediumHorizonParams& p);
 
 }  // namespace mrnav::mh

@@ -22,7 +22,8 @@ struct RunOptions {
   std::string out_dir;   ///< directory for events.log (created if missing); empty: no files
   bool write_log = true; ///< write events.log into out_dir (the hash is computed either way)
   std::string mh_record_path;  ///< when set (and MH is on): write MH plan inputs to this file (mh/recording.hpp)
-  int mh_record_every = 10;    ///< record every n-th plan of each robot, >= 1
+  int mh_record_every = 10;    ///< record every n-th plan of each robot, >= 1 ...
+  int mh_record_first = 0;     ///< ... from its plan number mh_record_first on (0: its first plan), >= 0
 };
 
 /// Percentiles of one module's wall time per call.
