@@ -487,6 +487,21 @@ class MediumHorizonPlanner {
     };
     bool dodge = false;
     int use = usable(result_, dodge);
+    // A second search with request r into alt; alt replaces the result when keep(alt, its use)
+    // holds and it is better. Returns whether it did.
+    auto retry = [&](const SearchRequest<T, DIM>& r, SearchResult<T, DIM>& alt, auto&& keep) -> bool {
+      search_.search(r, *ev, alt);
+      st.expansions += alt.expansions;
+      st.generated += alt.generated;
+      hover = T(-1);  // (its window depends on the path)
+      bool dodge_alt = false;
+      const int use_alt = usable(alt, dodge_alt);
+      if (!keep(alt, use_alt) || !better(alt, use_alt, result_, use)) return false;
+      std::swap(result_, alt);
+      use = use_alt;
+      dodge = dodge_alt;
+      return true;
+    };
     // Waiting: when moving obstacles shaped the search and its result is threatened (nothing to
     // fly, or a path with dynamic probability > 0 including the hold), search again with the
     // WAIT action (hover in a cell so that an obstacle passes) and keep it when it is safer. Only then:
@@ -494,22 +509,11 @@ class MediumHorizonPlanner {
     // (maze traps). The escape search below waits too when this one ran.
     if (dynamic_shaped && params_.dynamic_wait && (use == 0 || result_.held_cost.dynamic_probability > T(0))) {
       rq.wait = true;
-      search_.search(rq, *ev, wait_result_);
-      st.expansions += wait_result_.expansions;
-      st.generated += wait_result_.generated;
       st.wait_searched = true;
-      hover = T(-1);  // (its window depends on the path)
-      bool dodge_w = false;
-      const int use_w = usable(wait_result_, dodge_w);
       // Kept only when it is safer (or the first had nothing to fly): waiting is for escaping.
-      const bool safer = use_w > 0 && (use == 0 || wait_result_.held_cost.collision_probability() <
-                                                      result_.held_cost.collision_probability());
-      if (safer && better(wait_result_, use_w, result_, use)) {
-        std::swap(result_, wait_result_);
-        use = use_w;
-        dodge = dodge_w;
-        st.waited = true;
-      }
+      st.waited = retry(rq, wait_result_, [&](const SearchResult<T, DIM>& w, int use_w) {
+        return use_w > 0 && (use == 0 || w.held_cost.collision_probability() < result_.held_cost.collision_probability());
+      });
     }
     // Vertical escape: the world's static obstacles are extruded, but the moving ones are not.
     // When they threaten the planar path, search again with vertical moves and keep the better.
@@ -522,17 +526,8 @@ class MediumHorizonPlanner {
       rq3.vertical_axis_only = params_.dynamic_escape_axis_vertical;
       rq3.max_expansions = std::min(rq.max_expansions, params_.dynamic_escape_max_expansions);
       local_edges(false, rq3.vertical_axis_only);
-      search_.search(rq3, *ev, escape_result_);
-      st.expansions += escape_result_.expansions;
-      st.generated += escape_result_.generated;
       st.escape_searched = true;
-      hover = T(-1);  // (its window depends on the path)
-      bool dodge3 = false;
-      const int use3 = usable(escape_result_, dodge3);
-      if (better(escape_result_, use3, result_, use)) {
-        std::swap(result_, escape_result_);
-        use = use3;
-        dodge = dodge3;
+      if (retry(rq3, escape_result_, [](const SearchResult<T, DIM>&, int) { return true; })) {
         st.planar = false;
         st.escaped = true;
       }

@@ -395,32 +395,8 @@ class SpatioTemporalSearch {
         SearchCost<T> c = g;
         c.distance_nm += wait_nm;
         c.duration_ns += wait_ns;
-        const T t1 = time + wait_s;
-        const std::uint64_t key = key_of(cell, dir, t1);
-        const std::int32_t existing = table_find(key);
-        const bool pruned = existing >= 0 && (nodes_[static_cast<std::size_t>(existing)].closed ||
-                                              nodes_[static_cast<std::size_t>(existing)].g <= c);
-        if (!pruned && nodes_.size() < max_nodes) {
-          SearchSegment<T, DIM> s{p, p, time, t1};
-          const std::uint32_t a = evaluator.extend(annotation, s, c);
-          if (!(c.collision_probability() > rq.max_collision_probability) &&
-              !(existing >= 0 && nodes_[static_cast<std::size_t>(existing)].g <= c)) {
-            Node child;
-            child.cell = cell;
-            child.dir = static_cast<std::int16_t>(dir);
-            child.action = SearchAction::Wait;
-            child.time = t1;
-            child.g = c;
-            child.annotation = a;
-            child.parent = id;
-            child.key = key;
-            const std::int32_t cid = static_cast<std::int32_t>(nodes_.size());
-            nodes_.push_back(child);
-            table_insert(key, cid);
-            ++out.generated;
-            push(cid, rq);
-          }
-        }
+        try_child(cell, dir, SearchAction::Wait, SearchSegment<T, DIM>{p, p, time, time + wait_s}, c, annotation, id,
+                  max_nodes, rq, evaluator, out);
       }
       // FORWARD along every direction (a change of direction is one rotation)
       for (std::size_t d = 0; d < dirs_.size(); ++d) {
@@ -433,31 +409,8 @@ class SpatioTemporalSearch {
         const T t1 = time + lengths_[d] * inv_speed;
         c.duration_ns += to_nanoseconds(static_cast<double>(lengths_[d] * inv_speed));
         if (dir >= 0 && dir != static_cast<int>(d)) c.rotations += 1;
-        const std::uint64_t key = key_of(nc, static_cast<int>(d), t1);
-        const std::int32_t existing = table_find(key);
-        // c is a lower bound of the child's cost (the evaluator only adds): prune early.
-        if (existing >= 0 && (nodes_[static_cast<std::size_t>(existing)].closed ||
-                              nodes_[static_cast<std::size_t>(existing)].g <= c))
-          continue;
-        if (nodes_.size() >= max_nodes) continue;
-        SearchSegment<T, DIM> s{p, np, time, t1};
-        const std::uint32_t a = evaluator.extend(annotation, s, c);
-        if (c.collision_probability() > rq.max_collision_probability) continue;
-        if (existing >= 0 && nodes_[static_cast<std::size_t>(existing)].g <= c) continue;
-        Node child;
-        child.cell = nc;
-        child.dir = static_cast<std::int16_t>(d);
-        child.action = SearchAction::Forward;
-        child.time = t1;
-        child.g = c;
-        child.annotation = a;
-        child.parent = id;
-        child.key = key;
-        const std::int32_t cid = static_cast<std::int32_t>(nodes_.size());
-        nodes_.push_back(child);
-        table_insert(key, cid);
-        ++out.generated;
-        push(cid, rq);
+        try_child(nc, static_cast<int>(d), SearchAction::Forward, SearchSegment<T, DIM>{p, np, time, t1}, c,
+                  annotation, id, max_nodes, rq, evaluator, out);
       }
     }
 
@@ -580,6 +533,37 @@ class SpatioTemporalSearch {
     idx = idx * (dirs_.size() + 1) + static_cast<std::uint64_t>(dir + 1);
     if (time_dependent_) idx = (idx << 24) | (static_cast<std::uint64_t>(std::llround(time / time_resolution_)) & 0xFFFFFFu);
     return idx;
+  }
+
+  // Adds the child (cell, dir, action) that segment s reaches, with cost c before the evaluator's
+  // terms (a lower bound: the evaluator only adds). Nothing is added when a node of the same key is
+  // closed or no costlier (checked before and after the evaluator), when the node budget is spent,
+  // or when the collision probability exceeds the request's bound.
+  void try_child(const Cell& cell, int dir, SearchAction action, const SearchSegment<T, DIM>& s, SearchCost<T> c,
+                 std::uint32_t annotation, std::int32_t parent, std::size_t max_nodes,
+                 const SearchRequest<T, DIM>& rq, EdgeEvaluator<T, DIM>& evaluator, SearchResult<T, DIM>& out) {
+    const std::uint64_t key = key_of(cell, dir, s.t1);
+    const std::int32_t existing = table_find(key);
+    const Node* other = existing >= 0 ? &nodes_[static_cast<std::size_t>(existing)] : nullptr;
+    if (other != nullptr && (other->closed || other->g <= c)) return;
+    if (nodes_.size() >= max_nodes) return;
+    const std::uint32_t a = evaluator.extend(annotation, s, c);
+    if (c.collision_probability() > rq.max_collision_probability) return;
+    if (other != nullptr && other->g <= c) return;
+    Node child;
+    child.cell = cell;
+    child.dir = static_cast<std::int16_t>(dir);
+    child.action = action;
+    child.time = s.t1;
+    child.g = c;
+    child.annotation = a;
+    child.parent = parent;
+    child.key = key;
+    const std::int32_t cid = static_cast<std::int32_t>(nodes_.size());
+    nodes_.push_back(child);  // (other is not used after this: nodes_ may reallocate)
+    table_insert(key, cid);
+    ++out.generated;
+    push(cid, rq);
   }
 
   void push(std::int32_t id, const SearchRequest<T, DIM>& rq) {
