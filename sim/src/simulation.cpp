@@ -616,6 +616,7 @@ RunSummary Simulation::summary() const {
     s.sh_fallbacks += c.fallbacks();
     s.sh_braking += c.braking;
     s.sh_least_violation += c.least_violation;
+    s.sh_pinch_escapes += c.pinch_escapes;
     s.sh_intervention_max_mps2 = std::max(s.sh_intervention_max_mps2, c.intervention_max_mps2);
     s.sh_intervention_mean_mps2 += c.intervention_sum_mps2;
   }
@@ -705,6 +706,7 @@ std::string RunSummary::to_json() const {
              {"fallbacks", sh_fallbacks},
              {"braking", sh_braking},
              {"least_violation", sh_least_violation},
+             {"pinch_escapes", sh_pinch_escapes},
              {"intervention_mean_mps2", sh_intervention_mean_mps2},
              {"intervention_max_mps2", sh_intervention_max_mps2}};
   j["mh"] = {{"plans", mh_plans},

@@ -376,6 +376,41 @@ TEST(SafetyFilter, LeastViolationMovesAwayFromAnObstacleThatBrakingWouldLetHit) 
   EXPECT_TRUE(out.safe_acceleration.allFinite());
 }
 
+TEST(SafetyFilter, PinchEscapeAimsAcrossTheConflictTowardsTheNearerOpenEdge) {
+  // A box closing at 0.3 m/s from -x on a pillar at +x, the robot in the gap at rest: the two
+  // rows conflict along x. The fallback aims at full α along y, towards the nearer edge of the
+  // region both grown boxes cover (-y: 0.45 m, against 0.85 m to +y); x is still the fallback's
+  // trade between the rows. Off, y stays at the desired 0.
+  Scene s;
+  s.in.position = Vec(0, 0, 1);
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.statics = {Box(Vec(0.4, -0.1, 0), Vec(0.8, 0.6, 4))};
+  s.dynamics = {Agent{Vec(-0.8, 0.1, 1), Vec(0.3, 0, 0), Vec(0.4, 0.4, 0.4), 0.0}};
+  s.bind();
+  Filter f;
+  auto out = f.filter(s.in);
+  ASSERT_EQ(out.outcome, Outcome::LeastViolation);
+  EXPECT_NEAR(out.safe_acceleration.y(), -f.params().max_accel_mps2, 1e-9);
+  EXPECT_EQ(f.counters().pinch_escapes, 1u);
+  // A wall just beyond the -y side (nearer than that edge): the escape turns to +y.
+  s.statics.push_back(Box(Vec(-3, -0.8, 0), Vec(3, -0.42, 4)));
+  s.bind();
+  out = f.filter(s.in);
+  ASSERT_EQ(out.outcome, Outcome::LeastViolation);
+  EXPECT_GT(out.safe_acceleration.y(), 0.5 * f.params().max_accel_mps2);
+  EXPECT_EQ(f.counters().pinch_escapes, 2u);
+  // Switched off: no aim across the conflict.
+  mrnav::sh::SafetyFilterParams p;
+  p.pinch_escape = false;
+  Filter g(p);
+  s.statics.pop_back();
+  s.bind();
+  out = g.filter(s.in);
+  ASSERT_EQ(out.outcome, Outcome::LeastViolation);
+  EXPECT_NEAR(out.safe_acceleration.y(), 0.0, 1e-9);
+  EXPECT_EQ(g.counters().pinch_escapes, 0u);
+}
+
 TEST(SafetyFilter, UndefinedRowAndInvalidInputBrake) {
   mrnav::sh::SafetyFilterParams params;
   params.recover_inside_margin = false;  // DESIGN §6.3 as written

@@ -200,4 +200,32 @@ TEST(Scenes, EightRobotsSwapThroughTheOriginWithoutTouching) {
   }
 }
 
+// A pinch (the mechanism of the last full-stack contacts, docs/mh-planner.md "Pinches"): a box
+// moving at 0.3 m/s passes through a pillar (the paper's obstacles ignore static ones) while the
+// robot hovers in the gap. The pillar's row and the box's row have opposite normals, so the QP is
+// infeasible and no trade between the two moves the robot out; the way out is sideways, past the
+// nearer edge of the region both boxes cover, unless a third box is in the way. Offsets put the
+// robot near either edge and near the middle, the box comes from either side, and in the last
+// case a wall blocks the nearer way out (-y).
+TEST(Scenes, PinchBetweenAPillarAndAMovingBoxEscapesSideways) {
+  const mrnav::sh::SafetyFilterParams params;
+  for (double y0 : {0.0, 0.3, 0.15, -0.01}) {
+    for (double side : {1.0, -1.0}) {
+      std::vector<Robot> robots;
+      const Vec start(0, y0, 1);
+      robots.push_back(make_robot(params, start, start + Vec(1e-6, 0, 0), 0.0, false));
+      std::vector<Box> pillar = {Box(Vec(side * 0.45, -0.1, 0) - (side < 0 ? Vec(0.4, 0, 0) : Vec::Zero()),
+                                     Vec(side * 0.45, 0.6, 4) + (side > 0 ? Vec(0.4, 0, 0) : Vec::Zero()))};
+      if (y0 < 0.0) pillar.push_back(Box(Vec(-3, -0.8, 0), Vec(3, -0.42, 4)));
+      const std::vector<Mover> movers = {{Vec(-side * 2.0, 0.1, 1.0), Vec(side * 0.3, 0, 0), Vec(0.4, 0.4, 0.4)}};
+      std::vector<Robot> unfiltered = robots;
+      EXPECT_LT(run(unfiltered, movers, pillar, 14.0, false).min_gap, 0.0);
+      const SceneResult r = run(robots, movers, pillar, 16.0);
+      print("pinch", r);
+      EXPECT_GT(r.infeasible, 0u) << "y0 " << y0 << " side " << side;  // the scene is a pinch
+      EXPECT_GT(r.min_gap, 0.0) << "y0 " << y0 << " side " << side;
+    }
+  }
+}
+
 }  // namespace

@@ -56,6 +56,12 @@ struct SafetyFilterParams {
   /// coming; this moves it away as far as α allows (our addition to DESIGN §6.3's fallbacks).
   bool least_violation_fallback = true;
   double obstacle_slack_weight = 1e6;  ///< penalty on the squared slack of an obstacle row in that fallback, > 0
+  /// In that fallback: when two obstacle rows (one of them a dynamic obstacle's) conflict along
+  /// one axis — the robot is in a gap a moving obstacle is closing on a static box or on another
+  /// obstacle — the fallback aims at full α across that axis, horizontally, towards the nearer
+  /// edge of the region both boxes cover (a pinch escape). No trade between two opposite rows
+  /// moves the robot out; leaving that region does. See docs/safety-filter.md "Pinches".
+  bool pinch_escape = true;
 
   template <class V>
   void visit_fields(V& v) {
@@ -77,6 +83,7 @@ struct SafetyFilterParams {
     v.field("recovery_gain_vel", recovery_gain_vel, "k_v of the recovery row [1/s]", range::non_negative());
     v.field("least_violation_fallback", least_violation_fallback, "when the soft QP fails: least weighted violation of all rows (true) or braking (false, DESIGN §6.3)");
     v.field("obstacle_slack_weight", obstacle_slack_weight, "penalty on the squared slack of obstacle rows in the least-violation fallback", range::positive());
+    v.field("pinch_escape", pinch_escape, "in the least-violation fallback: leave a gap that two conflicting obstacle rows close, sideways at full α");
   }
 };
 
@@ -183,6 +190,7 @@ struct SafetyFilterCounters {
   std::uint64_t softened = 0;          ///< fallback 1: teammate rows softened
   std::uint64_t braking = 0;           ///< fallback 3: braking (any reason)
   std::uint64_t least_violation = 0;   ///< fallback 2: least weighted violation of all rows
+  std::uint64_t pinch_escapes = 0;     ///< of those: aimed sideways out of a pinch (SafetyFilterParams::pinch_escape)
   std::uint64_t recovering = 0;        ///< calls with an undefined row that a QP solved (Outcome::Recovering)
   std::uint64_t undefined = 0;         ///< calls with an undefined row (recovering or braking)
   std::uint64_t invalid_input = 0;     ///< of the braking ones: non-finite input
@@ -266,6 +274,12 @@ class SafetyFilter {
   bool accept(const Vector& u, bool soft, T* worst) const;  // rows (+ slack when soft) and bounds
   Vector brake(const Vector& velocity) const;
   T row_violation(const Vector& u) const;
+  struct Escape {
+    int axis = -1;  // < 0: none
+    T direction = T(0);
+  };
+  Escape pinch_escape(const Input& in) const;
+  bool escape_blocked(int i, int j, unsigned axis, T direction, T distance) const;
 
   SafetyFilterParams params_;
   qp::Solver* external_ = nullptr;
@@ -396,6 +410,86 @@ typename SafetyFilter<T, DIM>::Vector SafetyFilter<T, DIM>::brake(const Vector& 
   // Full α against the velocity; below α·Δt, the acceleration that stops within one period.
   if (speed > alpha_ * dt) return -alpha_ / speed * velocity;
   return -velocity / dt;
+}
+
+template <typename T, unsigned DIM>
+bool SafetyFilter<T, DIM>::escape_blocked(int i, int j, unsigned axis, T direction, T distance) const {
+  // Another row whose box lies that way (its normal within 60° of the escape direction) and
+  // nearer than the way out (plus D_s): escaping there would only trade one contact for another.
+  for (int r = 0; r < static_cast<int>(rows_.size()); ++r) {
+    if (r == i || r == j) continue;
+    if (rows_[r].a[axis] * direction > T(0.5) && rows_[r].distance < distance + margin_) return true;
+  }
+  return false;
+}
+
+template <typename T, unsigned DIM>
+typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::pinch_escape(const Input& in) const {
+  // Two rows conflict along axis k when their normals are (mostly) ±e_k in opposite senses and
+  // their bounds along k admit no u_k: r_i/|a_ik| + r_j/|a_jk| < 0. The worst such pair, with at
+  // least one dynamic obstacle (static boxes do not close on each other), is the pinch.
+  constexpr T kAxial = T(0.7);  // |a_k| >= 0.7: the row's normal is within about 45° of the axis
+  const Vector ego = in.half_extents.cwiseAbs();
+  auto grown = [&](const Row& r, Vector* velocity) {  // obstacle rows only (teammates are not paired)
+    const Vector grow = ego + Vector::Constant(margin_);
+    if (r.kind == RowKind::StaticObstacle) {
+      *velocity = Vector::Zero();
+      return in.static_boxes[r.source].inflated(grow);
+    }
+    const Agent<T, DIM>& o = in.dynamic_obstacles[r.source];
+    *velocity = o.velocity;
+    return Box(o.position - o.half_extents.cwiseAbs(), o.position + o.half_extents.cwiseAbs()).inflated(grow);
+  };
+  Escape best;
+  T worst = T(0);
+  const int m = static_cast<int>(rows_.size());
+  for (int i = 0; i < m; ++i) {
+    const Row& ri = rows_[i];
+    if (ri.kind != RowKind::DynamicObstacle) continue;
+    for (int j = 0; j < m; ++j) {
+      const Row& rj = rows_[j];
+      if (j == i || rj.kind == RowKind::Teammate) continue;
+      if (rj.kind == RowKind::DynamicObstacle && j < i) continue;  // each dynamic pair once
+      for (unsigned k = 0; k < DIM; ++k) {
+        if (DIM == 3 && k == 2) continue;  // escapes are horizontal: closing along z is not a pinch
+        const T ai = ri.a[k], aj = rj.a[k];
+        if (std::abs(ai) < kAxial || std::abs(aj) < kAxial || ai * aj >= T(0)) continue;
+        const T conflict = ri.rhs / std::abs(ai) + rj.rhs / std::abs(aj);
+        if (!(conflict < worst)) continue;
+        // Across k, horizontally: leave the overlap of the two grown boxes' extents.
+        Vector vi, vj;
+        const Box bi = grown(ri, &vi), bj = grown(rj, &vj);
+        Escape exit;
+        T exit_time = std::numeric_limits<T>::infinity();
+        for (unsigned t = 0; t < DIM; ++t) {
+          if (t == k || (DIM == 3 && t == 2)) continue;
+          const T lo = std::max(bi.min[t], bj.min[t]), hi = std::min(bi.max[t], bj.max[t]);
+          const T pt = in.position[t];
+          if (!(lo < pt && pt < hi)) continue;
+          // Each way out: distance to the edge, closing speed on it (the edge moves with the box
+          // that bounds it), time at full α.
+          for (const T dir : {T(-1), T(1)}) {
+            const T distance = dir < T(0) ? pt - lo : hi - pt;
+            if (escape_blocked(i, j, t, dir, distance)) continue;
+            const bool edge_i = dir < T(0) ? bi.min[t] >= bj.min[t] : bi.max[t] <= bj.max[t];
+            const T edge_speed = (edge_i ? vi : vj)[t];
+            const T w = dir * (in.velocity[t] - edge_speed);
+            const T time = (-w + std::sqrt(w * w + T(2) * alpha_ * distance)) / alpha_;
+            if (time < exit_time) {
+              exit_time = time;
+              exit.axis = static_cast<int>(t);
+              exit.direction = dir;
+            }
+          }
+        }
+        if (exit.axis >= 0) {
+          best = exit;
+          worst = conflict;
+        }
+      }
+    }
+  }
+  return best;
 }
 
 template <typename T, unsigned DIM>
@@ -591,6 +685,8 @@ typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::filter(const Input& 
     const int na = static_cast<int>(all_soft_.g.size());
     all_soft_.g.setZero();
     for (int k = 0; k < n; ++k) all_soft_.g[k] = -static_cast<double>(ud[k]);
+    const Escape escape = params_.pinch_escape ? pinch_escape(in) : Escape{};
+    if (escape.axis >= 0) all_soft_.g[escape.axis] = -static_cast<double>(escape.direction * alpha);
     for (int i = 0; i < m; ++i) {
       for (int c = 0; c < na; ++c) all_soft_.A_in(i, c) = 0.0;
       for (int k = 0; k < n; ++k) all_soft_.A_in(i, k) = static_cast<double>(rows_[i].a[k]);
@@ -612,6 +708,7 @@ typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::filter(const Input& 
       for (int k = 0; k < n; ++k) u[k] = std::clamp(static_cast<T>(all_result_.x[k]), -alpha, alpha);
       if (u.allFinite()) {
         ++counters_.least_violation;
+        if (escape.axis >= 0) ++counters_.pinch_escapes;
         return finish(Outcome::LeastViolation, u);
       }
     }

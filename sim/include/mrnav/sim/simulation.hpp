@@ -51,7 +51,7 @@ struct RunSummary {
   std::uint64_t messages_sent = 0, messages_dropped = 0, messages_delivered = 0, messages_reordered = 0;
   // SH
   std::uint64_t sh_calls = 0, sh_interventions = 0, sh_infeasible = 0, sh_fallbacks = 0, sh_braking = 0,
-                sh_least_violation = 0;
+                sh_least_violation = 0, sh_pinch_escapes = 0;
   double sh_intervention_mean_mps2 = 0, sh_intervention_max_mps2 = 0;
   // MH
   std::uint64_t mh_plans = 0, mh_failures = 0, mh_failures_by_stage[3] = {0, 0, 0}, mh_soft_used = 0, mh_partial = 0,
