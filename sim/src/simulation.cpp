@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -133,6 +134,15 @@ struct Simulation::Impl {
   TimeNs observe_period_ns = 0;  ///< MH's obstacle observations (behaviour estimation)
   std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
   double est_center_error_sum = 0;
+  // Each plan's top-hypothesis prediction of each obstacle kPredictionCheckHorizon_s ahead, scored
+  // against where the obstacle really is then (due times are non-decreasing: a FIFO).
+  struct PendingPrediction {
+    TimeNs due;
+    std::uint32_t id;
+    Eigen::Vector3d predicted;
+  };
+  std::deque<PendingPrediction> est_pending;
+  LatencyHistogram h_est_error_m;
   std::vector<Contact> contacts, entered;
   std::vector<double> clearances;
   std::vector<comm::TaskAssignment> out;
@@ -460,6 +470,10 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
     const auto& truth = obstacles.behavior(o.id);
     ++est_predictions;
     if (guess.movement.kind == truth.movement.kind && guess.interaction.kind == truth.interaction.kind) ++est_top_correct;
+    // The same model rolled forward with the robot held where it is (what the model predicts for
+    // a hovering robot; exact for the non-interactive ones).
+    est_pending.push_back({now + seconds_to_ns(kPredictionCheckHorizon_s), o.id,
+                           guess.rollout(o.position, kPredictionCheckHorizon_s)});
     if (guess.movement.kind == mh::MovementKind::Rotation && truth.movement.kind == mh::MovementKind::Rotation) {
       ++est_rotation_fits;
       est_center_error_sum += (guess.movement.center - truth.movement.center).head<2>().norm();
@@ -547,6 +561,11 @@ void Simulation::Impl::step_once() {
   const TimeNs after = step * dt_ns;
   if (step % sc.timing.collision_every_steps == 0) check_collisions(after);
   if (after % state_period_ns == 0) record_states(after);
+  while (!est_pending.empty() && est_pending.front().due <= after) {
+    const PendingPrediction& e = est_pending.front();
+    h_est_error_m.add((e.predicted - obstacles.positions()[e.id]).norm());
+    est_pending.pop_front();
+  }
   if (obstacle_period_ns > 0 && after % obstacle_period_ns == 0) record_obstacles(after);
 }
 
@@ -657,6 +676,10 @@ RunSummary Simulation::summary() const {
   s.est_top_correct = m.est_top_correct;
   s.est_rotation_fits = m.est_rotation_fits;
   s.est_center_error_mean_m = m.est_rotation_fits ? m.est_center_error_sum / static_cast<double>(m.est_rotation_fits) : 0.0;
+  s.est_prediction_errors = m.h_est_error_m.count();
+  s.est_prediction_error_mean_m = m.h_est_error_m.mean();
+  s.est_prediction_error_p50_m = m.h_est_error_m.quantile(0.5);
+  s.est_prediction_error_p95_m = m.h_est_error_m.quantile(0.95);
   const auto& ls = m.coordinator->stats();
   s.lh_tasks_assigned = ls.tasks_assigned;
   s.lh_replans = ls.replans;
@@ -738,7 +761,12 @@ std::string RunSummary::to_json() const {
                {"top_hypothesis_correct", est_top_correct},
                {"top_hypothesis_accuracy", est_predictions ? static_cast<double>(est_top_correct) / static_cast<double>(est_predictions) : 0.0},
                {"rotation_fits", est_rotation_fits},
-               {"rotation_center_error_mean_m", est_center_error_mean_m}}}};
+               {"rotation_center_error_mean_m", est_center_error_mean_m},
+               {"prediction_horizon_s", kPredictionCheckHorizon_s},
+               {"prediction_errors", est_prediction_errors},
+               {"prediction_error_mean_m", est_prediction_error_mean_m},
+               {"prediction_error_p50_m", est_prediction_error_p50_m},
+               {"prediction_error_p95_m", est_prediction_error_p95_m}}}};
   j["lh"] = {{"tasks_assigned", lh_tasks_assigned},
              {"replans", lh_replans},
              {"plan_failures", lh_plan_failures},

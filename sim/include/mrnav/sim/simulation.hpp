@@ -34,6 +34,9 @@ struct TimingSummary {
 };
 
 /// Everything `summary.json` holds.
+/// Horizon of the estimator's prediction check in summary.json (estimation.prediction_error_*) [s].
+inline constexpr double kPredictionCheckHorizon_s = 2.0;
+
 struct RunSummary {
   std::string scenario;
   std::uint64_t seed = 0;
@@ -64,6 +67,10 @@ struct RunSummary {
   // MH behaviour estimation vs the simulator's ground truth (counted at every plan, per predicted obstacle)
   std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
   double est_center_error_mean_m = 0;
+  /// Top-hypothesis position error kPredictionCheckHorizon_s after each plan (every predicted
+  /// obstacle, against its true position then) [m].
+  std::uint64_t est_prediction_errors = 0;
+  double est_prediction_error_mean_m = 0, est_prediction_error_p50_m = 0, est_prediction_error_p95_m = 0;
   // LH
   std::uint64_t lh_tasks_assigned = 0, lh_replans = 0, lh_plan_failures = 0, lh_resends = 0;
   std::uint64_t deadlock_reports = 0;
