@@ -8,10 +8,12 @@ template struct Dsht<double, 3>;
 template struct Dsht<double, 2>;
 template DshtBuild compute_dsht<double, 3>(const TimedTrajectory<double, 3>&, const VectorDIM<double, 3>&,
                                            const TimedTrajectory<double, 3>&, const VectorDIM<double, 3>&,
-                                           const DshtParams&, Dsht<double, 3>&);
+                                           const DshtParams&, Dsht<double, 3>&, WindowSweeps<double, 3>*,
+                                           WindowSweeps<double, 3>*);
 template DshtBuild compute_dsht<double, 2>(const TimedTrajectory<double, 2>&, const VectorDIM<double, 2>&,
                                            const TimedTrajectory<double, 2>&, const VectorDIM<double, 2>&,
-                                           const DshtParams&, Dsht<double, 2>&);
+                                           const DshtParams&, Dsht<double, 2>&, WindowSweeps<double, 2>*,
+                                           WindowSweeps<double, 2>*);
 template bool trajectory_satisfies<double, 3>(const Dsht<double, 3>&, const TimedTrajectory<double, 3>&,
                                               const VectorDIM<double, 3>&, TimeNs, double,
                                               SatisfactionScratch<double, 3>&);

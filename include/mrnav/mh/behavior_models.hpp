@@ -172,7 +172,12 @@ struct InteractionModel {
         return desired_v;
       case InteractionKind::Repulsive: {
         const Vector away = p - robot_p;
-        const T d = away.norm();
+        const T d2 = away.squaredNorm();
+        // Beyond the cutoff by more than rounding, skip the square root: d2 > cutoff² (1 + 1e-10)
+        // (both roundings of the threshold, ~1e-16 relative each, are far inside the 1e-10)
+        // makes the rounded root exceed cutoff_m, so the test below would return desired_v too.
+        if (d2 > cutoff_m * cutoff_m * T(1 + 1e-10)) return desired_v;
+        const T d = std::sqrt(d2);  // = away.norm()
         if (!(d > T(0)) || d > cutoff_m) return desired_v;  // coincident: no defined direction
         T push = strength / repulsive_power(d, exponent);
         if (push > max_speed) push = max_speed;

@@ -123,16 +123,84 @@ constexpr const char* to_string(DshtBuild b) {
   return "unknown";
 }
 
+/// The box of a robot (its box in its own frame: `shape`) following `traj`, swept over the grid
+/// window [w0, w1]: the box every DSHT computed from this trajectory uses for that window.
+template <typename T, unsigned DIM>
+AlignedBox<T, DIM> window_sweep(const TimedTrajectory<T, DIM>& traj, const AlignedBox<T, DIM>& shape, TimeNs w0,
+                                TimeNs w1) {
+  return swept_box<T, DIM>(shape, traj.curve, traj.local_time(w0), traj.local_time(w1));
+}
+
+/// The window sweeps of one trajectory, kept across DSHTs. The grid is absolute, so every DSHT
+/// computed from a trajectory (one per teammate, for each own plan and each received plan) needs
+/// the same box for a window whoever the other robot is: computed on first use, then reused
+/// (the stored box is the value window_sweep returns, so the DSHTs are the same bit for bit).
+/// The owner names the trajectory with bind(); one cache serves one robot's box.
+template <typename T, unsigned DIM>
+class WindowSweeps {
+ public:
+  using Box = AlignedBox<T, DIM>;
+
+  /// Holds the sweeps of the trajectory named `key` (e.g. its plan id) from now on: those of any
+  /// other key are forgotten. Returns *this.
+  WindowSweeps& bind(std::uint64_t key) {
+    if (!bound_ || key != key_) {
+      boxes_.clear();
+      key_ = key;
+      bound_ = true;
+    }
+    return *this;
+  }
+
+  /// A DSHT from window `first` on (on the grid of `delta`) is about to be computed. The later
+  /// DSHTs of a trajectory mostly start no earlier (the teammates' later plans start later), so
+  /// the windows before `first` are dropped: the cache holds about one DSHT's windows, however
+  /// long the trajectory is kept. (A DSHT starting earlier gets its windows before the cache's
+  /// computed directly.)
+  void start_at(TimeNs first, TimeNs delta) {
+    if (boxes_.empty() || delta != delta_ || (first - origin_) % delta != 0) {
+      boxes_.clear();
+      origin_ = first;
+      delta_ = delta;
+    } else if (first > origin_) {
+      const std::size_t n = std::min(boxes_.size(), static_cast<std::size_t>((first - origin_) / delta));
+      boxes_.erase(boxes_.begin(), boxes_.begin() + static_cast<std::ptrdiff_t>(n));
+      origin_ = first;
+    }
+  }
+
+  /// window_sweep(traj, shape, w0, w0 + delta) for the bound trajectory, w0 = first + k delta
+  /// (k >= 0) after start_at(first, delta).
+  Box get(const TimedTrajectory<T, DIM>& traj, const Box& shape, TimeNs w0) {
+    if (w0 < origin_ || (w0 - origin_) % delta_ != 0) return window_sweep(traj, shape, w0, w0 + delta_);
+    const std::size_t i = static_cast<std::size_t>((w0 - origin_) / delta_);
+    // Empty boxes mark windows not computed yet (a sweep is never empty; if one were, it would
+    // only be computed again).
+    if (i >= boxes_.size()) boxes_.resize(i + 1, Box::empty());
+    if (boxes_[i].is_empty()) boxes_[i] = window_sweep(traj, shape, w0, w0 + delta_);
+    return boxes_[i];
+  }
+
+ private:
+  std::uint64_t key_ = 0;
+  bool bound_ = false;
+  TimeNs origin_ = 0, delta_ = 1;
+  std::vector<Box> boxes_;  ///< window origin_ + i delta_
+};
+
 /// Computes the DSHT between `own` (box half extents own_half) and `other`, own side first: for
 /// every window of the grid from the later start (rounded down to the grid) to the first grid
 /// time at which both hold their last points, the max-margin separator of the two swept boxes.
 /// compute_dsht(b, a) is compute_dsht(a, b) with every plane flipped, bit for bit (the separator
 /// is antisymmetric and the swept boxes do not depend on the order). `out.planes` keeps its
-/// storage; on failure it is left empty.
+/// storage; on failure it is left empty. `own_sweeps` / `other_sweeps` (optional) are the
+/// trajectories' cached window sweeps (WindowSweeps, bound to them); the result is the same
+/// with or without.
 template <typename T, unsigned DIM>
 DshtBuild compute_dsht(const TimedTrajectory<T, DIM>& own, const VectorDIM<T, DIM>& own_half,
                        const TimedTrajectory<T, DIM>& other, const VectorDIM<T, DIM>& other_half,
-                       const DshtParams& params, Dsht<T, DIM>& out) {
+                       const DshtParams& params, Dsht<T, DIM>& out, WindowSweeps<T, DIM>* own_sweeps = nullptr,
+                       WindowSweeps<T, DIM>* other_sweeps = nullptr) {
   out.planes.clear();
   const TimeNs delta = params.window_ns();
   if (own.curve.empty() || other.curve.empty() || delta <= 0 || params.max_windows < 2) return DshtBuild::Invalid;
@@ -144,10 +212,12 @@ DshtBuild compute_dsht(const TimedTrajectory<T, DIM>& own, const VectorDIM<T, DI
   out.first_ns = first;
   out.window_ns = delta;
   const AlignedBox<T, DIM> own_shape(-own_half, own_half), other_shape(-other_half, other_half);
+  if (own_sweeps) own_sweeps->start_at(first, delta);
+  if (other_sweeps) other_sweeps->start_at(first, delta);
   for (TimeNs k = 0; k < windows; ++k) {
     const TimeNs w0 = first + k * delta, w1 = w0 + delta;
-    const auto a = swept_box<T, DIM>(own_shape, own.curve, own.local_time(w0), own.local_time(w1));
-    const auto b = swept_box<T, DIM>(other_shape, other.curve, other.local_time(w0), other.local_time(w1));
+    const auto a = own_sweeps ? own_sweeps->get(own, own_shape, w0) : window_sweep(own, own_shape, w0, w1);
+    const auto b = other_sweeps ? other_sweeps->get(other, other_shape, w0) : window_sweep(other, other_shape, w0, w1);
     const auto plane = separating_hyperplane<T, DIM>(a, b, T(params.min_gap_m));
     if (!plane) {
       out.planes.clear();
@@ -296,6 +366,7 @@ class DshtEvaluator final : public EdgeEvaluator<T, DIM> {
     held_.clear();
     start_ns_ = plan_start_ns;
     shape_ = Box(-half, half);
+    local_valid_ = false;
     const bool filter = !region.is_empty();
     const Box reach = filter ? region.inflated(half) : region;
     for (const auto* d : held) {
@@ -307,10 +378,20 @@ class DshtEvaluator final : public EdgeEvaluator<T, DIM> {
     }
   }
 
+  /// Edges that start at the point and time of the previous one, stay within `radius_m` of that
+  /// point (per axis) and end at most `duration_s` later (the FORWARD and WAIT moves of one
+  /// expanded node) are tested against only the planes that reach that neighbourhood over that
+  /// time, found once per start. 0: off. extend() gives the same counts either way.
+  void set_local_edges(T radius_m, T duration_s) {
+    local_radius_ = radius_m;
+    local_duration_ = duration_s;
+    local_valid_ = false;
+  }
+
   std::uint32_t begin_search() override { return 0; }
 
   std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost) override {
-    cost.dsht_violations += violations(s);
+    cost.dsht_violations += local_radius_ > T(0) ? local_violations(s) : violations(s);
     return parent;
   }
 
@@ -318,26 +399,12 @@ class DshtEvaluator final : public EdgeEvaluator<T, DIM> {
 
   /// Held hyperplanes the robot's box crosses along segment s (times in the plan's local time).
   std::int64_t violations(const SearchSegment<T, DIM>& s) const {
+    const Edge e = edge(s);
     std::int64_t count = 0;
-    const TimeNs a = start_ns_ + seconds_to_ns(static_cast<double>(s.t0));
-    const TimeNs b = std::max(a, start_ns_ + seconds_to_ns(static_cast<double>(s.t1)));
-    const T span = s.t1 - s.t0;
-    // The box swept over the whole segment contains the box swept over any part of it, so a
-    // plane it stays clear of (by more than rounding) is not crossed in any window: the exact
-    // per-window test below runs only for planes the whole segment's box reaches (most do not).
-    const Box whole = swept_box<T, DIM>(shape_, s.from, s.to);
     for (const auto* d : held_) {
-      const std::size_t k_end = d->window_index(b);
-      for (std::size_t k = d->window_index(a); k <= k_end; ++k) {
-        if (d->planes[k].max_signed_distance(whole) < -kClearOfRounding) continue;
-        // Part of the segment inside the window (linear in time between its end points).
-        const TimeNs lo = std::max(a, d->window_begin(k));
-        const TimeNs hi = std::min(b, d->window_end(k));
-        const T u0 = span > T(0) ? std::clamp(static_cast<T>(ns_to_seconds(lo - a)) / span, T(0), T(1)) : T(0);
-        const T u1 = span > T(0) ? std::clamp(static_cast<T>(ns_to_seconds(hi - a)) / span, T(0), T(1)) : T(0);
-        const Vector p0 = s.from + u0 * (s.to - s.from), p1 = s.from + u1 * (s.to - s.from);
-        if (d->planes[k].max_signed_distance(swept_box<T, DIM>(shape_, p0, p1)) > T(0)) ++count;
-      }
+      const std::size_t k_end = d->window_index(e.b);
+      for (std::size_t k = d->window_index(e.a); k <= k_end; ++k)
+        count += crosses(e, d->planes[k], d->window_begin(k), d->window_end(k));
     }
     return count;
   }
@@ -345,22 +412,106 @@ class DshtEvaluator final : public EdgeEvaluator<T, DIM> {
   std::size_t num_relevant() const { return held_.size(); }
 
  private:
+  // A segment with its times on the DSHTs' clock and the box swept along all of it.
+  struct Edge {
+    SearchSegment<T, DIM> s;
+    TimeNs a, b;  ///< [s.t0, s.t1] in absolute time (b >= a)
+    T span;
+    Box whole;
+  };
+  Edge edge(const SearchSegment<T, DIM>& s) const {
+    Edge e;
+    e.s = s;
+    e.a = start_ns_ + seconds_to_ns(static_cast<double>(s.t0));
+    e.b = std::max(e.a, start_ns_ + seconds_to_ns(static_cast<double>(s.t1)));
+    e.span = s.t1 - s.t0;
+    e.whole = swept_box<T, DIM>(shape_, s.from, s.to);
+    return e;
+  }
+
+  // Does the robot's box cross `plane` during its window [w0, w1] (which overlaps the edge's)?
+  bool crosses(const Edge& e, const Hyperplane<T, DIM>& plane, TimeNs w0, TimeNs w1) const {
+    // The box swept over the whole segment contains the box swept over any part of it, so a
+    // plane it stays clear of (by more than rounding) is not crossed in any window: the exact
+    // per-window test below runs only for planes the whole segment's box reaches (most do not).
+    if (plane.max_signed_distance(e.whole) < -kClearOfRounding) return false;
+    // Part of the segment inside the window (linear in time between its end points).
+    const TimeNs lo = std::max(e.a, w0);
+    const TimeNs hi = std::min(e.b, w1);
+    const auto& s = e.s;
+    const T u0 = e.span > T(0) ? std::clamp(static_cast<T>(ns_to_seconds(lo - e.a)) / e.span, T(0), T(1)) : T(0);
+    const T u1 = e.span > T(0) ? std::clamp(static_cast<T>(ns_to_seconds(hi - e.a)) / e.span, T(0), T(1)) : T(0);
+    const Vector p0 = s.from + u0 * (s.to - s.from), p1 = s.from + u1 * (s.to - s.from);
+    return plane.max_signed_distance(swept_box<T, DIM>(shape_, p0, p1)) > T(0);
+  }
+
+  // violations(s) through the planes near s's start (set_local_edges). The planes of the edge's
+  // windows left out of the list are clear of the neighbourhood's box by more than rounding; the
+  // edge's swept box lies in that box, and so does each window's part of it (up to rounding), so
+  // those planes are not crossed: the count is violations(s)'s. Edges that leave the
+  // neighbourhood or its time fall back to violations(s).
+  std::int64_t local_violations(const SearchSegment<T, DIM>& s) {
+    if (!local_valid_ || !(s.from == local_from_) || s.t0 != local_t0_) find_local_planes(s.from, s.t0);
+    const Edge e = edge(s);
+    if (e.b > local_b_ || !local_area_.contains(e.whole)) return violations(s);
+    std::int64_t count = 0;
+    for (const LocalPlane& lp : local_planes_)
+      if (lp.first_end <= e.b) count += crosses(e, *lp.plane, lp.w0, lp.w1);
+    return count;
+  }
+
+  // The planes of the windows from t0 over local_duration_ that reach the box around `from`.
+  void find_local_planes(const Vector& from, T t0) {
+    local_valid_ = true;
+    local_from_ = from;
+    local_t0_ = t0;
+    local_area_ = swept_box<T, DIM>(shape_, from, from).inflated(local_radius_);
+    // (A little more time than the moves take, so that rounding keeps them inside.)
+    const TimeNs a = start_ns_ + seconds_to_ns(static_cast<double>(t0));
+    local_b_ = std::max(a, start_ns_ + seconds_to_ns(static_cast<double>(t0 + local_duration_ * (T(1) + T(1e-9)))));
+    local_planes_.clear();
+    for (const auto* d : held_) {
+      const std::size_t k_end = d->window_index(local_b_);
+      for (std::size_t k = d->window_index(a); k <= k_end; ++k) {
+        if (d->planes[k].max_signed_distance(local_area_) < -kClearOfRounding) continue;
+        // Window k is among an edge's (from window_index(a) to window_index(b)) iff k == 0 or it
+        // begins by b (integer arithmetic of window_index).
+        const TimeNs first_end = k == 0 ? std::numeric_limits<TimeNs>::min() : d->window_begin(k);
+        local_planes_.push_back({&d->planes[k], first_end, d->window_begin(k), d->window_end(k)});
+      }
+    }
+  }
+
   // Far above the rounding of a signed distance in a workspace of tens of metres (~1e-14 m),
   // far below any clearance that matters.
   static constexpr T kClearOfRounding = T(1e-9);
+  struct LocalPlane {
+    const Hyperplane<T, DIM>* plane;
+    TimeNs first_end;  ///< the window is an edge's when the edge ends (b) at or after this
+    TimeNs w0, w1;     ///< the window
+  };
   std::vector<const Dsht<T, DIM>*> held_;
   TimeNs start_ns_ = 0;
   Box shape_;
+  T local_radius_ = T(0), local_duration_ = T(0);
+  bool local_valid_ = false;
+  Vector local_from_ = Vector::Zero();
+  T local_t0_ = T(0);
+  TimeNs local_b_ = 0;
+  Box local_area_;
+  std::vector<LocalPlane> local_planes_;
 };
 
 extern template struct Dsht<double, 3>;
 extern template struct Dsht<double, 2>;
 extern template DshtBuild compute_dsht<double, 3>(const TimedTrajectory<double, 3>&, const VectorDIM<double, 3>&,
                                                   const TimedTrajectory<double, 3>&, const VectorDIM<double, 3>&,
-                                                  const DshtParams&, Dsht<double, 3>&);
+                                                  const DshtParams&, Dsht<double, 3>&, WindowSweeps<double, 3>*,
+                                                  WindowSweeps<double, 3>*);
 extern template DshtBuild compute_dsht<double, 2>(const TimedTrajectory<double, 2>&, const VectorDIM<double, 2>&,
                                                   const TimedTrajectory<double, 2>&, const VectorDIM<double, 2>&,
-                                                  const DshtParams&, Dsht<double, 2>&);
+                                                  const DshtParams&, Dsht<double, 2>&, WindowSweeps<double, 2>*,
+                                                  WindowSweeps<double, 2>*);
 extern template bool trajectory_satisfies<double, 3>(const Dsht<double, 3>&, const TimedTrajectory<double, 3>&,
                                                      const VectorDIM<double, 3>&, TimeNs, double,
                                                      SatisfactionScratch<double, 3>&);

@@ -276,6 +276,7 @@ class DshtAgent {
     received_.resize(n);
     latest_.assign(n, 0);
     last_p_other_.assign(n, 0);
+    teammate_sweeps_.resize(n);
     own_history_.configure(static_cast<std::size_t>(params.plan_history));
     executing_.curve.clear();
     executing_.curve.append(BezierCurve<T, DIM>::constant(team_[static_cast<std::size_t>(self)].start_position, T(0)));
@@ -485,7 +486,12 @@ class DshtAgent {
     }
     Dsht<T, DIM>& d = store.scratch();
     ++counters_.computed;
-    if (compute_dsht(own, half(self_), other, half(static_cast<int>(j)), params_, d) != DshtBuild::Ok) {
+    // The cached window sweeps of the executing plan and of the teammate's newest plan, which
+    // nearly every DSHT uses (a plan id names one trajectory); others are swept directly.
+    WindowSweeps<T, DIM>* own_sweeps = own_id == exec_id_ ? &own_sweeps_.bind(own_id) : nullptr;
+    WindowSweeps<T, DIM>* other_sweeps = other_id == latest_[j] ? &teammate_sweeps_[j].bind(other_id) : nullptr;
+    if (compute_dsht(own, half(self_), other, half(static_cast<int>(j)), params_, d, own_sweeps, other_sweeps) !=
+        DshtBuild::Ok) {
       ++counters_.not_formed;
       return false;
     }
@@ -514,6 +520,8 @@ class DshtAgent {
   std::vector<MhPlanId> latest_;                 ///< per teammate: newest plan id received
   std::vector<MhPlanId> last_p_other_;           ///< per teammate: 1 + teammate plan of our last own-plan DSHT (0: none)
   std::vector<std::pair<MhPlanId, MhPlanId>> candidates_;
+  WindowSweeps<T, DIM> own_sweeps_;                      ///< of the executing plan
+  std::vector<WindowSweeps<T, DIM>> teammate_sweeps_;    ///< per teammate: of its newest plan
   SatisfactionScratch<T, DIM> scratch_;
   DshtCounters counters_;
 };

@@ -96,6 +96,8 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
       }
       obstacles_considered_ += any;
     }
+    start_boxes_.clear();
+    for (const auto& p : pairs_) start_boxes_.push_back(obstacle_box(p.obstacle, obstacles[p.obstacle].position));
     pair_of_obstacle_.assign(obstacles.size, 0);
     mass_.assign(obstacles.size, T(0));
     cache_.resize(pairs_.size());
@@ -156,13 +158,14 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
       local_t0_ = s.t0;
       local_pairs_.clear();
       const Box area = swept_box<T, DIM>(shape_, s.from, s.from).inflated(local_radius_);
-      const SearchSegment<T, DIM> probe{s.from, s.from, s.t0, s.t0 + local_duration_};
+      const StepWindow probe = step_window(s.t0, s.t0 + local_duration_);
       for (std::uint32_t k = 0; k < pairs_.size(); ++k)
         if (pairs_[k].interactive || may_touch(k, area, probe)) local_pairs_.push_back(k);
     }
+    const Motion m = motion(s);
     auto visit = [&](std::uint32_t k) {
       // (Local edges: the list already passed the coarse test over the edge's area and window.)
-      const bool hit = segment_hits_pair(k, s, pn.state, child.state, local);
+      const bool hit = segment_hits_pair(k, m, pn.state, child.state, local);
       if (hit && !contains(child.hits, k)) {
         ++hit_edges_;
         hits_.push_back({k, child.hits});
@@ -190,8 +193,9 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     const std::uint32_t scratch = static_cast<std::uint32_t>(states_.size());
     states_.resize(states_.size() + static_cast<std::size_t>(interactive_));
     std::uint32_t list = n.hits;
+    const Motion m = motion(s);
     for (std::uint32_t k = 0; k < pairs_.size(); ++k) {
-      if (contains(n.hits, k) || !segment_hits_pair(k, s, n.state, scratch)) continue;
+      if (contains(n.hits, k) || !segment_hits_pair(k, m, n.state, scratch)) continue;
       hits_.push_back({k, list});
       list = static_cast<std::uint32_t>(hits_.size());
     }
@@ -227,8 +231,9 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
       const Node pn = nodes_[node];
       const std::uint32_t scratch = static_cast<std::uint32_t>(states_.size());
       states_.resize(states_.size() + static_cast<std::size_t>(interactive_));
+      const Motion m = motion(s);
       for (std::uint32_t k = 0; k < pairs_.size(); ++k)
-        if (segment_hits_pair(k, s, pn.state, scratch)) seg.dynamic_hits.push_back(k);
+        if (segment_hits_pair(k, m, pn.state, scratch)) seg.dynamic_hits.push_back(k);
       node = extend(node, s, c);
       t = s.t1;
     }
@@ -334,21 +339,39 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     return T(1) - q;
   }
 
-  // Positions of non-interactive pair k at multiples of dt_, up to time t (lazily extended;
-  // held after the horizon).
-  const std::vector<Vector>& table(std::uint32_t k, T t) {
+  // A time window and its bounds in rollout steps: the divisions by dt_ are done once per
+  // window, not once per pair (the same expressions as before, so the same indices).
+  struct StepWindow {
+    T t0, t1;
+    T first;  ///< floor(t0 / dt_)
+    T last;   ///< ceil(t1 / dt_)
+  };
+  StepWindow step_window(T t0, T t1) const { return {t0, t1, std::floor(t0 / dt_), std::ceil(t1 / dt_)}; }
+
+  // Positions of non-interactive pair k at multiples of dt_, up to step `last_step` (= ceil(t /
+  // dt_) for time t; lazily extended, held after the horizon).
+  const std::vector<Vector>& table_to_step(std::uint32_t k, T last_step) {
+    auto& c = cache_[k];
+    const std::size_t need = std::min(max_steps_, static_cast<std::size_t>(std::max(T(0), last_step))) + 1;
+    if (c.size() < need) extend_table(k, need);
+    return c;
+  }
+  const std::vector<Vector>& table(std::uint32_t k, T t) { return table_to_step(k, std::ceil(t / dt_)); }
+  void extend_table(std::uint32_t k, std::size_t need) {
     auto& c = cache_[k];
     const auto& p = pairs_[k];
     const auto& model = obstacles_[p.obstacle].hypotheses[static_cast<std::size_t>(p.hypothesis)].model;
     if (c.empty()) c.push_back(obstacles_[p.obstacle].position);
-    const std::size_t need = std::min(max_steps_, static_cast<std::size_t>(std::max(T(0), std::ceil(t / dt_)))) + 1;
     while (c.size() < need) c.push_back(model.step(c.back(), dt_));
-    return c;
   }
 
   // Grown boxes of non-interactive pair k's obstacle over the rollout steps [i, i + 1], for
   // i < n (lazily extended; the table must reach step n or end before, as in segment_hits_pair).
   const std::vector<Box>& step_boxes(std::uint32_t k, std::size_t n) {
+    if (steps_[k].size() < n) extend_step_boxes(k, n);
+    return steps_[k];
+  }
+  void extend_step_boxes(std::uint32_t k, std::size_t n) {
     auto& boxes = steps_[k];
     const auto& traj = cache_[k];
     const std::size_t last = traj.size() - 1;
@@ -359,12 +382,15 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
       const Vector& b = traj[std::min(i + 1, last)];
       boxes.push_back(Box(a.cwiseMin(b) - h, a.cwiseMax(b) + h));
     }
-    return boxes;
   }
 
   // Swept box (grown) of non-interactive pair k over steps [b kBucket, (b + 1) kBucket] of its
-  // table (lazily computed; the table must cover them or end before).
+  // table (lazily computed; extends the table as far as needed).
   const Box& bucket_box(std::uint32_t k, std::size_t b) {
+    if (buckets_[k].size() <= b) extend_bucket_boxes(k, b);
+    return buckets_[k][b];
+  }
+  void extend_bucket_boxes(std::uint32_t k, std::size_t b) {
     auto& boxes = buckets_[k];
     const auto& traj = cache_[k];
     while (boxes.size() <= b) {
@@ -379,7 +405,6 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
       }
       boxes.push_back(obstacle_box(pairs_[k].obstacle, Box(lo, hi)));
     }
-    return boxes[b];
   }
 
   // Robot's centre and velocity at time t moving uniformly along each segment of `path` with
@@ -401,46 +426,119 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     rv.setZero();
   }
 
-  // Coarse test for non-interactive pair k: can its obstacle touch box `area` during [s.t0, s.t1]?
-  bool may_touch(std::uint32_t k, const Box& area, const SearchSegment<T, DIM>& s) {
-    const auto& p = pairs_[k];
-    const Box reach = obstacle_box(p.obstacle, obstacles_[p.obstacle].position).inflated(p.max_speed * s.t1);
-    if (!boxes_touch(area, reach)) return false;
-    const std::vector<Vector>& traj = table(k, s.t1);
-    const std::size_t b0 = static_cast<std::size_t>(std::floor(s.t0 / dt_)) / kBucket;
-    const std::size_t b1 = std::min(traj.size() - 1, static_cast<std::size_t>(std::ceil(s.t1 / dt_))) / kBucket;
+  // Coarse test for non-interactive pair k: can its obstacle touch box `area` during [w.t0, w.t1]?
+  bool may_touch(std::uint32_t k, const Box& area, const StepWindow& w) {
+    std::size_t b0 = 0, b1 = 0;
+    if (!may_reach(k, area, w, b0, b1)) return false;
     for (std::size_t bk = b0; bk <= b1; ++bk)
       if (boxes_touch(area, bucket_box(k, bk))) return true;
     return false;
   }
+  // may_touch without its bucket tests: the obstacle's reach over w.t1 touches `area`, and the
+  // buckets [b0, b1] covering w (those may_touch tests) are not none.
+  bool may_reach(std::uint32_t k, const Box& area, const StepWindow& w, std::size_t& b0, std::size_t& b1) {
+    const Box reach = start_boxes_[k].inflated(pairs_[k].max_speed * w.t1);
+    if (!boxes_touch(area, reach)) return false;
+    const std::vector<Vector>& traj = table_to_step(k, w.last);
+    b0 = static_cast<std::size_t>(w.first) / kBucket;
+    b1 = std::min(traj.size() - 1, static_cast<std::size_t>(w.last)) / kBucket;
+    return b0 <= b1;
+  }
 
-  // Does the robot, moving uniformly along s over [t0, t1], touch pair k's obstacle? Interactive
+  // The robot moving uniformly along a search segment: what the checks against every pair share,
+  // computed once per segment.
+  struct Motion {
+    SearchSegment<T, DIM> s;
+    T t0, t1, len;  ///< t1 = max(s.t1, s.t0)
+    StepWindow raw;    ///< [s.t0, s.t1] (the coarse test's window)
+    StepWindow steps;  ///< [t0, t1]
+    Vector vel;
+    Box all;  ///< the robot's box swept along the whole segment
+    std::size_t k0, k1;  ///< the rollout steps [k0, k1) of the non-interactive pairs' tests
+    /// The robot's centre at time t (clamped to [t0, t1]). Monotone in t along each axis: every
+    /// operation (clamp, - t0, * vel, + from) is monotone for a fixed sign of vel's component.
+    Vector at(T t) const { return len > T(0) ? Vector(s.from + (std::clamp(t, t0, t1) - t0) * vel) : s.to; }
+  };
+  // End of the bucket of rollout step i0, within [.., k1).
+  static std::size_t bucket_end(std::size_t i0, std::size_t k1) { return std::min(k1, (i0 / kBucket + 1) * kBucket); }
+  // The robot's box over rollout steps [i0, i1) of its motion (see segment_hits_pair).
+  Box robot_over_steps(const Motion& m, std::size_t i0, std::size_t i1) const {
+    return swept_box<T, DIM>(shape_, m.at(static_cast<T>(i0) * dt_), m.at(static_cast<T>(i1) * dt_));
+  }
+  // The motion along s, and robot_buckets_ for it (invalidated by the next call).
+  Motion motion(const SearchSegment<T, DIM>& s) {
+    Motion m;
+    m.s = s;
+    m.t0 = s.t0;
+    m.t1 = std::max(s.t1, s.t0);
+    m.raw = step_window(s.t0, s.t1);
+    m.steps = s.t1 >= s.t0 ? m.raw : step_window(m.t0, m.t1);
+    m.all = swept_box<T, DIM>(shape_, s.from, s.to);
+    m.len = m.t1 - m.t0;
+    m.vel = m.len > T(0) ? Vector((s.to - s.from) / m.len) : Vector(Vector::Zero());
+    // Every pair's table ends at max_steps_ and reaches the window (table_to_step), so the steps
+    // segment_hits_pair covers, min(last, first) and min(last, last step), are these for all
+    // pairs; the robot's box over each bucket of them is computed once for all, when first needed.
+    m.k0 = std::min(max_steps_, static_cast<std::size_t>(m.steps.first));
+    m.k1 = std::min(max_steps_, static_cast<std::size_t>(m.steps.last));
+    robot_buckets_.clear();
+    return m;
+  }
+  const std::vector<Box>& robot_buckets(const Motion& m) {
+    if (robot_buckets_.empty())
+      for (std::size_t i0 = m.k0; i0 < m.k1; i0 = bucket_end(i0, m.k1))
+        robot_buckets_.push_back(robot_over_steps(m, i0, bucket_end(i0, m.k1)));
+    return robot_buckets_;
+  }
+
+  // Does the robot, moving uniformly along m.s over [t0, t1], touch pair k's obstacle? Interactive
   // pairs are advanced from states_[from_state + slot] to states_[to_state + slot].
-  bool segment_hits_pair(std::uint32_t k, const SearchSegment<T, DIM>& s, std::uint32_t from_state, std::uint32_t to_state,
+  bool segment_hits_pair(std::uint32_t k, const Motion& m, std::uint32_t from_state, std::uint32_t to_state,
                          bool prefiltered = false) {
     const auto& p = pairs_[k];
-    const T t0 = s.t0, t1 = std::max(s.t1, s.t0);
-    const Box robot_all = swept_box<T, DIM>(shape_, s.from, s.to);
-    const T len = t1 - t0;
-    const Vector vel = len > T(0) ? Vector((s.to - s.from) / len) : Vector(Vector::Zero());
-    auto robot_at = [&](T t) -> Vector { return len > T(0) ? Vector(s.from + (std::clamp(t, t0, t1) - t0) * vel) : s.to; };
+    const T t0 = m.t0, t1 = m.t1;
+    const Box& robot_all = m.all;
     if (!p.interactive) {
       // Quick rejection: the obstacle cannot have come that far, or its swept boxes over the
-      // coarse buckets covering [t0, t1] miss the robot's box over the whole edge.
-      if (!prefiltered && !may_touch(k, robot_all, s)) return false;
-      const std::vector<Vector>& traj = table(k, t1);
+      // coarse buckets covering [t0, t1] miss the robot's box over the whole edge. Every test
+      // below that can report a hit needs the robot's box over the whole edge to touch the
+      // obstacle's box over a step in [k0, k1) (or at k0 when k0 == k1), which lies in one of
+      // those buckets' boxes; so when the two windows agree (s.t1 >= s.t0), may_touch's bucket
+      // tests would only repeat, more coarsely, what the per-bucket tests below decide.
+      if (!prefiltered) {
+        std::size_t b0 = 0, b1 = 0;
+        if (m.s.t1 >= m.s.t0 ? !may_reach(k, robot_all, m.raw, b0, b1) : !may_touch(k, robot_all, m.raw)) return false;
+      }
+      const std::vector<Vector>& traj = table_to_step(k, m.steps.last);
       const std::size_t last = traj.size() - 1;
-      const std::size_t k0 = std::min(last, static_cast<std::size_t>(std::floor(t0 / dt_)));
-      const std::size_t k1 = std::min(last, static_cast<std::size_t>(std::ceil(t1 / dt_)));
+      const std::size_t k0 = std::min(last, static_cast<std::size_t>(m.steps.first));
+      const std::size_t k1 = std::min(last, static_cast<std::size_t>(m.steps.last));
       if (k0 == k1) {  // past the horizon (held) or a zero-length window
         return boxes_touch(robot_all, obstacle_box(p.obstacle, traj[k0]));
       }
-      const std::vector<Box>& steps = step_boxes(k, k1);
-      for (std::size_t i = k0; i < k1; ++i) {
-        // The obstacle's (grown) box over the step against the robot's over the whole edge first.
-        if (!boxes_touch(robot_all, steps[i])) continue;
-        const T a = std::max(t0, static_cast<T>(i) * dt_), b = std::min(t1, static_cast<T>(i + 1) * dt_);
-        if (boxes_touch(swept_box<T, DIM>(shape_, robot_at(a), robot_at(b)), steps[i])) return true;
+      // The steps in buckets of kBucket. The exact test of step i uses the robot's positions at
+      // max(t0, i dt) and min(t1, (i + 1) dt), which Motion::at clamps to [t0, t1]: they are
+      // at(i dt) and at((i + 1) dt). For the steps i of [i0, i1), these lie (per axis, at() being
+      // monotone) between at(i0 dt) and at(i1 dt), so the robot's box over the bucket's steps
+      // contains each step's; and bucket_box contains each step box (it bounds the same table
+      // points, grown the same). boxes_touch is monotone in both boxes, so a bucket whose two
+      // boxes do not touch holds no hit: skipping it gives the same answer.
+      // The robot's boxes over the buckets come from robot_buckets(m) when [k0, k1) is the
+      // motion's range (always, see motion()), else they are computed here.
+      const std::vector<Box>* shared = k0 == m.k0 && k1 == m.k1 ? &robot_buckets(m) : nullptr;
+      for (std::size_t i0 = k0, nb = 0; i0 < k1; ++nb) {
+        const std::size_t i1 = bucket_end(i0, k1);
+        const Box robot = shared ? (*shared)[nb] : robot_over_steps(m, i0, i1);
+        if (boxes_touch(robot, bucket_box(k, i0 / kBucket))) {
+          const std::vector<Box>& steps = step_boxes(k, i1);  // (only as far as needed)
+          for (std::size_t i = i0; i < i1; ++i) {
+            // The obstacle's (grown) box over the step against the robot's over the whole edge first.
+            if (!boxes_touch(robot_all, steps[i])) continue;
+            const T a = std::max(t0, static_cast<T>(i) * dt_), b = std::min(t1, static_cast<T>(i + 1) * dt_);
+            if (boxes_touch(swept_box<T, DIM>(shape_, m.at(a), m.at(b)), steps[i])) return true;
+          }
+        }
+        i0 = i1;
       }
       return false;
     }
@@ -450,16 +548,16 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     bool hit = false;
     T t = t0;
     const T horizon = static_cast<T>(settings_.horizon_s);
-    if (len <= T(0)) hit = boxes_touch(robot_all, obstacle_box(p.obstacle, x));
+    if (m.len <= T(0)) hit = boxes_touch(robot_all, obstacle_box(p.obstacle, x));
     while (t < t1) {
       const T h = std::min(dt_, t1 - t);
-      const Vector rp = robot_at(t);
-      const Vector nx = t < horizon ? model.step(x, h, rp, vel) : x;
+      const Vector rp = m.at(t);
+      const Vector nx = t < horizon ? model.step(x, h, rp, m.vel) : x;
       if (!hit) {
         Box ob = Box::empty();
         ob.extend(x);
         ob.extend(nx);
-        hit = boxes_touch(swept_box<T, DIM>(shape_, rp, robot_at(t + h)), obstacle_box(p.obstacle, ob));
+        hit = boxes_touch(swept_box<T, DIM>(shape_, rp, m.at(t + h)), obstacle_box(p.obstacle, ob));
       }
       x = nx;
       t += h;
@@ -487,6 +585,8 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   static constexpr std::size_t kBucket = 10;  ///< rollout steps per coarse bucket of the quick rejection
   std::vector<std::vector<Vector>> cache_, replayed_;
   std::vector<std::vector<Box>> buckets_, steps_;
+  std::vector<Box> start_boxes_;  ///< per pair: the obstacle's grown box at its start position
+  std::vector<Box> robot_buckets_;  ///< the last motion()'s robot boxes over its buckets of steps
   T local_radius_ = T(0), local_duration_ = T(0), local_t0_ = T(0);
   std::uint32_t local_parent_ = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint32_t> local_pairs_;

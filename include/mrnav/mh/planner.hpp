@@ -48,6 +48,8 @@ class DshtSearchEvaluator final : public EdgeEvaluator<T, DIM> {
              const AlignedBox<T, DIM>& region) {
     edges_.reset(held, plan_start_ns, half, region);
   }
+  /// As DshtEvaluator::set_local_edges.
+  void set_local_edges(T radius_m, T duration_s) { edges_.set_local_edges(radius_m, duration_s); }
   std::uint32_t begin_search() override { return edges_.begin_search(); }
   std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost) override {
     return edges_.extend(parent, s, cost);
@@ -432,6 +434,7 @@ class MediumHorizonPlanner {
       const T diag = rq.step * std::sqrt(static_cast<T>(planar || axis_vertical ? 2 : DIM));
       evaluator_.set_local_radius(diag);
       if (dynamic_active_) dynamic_.set_local_edges(diag, diag / rq.speed);
+      dsht_.set_local_edges(diag, diag / rq.speed);
     };
     local_edges(rq.planar, false);
     // DSHTs (part 3): the violation term, composed with the obstacle evaluator. Time enters the
