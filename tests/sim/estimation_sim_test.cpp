@@ -24,8 +24,9 @@ TEST(EstimationSimulation, TopHypothesisPredictsForest400ObstaclesTwoSecondsAhea
   sim.run();
   const RunSummary s = sim.summary();
   ASSERT_GT(s.est_predictions, 100u);
-  // Every prediction made at least the horizon before the end is scored.
-  EXPECT_GT(s.est_prediction_errors, s.est_predictions / 2);
+  // Predictions made less than the horizon before the end are never scored (in the short
+  // sanitizer run that is about half of them).
+  EXPECT_GT(s.est_prediction_errors, 100u);
   EXPECT_LE(s.est_prediction_errors, s.est_predictions);
   EXPECT_GT(s.est_prediction_error_mean_m, 0.0);  // sensing noise: never exact
   EXPECT_LT(s.est_prediction_error_mean_m, 0.05);
