@@ -131,6 +131,10 @@ int long_run_command(const LongRunArgs& a) {
     }
     summary = sim.summary();
     write_file_atomic((out / "summary.json").string(), summary.to_json());
+    // Hand the allocator's free pages back, so that the RSS below follows the heap in use (the
+    // planners free their large per-plan buffers, MediumHorizonParams::scratch_cap_mib). Outside
+    // the simulation loop: results do not depend on it.
+    malloc_trim(0);
     const auto now = Clock::now();
     const double wall = std::chrono::duration<double>(now - start).count();
     const double chunk_wall = std::chrono::duration<double>(now - chunk_start).count();

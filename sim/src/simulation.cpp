@@ -130,6 +130,9 @@ struct Simulation::Impl {
   mh::MediumHorizonInput<double, 3> mh_record_in;
   mh::MediumHorizonParams mh_record_params;  ///< the robots' planner parameters, as recorded with each input
   std::uint64_t mh_recorded = 0;
+  std::uint64_t mh_scratch_released = 0;
+  std::vector<std::size_t> mh_scratch_kept;  ///< per robot, after its latest plan [bytes]
+  std::size_t mh_scratch_kept_sum = 0, mh_scratch_kept_max = 0;
   std::uint64_t mh_record_extra_resets = 0, mh_record_extra_rows = 0;  ///< counted by the recording's mh_input calls
   TimeNs observe_period_ns = 0;  ///< MH's obstacle observations (behaviour estimation)
   std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
@@ -460,6 +463,14 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
   const auto t0 = Clock::now();
   const Status st = stack.replan(now, s, mp);
   h_mh_ms.add(elapsed_us(t0) / 1000.0);
+  if (const auto* out = stack.last_plan()) {
+    mh_scratch_released += static_cast<std::uint64_t>(out->scratch_released);
+    if (mh_scratch_kept.size() != stacks.size()) mh_scratch_kept.assign(stacks.size(), 0);
+    auto& kept = mh_scratch_kept[static_cast<std::size_t>(i)];
+    mh_scratch_kept_sum += out->scratch_kept_bytes - kept;
+    kept = out->scratch_kept_bytes;
+    mh_scratch_kept_max = std::max(mh_scratch_kept_max, mh_scratch_kept_sum);
+  }
   // Estimator accuracy against the simulator's ground truth (the robot never reads it).
   for (const auto& o : stack.predicted_obstacles()) {
     if (o.num_hypotheses == 0 || o.id >= obstacles.size()) continue;
@@ -670,6 +681,9 @@ RunSummary Simulation::summary() const {
     s.mh_messages_reordered = ms.reordered;
   }
   s.mh_recorded = m.mh_recorded;
+  s.mh_scratch_released = m.mh_scratch_released;
+  s.mh_scratch_kept_mb = static_cast<double>(m.mh_scratch_kept_sum) / (1024.0 * 1024.0);
+  s.mh_scratch_kept_max_mb = static_cast<double>(m.mh_scratch_kept_max) / (1024.0 * 1024.0);
   s.mh_reference_resets -= m.mh_record_extra_resets;
   s.mh_dsht_rows -= m.mh_record_extra_rows;
   s.est_predictions = m.est_predictions;
@@ -756,6 +770,10 @@ std::string RunSummary::to_json() const {
                {"dropped", mh_messages_dropped},
                {"delivered", mh_messages_delivered},
                {"reordered", mh_messages_reordered}}},
+             {"scratch",
+              {{"released", mh_scratch_released},
+               {"kept_mb", mh_scratch_kept_mb},
+               {"kept_max_mb", mh_scratch_kept_max_mb}}},
              {"estimation",
               {{"predictions", est_predictions},
                {"top_hypothesis_correct", est_top_correct},

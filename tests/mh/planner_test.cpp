@@ -2,16 +2,18 @@
 // optimised reference satisfies the initial-state and continuity equalities (1e-6), all its
 // obstacle planes on every control point, the workspace, and the velocity / acceleration limits
 // at dense samples, and its swept robot box stays clear of every certain obstacle; forced
-// failures report failure and leave no reference.
+// failures report failure and leave no reference; freeing the per-plan buffers changes no plan.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "mrnav/core/rng.hpp"
 #include "mrnav/mh/planner.hpp"
+#include "mrnav/mh/recording.hpp"
 #include "mrnav/qp/nlopt_slsqp.hpp"
 
 namespace mrnav::mh {
@@ -431,6 +433,45 @@ TEST(MediumHorizonParams, ValidatesAndDescribesFields) {
   EXPECT_THROW((MediumHorizonPlanner<double, 3>(p)), std::exception);
   const std::string md = fields_markdown(MediumHorizonParams{}, "mh");
   EXPECT_NE(md.find("replan_period_s"), std::string::npos);
+}
+
+
+// Freeing the per-plan buffers before each plan (MediumHorizonParams::scratch_cap_mib) changes no
+// plan: the recorded forest_400 plans (moving obstacles, DSHT rows, partial paths), planned in
+// turn by one planner that frees every buffer, one with the default cap and one that frees none.
+TEST(MediumHorizonPlanner, FreeingScratchBuffersDoesNotChangeThePlans) {
+  const auto records = read_plan_inputs(std::string(MRNAV_SOURCE_DIR) + "/benchmarks/data/mh_plan_forest_400.txt");
+  ASSERT_GE(records.size(), 10u);
+  ASSERT_TRUE(records[0].params.has_value());
+  MediumHorizonParams every = *records[0].params, capped = every, never = every;
+  every.scratch_cap_mib = 0.0;
+  capped.scratch_cap_mib = MediumHorizonParams{}.scratch_cap_mib;
+  never.scratch_cap_mib = -1.0;
+  MediumHorizonPlanner<double, 3> p_every(every), p_capped(capped), p_never(never);
+  MediumHorizonOutput<double, 3> o_every, o_capped, o_never;
+  std::size_t released = 0, kept_never = 0;
+  for (const auto& r : records) {
+    p_every.plan(r.input(), o_every);
+    p_capped.plan(r.input(), o_capped);
+    p_never.plan(r.input(), o_never);
+    for (const auto* o : {&o_capped, &o_never}) {
+      ASSERT_EQ(o_every.status, o->status) << r.name;
+      EXPECT_EQ(o_every.failed_stage, o->failed_stage) << r.name;
+      EXPECT_EQ(o_every.search.expansions, o->search.expansions) << r.name;
+      EXPECT_EQ(o_every.optimization.attempts, o->optimization.attempts) << r.name;
+      ASSERT_EQ(o_every.reference.num_pieces(), o->reference.num_pieces()) << r.name;
+      for (std::size_t i = 0; i < o->reference.num_pieces(); ++i) {
+        EXPECT_EQ(o_every.reference.piece(i).duration(), o->reference.piece(i).duration()) << r.name;
+        EXPECT_EQ(o_every.reference.piece(i).control_points(), o->reference.piece(i).control_points()) << r.name;
+      }
+    }
+    released += static_cast<std::size_t>(o_every.scratch_released);
+    EXPECT_EQ(o_every.scratch_kept_bytes, 0u);  // a cap of 0 keeps nothing
+    EXPECT_EQ(o_never.scratch_released, 0);
+    kept_never = std::max(kept_never, o_never.scratch_kept_bytes);
+  }
+  EXPECT_GT(released, records.size());  // every plan after the first freed something
+  EXPECT_GT(kept_never, std::size_t{1} << 16);
 }
 
 }  // namespace

@@ -198,8 +198,9 @@ class TrajectoryOptimizer {
           for (int g = 0; g < groups_; ++g)
             stats.max_slack = std::max(stats.max_slack, result_.x[DIM * V_ + g]);
         extract(rq, out);
-        accepted_planes_ = planes_;
-        accepted_timed_ = timed_;
+        // (Swapped, not copied: build() empties planes_ and timed_ before it fills them.)
+        accepted_planes_.swap(planes_);
+        accepted_timed_.swap(timed_);
         return Status::Ok;
       }
     }
@@ -220,6 +221,14 @@ class TrajectoryOptimizer {
   /// durations), not shifted by the robot's half extents.
   const std::vector<TimedPlane<T, DIM>>& timed_planes() const { return accepted_timed_; }
   const MediumHorizonParams& params() const { return params_; }
+
+  /// Frees the buffers each optimize() rebuilds from empty whose capacity is above the cap
+  /// (core/scratch.hpp): the row buffers, the planes of the attempt, and the QP's inequality
+  /// rows. The accepted planes, the cost matrices and the QP's H and A_eq stay.
+  void release_scratch(ScratchRelease& r) {
+    r.all(planes_, timed_, timed_slack_, timed_group_ids_, rows_.start, rows_.cols, rows_.vals, rows_.rhs, eq_.start,
+          eq_.cols, eq_.vals, eq_.rhs, problem_.A_in, problem_.b_in);
+  }
 
  private:
   struct RowBuffer {

@@ -118,6 +118,13 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   /// 0 means the moving obstacles did not shape the search.
   std::size_t hit_edges() const { return hit_edges_; }
 
+  /// Frees the buffers above the cap that reset() and begin_search() rebuild from empty: the
+  /// search's node, hit and state lists, the rollout tables and their boxes (core/scratch.hpp).
+  void release_scratch(ScratchRelease& r) {
+    r.all(nodes_, hits_, states_, cache_, replayed_, buckets_, steps_, start_boxes_, robot_buckets_, local_pairs_);
+    local_parent_ = std::numeric_limits<std::uint32_t>::max();
+  }
+
   std::uint32_t begin_search() override {
     local_parent_ = std::numeric_limits<std::uint32_t>::max();
     hit_edges_ = 0;

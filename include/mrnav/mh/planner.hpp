@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -163,6 +164,10 @@ struct MediumHorizonOutput {
   DshtPlanStats dsht;
   int start_overlaps = 0;  ///< obstacles the robot's box already touched at the start (ignored)
   int margin_dropped = 0;  ///< obstacles planned against without their margin (the start was inside it)
+  /// Before this plan (MediumHorizonParams::scratch_cap_mib): buffers freed, and the capacity of
+  /// the per-plan buffers kept [bytes].
+  int scratch_released = 0;
+  std::size_t scratch_kept_bytes = 0;
 };
 
 /// Per-stage hooks (the caller reads its wall clock here; the library never does) and, through
@@ -212,6 +217,7 @@ class MediumHorizonPlanner {
   /// previous reference (out.reference is then empty).
   Status plan(const MediumHorizonInput<T, DIM>& in, MediumHorizonOutput<T, DIM>& out) {
     out.status = Status::Skipped;
+    release_scratch(out);
     out.reference.clear();
     out.planes.clear();
     out.timed_planes.clear();
@@ -292,6 +298,24 @@ class MediumHorizonPlanner {
   const qp::Problem& last_problem() const { return optimizer_.last_problem(); }
 
  private:
+  // The previous plan's buffers above the cap (core/scratch.hpp), before this plan refills them:
+  // the output's lists, the search's nodes, the evaluators' lists, the optimiser's rows and the
+  // QP solver's. Each is emptied before it is read, so no result depends on this.
+  void release_scratch(MediumHorizonOutput<T, DIM>& out) {
+    // (With no cap the pass only counts what is kept.)
+    ScratchRelease r(params_.scratch_cap_mib >= 0.0 ? static_cast<std::size_t>(params_.scratch_cap_mib * 1024.0 * 1024.0)
+                                                    : std::numeric_limits<std::size_t>::max());
+    r.all(out.obstacles, out.planes, out.timed_planes);
+    search_.release_scratch(r);
+    composite_.release_scratch(r);
+    evaluator_.release_scratch(r);
+    dynamic_.release_scratch(r);
+    optimizer_.release_scratch(r);
+    solver_->release_scratch(r);
+    out.scratch_released = static_cast<int>(r.released);
+    out.scratch_kept_bytes = r.kept_bytes;
+  }
+
   static MediumHorizonParams checked(const MediumHorizonParams& p) {
     check_fields(p, "mh");
     p.validate();

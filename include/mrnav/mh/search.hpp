@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "mrnav/core/box.hpp"
+#include "mrnav/core/scratch.hpp"
 #include "mrnav/core/status.hpp"
 #include "mrnav/geometry/swept_box.hpp"
 #include "mrnav/mh/cost.hpp"
@@ -70,6 +71,9 @@ class CompositeEvaluator final : public EdgeEvaluator<T, DIM> {
       if (p != nullptr && n_ < kMaxParts) parts_[n_++] = p;
   }
   std::size_t num_parts() const { return n_; }
+
+  /// Frees the per-search buffers above the cap (core/scratch.hpp); the parts are not visited.
+  void release_scratch(ScratchRelease& r) { r(pool_); }
 
   std::uint32_t begin_search() override {
     pool_.clear();
@@ -179,6 +183,12 @@ class StaticObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   }
 
   View<PlanningObstacle<T, DIM>> obstacles() const { return obstacles_; }
+
+  /// Frees the per-search buffers above the cap (core/scratch.hpp; begin_search() refills them).
+  void release_scratch(ScratchRelease& r) {
+    r.all(pool_, local_);
+    local_valid_ = false;
+  }
 
  private:
   struct Cell {
@@ -444,6 +454,10 @@ class SpatioTemporalSearch {
 
   /// Number of lattice directions of the last search (3^DIM - 1, or 8 when planar in 3-D).
   std::size_t num_directions() const { return dirs_.size(); }
+
+  /// Frees the node and open-list buffers above the cap (core/scratch.hpp; search() empties them
+  /// before use). The state table is sized by the budget, not by the search, and stays.
+  void release_scratch(ScratchRelease& r) { r.all(nodes_, heap_); }
   /// Offset (in lattice steps) of direction d of the last search.
   const Cell& direction(std::size_t d) const { return dirs_[d]; }
 

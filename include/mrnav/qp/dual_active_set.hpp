@@ -40,6 +40,12 @@ class DualActiveSetSolver final : public Solver {
   Result solve(const Problem& p, const Options& o = {}) override;
   void solve_into(const Problem& p, const Options& o, Result& out) override;
   const char* name() const override { return "dual_active_set"; }
+  /// The compressed rows, the violations and the active flags (rebuilt by every solve); the
+  /// cached factorisation of (H, A_eq) and the n-sized buffers stay.
+  void release_scratch(ScratchRelease& r) override {
+    r.all(row_start_, row_cols_, row_fill_, triplet_rows_, triplet_cols_, row_values_, triplet_values_, viol_,
+          is_active_);
+  }
 
   /// Number of active inequality rows and bounds at the last solve's final iterate.
   int num_active() const { return q_; }

@@ -2,6 +2,7 @@
 // against each other on the same problems (DESIGN.md §6.4).
 #pragma once
 
+#include "mrnav/core/scratch.hpp"
 #include "mrnav/qp/problem.hpp"
 
 namespace mrnav::qp {
@@ -23,6 +24,10 @@ class Solver {
 
   /// Short backend name for logs and benchmarks ("nlopt_slsqp", "dual_active_set").
   virtual const char* name() const = 0;
+
+  /// Frees the working buffers sized by a problem's rows whose capacity is above the cap
+  /// (core/scratch.hpp); caches that later solves reuse stay. The default holds none.
+  virtual void release_scratch(ScratchRelease& /*r*/) {}
 };
 
 }  // namespace mrnav::qp

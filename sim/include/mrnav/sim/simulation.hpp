@@ -64,6 +64,11 @@ struct RunSummary {
   std::uint64_t mh_dsht_rows = 0, mh_dsht_pruned = 0, mh_dsht_not_formed = 0, mh_dsht_rejected = 0;
   std::uint64_t mh_reference_resets = 0;  ///< MH plans started from the sensed state (robot too far from its reference)
   std::uint64_t mh_messages_sent = 0, mh_messages_dropped = 0, mh_messages_delivered = 0, mh_messages_reordered = 0;
+  /// Per-plan buffers (MediumHorizonParams::scratch_cap_mib): how many were freed over the run, and
+  /// what the robots' planners keep, summed over the robots after each one's latest plan, now and
+  /// at most over the run [MB].
+  std::uint64_t mh_scratch_released = 0;
+  double mh_scratch_kept_mb = 0, mh_scratch_kept_max_mb = 0;
   // MH behaviour estimation vs the simulator's ground truth (counted at every plan, per predicted obstacle)
   std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
   double est_center_error_mean_m = 0;
