@@ -213,7 +213,7 @@ class TrajectoryOptimizer {
     return stats.status;
   }
 
-  /// The last QP built (whatever its outcome).
+  /// The last QP built (whatever its outcome), until release_scratch() frees its inequality rows.
   const qp::Problem& last_problem() const { return problem_; }
   /// The obstacle planes of the accepted solution.
   const std::vector<PiecePlane<T, DIM>>& planes() const { return accepted_planes_; }

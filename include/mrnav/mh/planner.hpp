@@ -294,7 +294,8 @@ class MediumHorizonPlanner {
     return Status::Ok;
   }
 
-  /// The last QP the optimiser built.
+  /// The last QP the optimiser built. Valid until the next plan(), which first frees the
+  /// inequality rows when they are above scratch_cap_mib (even if it fails before optimising).
   const qp::Problem& last_problem() const { return optimizer_.last_problem(); }
 
  private:
