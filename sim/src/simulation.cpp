@@ -268,6 +268,7 @@ void Simulation::Impl::start() {
   states.resize(static_cast<std::size_t>(n));
   bodies.resize(static_cast<std::size_t>(n));
   last_tick.resize(static_cast<std::size_t>(n));
+  mh_scratch_kept.assign(static_cast<std::size_t>(n), 0);
   next_state_report.assign(static_cast<std::size_t>(n), 0);
   next_done_resend.assign(static_cast<std::size_t>(n), std::numeric_limits<TimeNs>::max());
   const model::RotorArray hover = [&] {
@@ -465,7 +466,6 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
   h_mh_ms.add(elapsed_us(t0) / 1000.0);
   if (const auto* out = stack.last_plan()) {
     mh_scratch_released += static_cast<std::uint64_t>(out->scratch_released);
-    if (mh_scratch_kept.size() != stacks.size()) mh_scratch_kept.assign(stacks.size(), 0);
     auto& kept = mh_scratch_kept[static_cast<std::size_t>(i)];
     mh_scratch_kept_sum += out->scratch_kept_bytes - kept;
     kept = out->scratch_kept_bytes;
