@@ -98,6 +98,12 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     }
     start_boxes_.clear();
     for (const auto& p : pairs_) start_boxes_.push_back(obstacle_box(p.obstacle, obstacles[p.obstacle].position));
+    slots_.clear();
+    for (const auto& p : pairs_)
+      if (p.interactive)
+        slots_.push_back({&obstacles[p.obstacle].hypotheses[static_cast<std::size_t>(p.hypothesis)].model,
+                          obstacles[p.obstacle].half_extents + Vector::Constant(static_cast<T>(settings.margin_m))});
+    slot_hits_.assign(slots_.size(), 0);
     pair_of_obstacle_.assign(obstacles.size, 0);
     mass_.assign(obstacles.size, T(0));
     cache_.resize(pairs_.size());
@@ -170,9 +176,10 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
         if (pairs_[k].interactive || may_touch(k, area, probe)) local_pairs_.push_back(k);
     }
     const Motion m = motion(s);
+    step_interactive(m, pn.state, child.state);
     auto visit = [&](std::uint32_t k) {
       // (Local edges: the list already passed the coarse test over the edge's area and window.)
-      const bool hit = segment_hits_pair(k, m, pn.state, child.state, local);
+      const bool hit = pair_hits(k, m, local);
       if (hit && !contains(child.hits, k)) {
         ++hit_edges_;
         hits_.push_back({k, child.hits});
@@ -201,8 +208,9 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     states_.resize(states_.size() + static_cast<std::size_t>(interactive_));
     std::uint32_t list = n.hits;
     const Motion m = motion(s);
+    step_interactive(m, n.state, scratch);
     for (std::uint32_t k = 0; k < pairs_.size(); ++k) {
-      if (contains(n.hits, k) || !segment_hits_pair(k, m, n.state, scratch)) continue;
+      if (contains(n.hits, k) || !pair_hits(k, m)) continue;
       hits_.push_back({k, list});
       list = static_cast<std::uint32_t>(hits_.size());
     }
@@ -239,8 +247,9 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
       const std::uint32_t scratch = static_cast<std::uint32_t>(states_.size());
       states_.resize(states_.size() + static_cast<std::size_t>(interactive_));
       const Motion m = motion(s);
+      step_interactive(m, pn.state, scratch);
       for (std::uint32_t k = 0; k < pairs_.size(); ++k)
-        if (segment_hits_pair(k, m, pn.state, scratch)) seg.dynamic_hits.push_back(k);
+        if (pair_hits(k, m)) seg.dynamic_hits.push_back(k);
       node = extend(node, s, c);
       t = s.t1;
     }
@@ -498,79 +507,107 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     return robot_buckets_;
   }
 
-  // Does the robot, moving uniformly along m.s over [t0, t1], touch pair k's obstacle? Interactive
-  // pairs are advanced from states_[from_state + slot] to states_[to_state + slot].
-  bool segment_hits_pair(std::uint32_t k, const Motion& m, std::uint32_t from_state, std::uint32_t to_state,
-                         bool prefiltered = false) {
+  // Does the robot, moving uniformly along m.s over [t0, t1], touch pair k's obstacle? An
+  // interactive pair's answer is step_interactive's for the same motion (call it first).
+  bool pair_hits(std::uint32_t k, const Motion& m, bool prefiltered = false) {
+    const auto& p = pairs_[k];
+    if (p.interactive) return slot_hits_[static_cast<std::size_t>(p.state)] != 0;
+    return segment_hits_pair(k, m, prefiltered);
+  }
+
+  // pair_hits for non-interactive pair k.
+  bool segment_hits_pair(std::uint32_t k, const Motion& m, bool prefiltered) {
     const auto& p = pairs_[k];
     const T t0 = m.t0, t1 = m.t1;
     const Box& robot_all = m.all;
-    if (!p.interactive) {
-      // Quick rejection: the obstacle cannot have come that far, or its swept boxes over the
-      // coarse buckets covering [t0, t1] miss the robot's box over the whole edge. Every test
-      // below that can report a hit needs the robot's box over the whole edge to touch the
-      // obstacle's box over a step in [k0, k1) (or at k0 when k0 == k1), which lies in one of
-      // those buckets' boxes; so when the two windows agree (s.t1 >= s.t0), may_touch's bucket
-      // tests would only repeat, more coarsely, what the per-bucket tests below decide.
-      if (!prefiltered) {
-        std::size_t b0 = 0, b1 = 0;
-        if (m.s.t1 >= m.s.t0 ? !may_reach(k, robot_all, m.raw, b0, b1) : !may_touch(k, robot_all, m.raw)) return false;
-      }
-      const std::vector<Vector>& traj = table_to_step(k, m.steps.last);
-      const std::size_t last = traj.size() - 1;
-      const std::size_t k0 = std::min(last, static_cast<std::size_t>(m.steps.first));
-      const std::size_t k1 = std::min(last, static_cast<std::size_t>(m.steps.last));
-      if (k0 == k1) {  // past the horizon (held) or a zero-length window
-        return boxes_touch(robot_all, obstacle_box(p.obstacle, traj[k0]));
-      }
-      // The steps in buckets of kBucket. The exact test of step i uses the robot's positions at
-      // max(t0, i dt) and min(t1, (i + 1) dt), which Motion::at clamps to [t0, t1]: they are
-      // at(i dt) and at((i + 1) dt). For the steps i of [i0, i1), these lie (per axis, at() being
-      // monotone) between at(i0 dt) and at(i1 dt), so the robot's box over the bucket's steps
-      // contains each step's; and bucket_box contains each step box (it bounds the same table
-      // points, grown the same). boxes_touch is monotone in both boxes, so a bucket whose two
-      // boxes do not touch holds no hit: skipping it gives the same answer.
-      // The robot's boxes over the buckets come from robot_buckets(m) when [k0, k1) is the
-      // motion's range (always, see motion()), else they are computed here.
-      const std::vector<Box>* shared = k0 == m.k0 && k1 == m.k1 ? &robot_buckets(m) : nullptr;
-      for (std::size_t i0 = k0, nb = 0; i0 < k1; ++nb) {
-        const std::size_t i1 = bucket_end(i0, k1);
-        const Box robot = shared ? (*shared)[nb] : robot_over_steps(m, i0, i1);
-        if (boxes_touch(robot, bucket_box(k, i0 / kBucket))) {
-          const std::vector<Box>& steps = step_boxes(k, i1);  // (only as far as needed)
-          for (std::size_t i = i0; i < i1; ++i) {
-            // The obstacle's (grown) box over the step against the robot's over the whole edge first.
-            if (!boxes_touch(robot_all, steps[i])) continue;
-            const T a = std::max(t0, static_cast<T>(i) * dt_), b = std::min(t1, static_cast<T>(i + 1) * dt_);
-            if (boxes_touch(swept_box<T, DIM>(shape_, m.at(a), m.at(b)), steps[i])) return true;
-          }
-        }
-        i0 = i1;
-      }
-      return false;
+    // Quick rejection: the obstacle cannot have come that far, or its swept boxes over the
+    // coarse buckets covering [t0, t1] miss the robot's box over the whole edge. Every test
+    // below that can report a hit needs the robot's box over the whole edge to touch the
+    // obstacle's box over a step in [k0, k1) (or at k0 when k0 == k1), which lies in one of
+    // those buckets' boxes; so when the two windows agree (s.t1 >= s.t0), may_touch's bucket
+    // tests would only repeat, more coarsely, what the per-bucket tests below decide.
+    if (!prefiltered) {
+      std::size_t b0 = 0, b1 = 0;
+      if (m.s.t1 >= m.s.t0 ? !may_reach(k, robot_all, m.raw, b0, b1) : !may_touch(k, robot_all, m.raw)) return false;
     }
-    // Interactive: Euler steps of dt_ from t0 with the robot on the segment.
-    const auto& model = obstacles_[p.obstacle].hypotheses[static_cast<std::size_t>(p.hypothesis)].model;
-    Vector x = states_[from_state + static_cast<std::uint32_t>(p.state)];
-    bool hit = false;
-    T t = t0;
+    const std::vector<Vector>& traj = table_to_step(k, m.steps.last);
+    const std::size_t last = traj.size() - 1;
+    const std::size_t k0 = std::min(last, static_cast<std::size_t>(m.steps.first));
+    const std::size_t k1 = std::min(last, static_cast<std::size_t>(m.steps.last));
+    if (k0 == k1) {  // past the horizon (held) or a zero-length window
+      return boxes_touch(robot_all, obstacle_box(p.obstacle, traj[k0]));
+    }
+    // The steps in buckets of kBucket. The exact test of step i uses the robot's positions at
+    // max(t0, i dt) and min(t1, (i + 1) dt), which Motion::at clamps to [t0, t1]: they are
+    // at(i dt) and at((i + 1) dt). For the steps i of [i0, i1), these lie (per axis, at() being
+    // monotone) between at(i0 dt) and at(i1 dt), so the robot's box over the bucket's steps
+    // contains each step's; and bucket_box contains each step box (it bounds the same table
+    // points, grown the same). boxes_touch is monotone in both boxes, so a bucket whose two
+    // boxes do not touch holds no hit: skipping it gives the same answer.
+    // The robot's boxes over the buckets come from robot_buckets(m) when [k0, k1) is the
+    // motion's range (always, see motion()), else they are computed here.
+    const std::vector<Box>* shared = k0 == m.k0 && k1 == m.k1 ? &robot_buckets(m) : nullptr;
+    for (std::size_t i0 = k0, nb = 0; i0 < k1; ++nb) {
+      const std::size_t i1 = bucket_end(i0, k1);
+      const Box robot = shared ? (*shared)[nb] : robot_over_steps(m, i0, i1);
+      if (boxes_touch(robot, bucket_box(k, i0 / kBucket))) {
+        const std::vector<Box>& steps = step_boxes(k, i1);  // (only as far as needed)
+        for (std::size_t i = i0; i < i1; ++i) {
+          // The obstacle's (grown) box over the step against the robot's over the whole edge first.
+          if (!boxes_touch(robot_all, steps[i])) continue;
+          const T a = std::max(t0, static_cast<T>(i) * dt_), b = std::min(t1, static_cast<T>(i + 1) * dt_);
+          if (boxes_touch(swept_box<T, DIM>(shape_, m.at(a), m.at(b)), steps[i])) return true;
+        }
+      }
+      i0 = i1;
+    }
+    return false;
+  }
+
+  // Advances every interactive pair from states_[from_state + slot] to states_[to_state + slot]
+  // with Euler steps of dt_ from t0, the robot moving uniformly along m.s over [t0, t1], and
+  // records in slot_hits_ whether the robot's box touches the obstacle's over the motion. The
+  // pairs are stepped together, one time step for all of them after the other: each pair's
+  // positions and tests are the same operations on the same values as when stepped alone, the
+  // robot's positions and box per step are shared, and the pairs' independent chains of
+  // dependent divisions and square roots overlap.
+  void step_interactive(const Motion& m, std::uint32_t from_state, std::uint32_t to_state) {
+    const std::size_t n = slots_.size();
+    if (n == 0) return;
+    Vector* x = states_.data() + to_state;
+    const Vector* x0 = states_.data() + from_state;
+    for (std::size_t j = 0; j < n; ++j) x[j] = x0[j];
+    const Box& robot_all = m.all;
+    if (m.len <= T(0)) {
+      for (std::size_t j = 0; j < n; ++j)
+        slot_hits_[j] = boxes_touch(robot_all, Box(x[j] - slots_[j].grow, x[j] + slots_[j].grow));
+    } else {
+      std::fill(slot_hits_.begin(), slot_hits_.end(), 0);
+    }
+    const T t1 = m.t1;
     const T horizon = static_cast<T>(settings_.horizon_s);
-    if (m.len <= T(0)) hit = boxes_touch(robot_all, obstacle_box(p.obstacle, x));
+    T t = m.t0;
+    if (!(t < t1)) return;
+    Vector rp = m.at(t);
     while (t < t1) {
       const T h = std::min(dt_, t1 - t);
-      const Vector rp = m.at(t);
-      const Vector nx = t < horizon ? model.step(x, h, rp, m.vel) : x;
-      if (!hit) {
-        Box ob = Box::empty();
-        ob.extend(x);
-        ob.extend(nx);
-        hit = boxes_touch(swept_box<T, DIM>(shape_, rp, m.at(t + h)), obstacle_box(p.obstacle, ob));
+      const Vector rq = m.at(t + h);
+      const Box robot = swept_box<T, DIM>(shape_, rp, rq);
+      const bool moving = t < horizon;
+      for (std::size_t j = 0; j < n; ++j) {
+        const Slot& sl = slots_[j];
+        const Vector nx = moving ? sl.model->step(x[j], h, rp, m.vel) : x[j];
+        if (!slot_hits_[j]) {
+          Box ob = Box::empty();
+          ob.extend(x[j]);
+          ob.extend(nx);
+          slot_hits_[j] = boxes_touch(robot, Box(ob.min - sl.grow, ob.max + sl.grow));
+        }
+        x[j] = nx;
       }
-      x = nx;
       t += h;
+      rp = rq;
     }
-    states_[to_state + static_cast<std::uint32_t>(p.state)] = x;
-    return hit;
   }
 
   StaticObstacleEvaluator<T, DIM>* statics_ = nullptr;
@@ -594,6 +631,12 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   std::vector<std::vector<Box>> buckets_, steps_;
   std::vector<Box> start_boxes_;  ///< per pair: the obstacle's grown box at its start position
   std::vector<Box> robot_buckets_;  ///< the last motion()'s robot boxes over its buckets of steps
+  struct Slot {
+    const BehaviorModel<T, DIM>* model;  ///< the interactive pair's hypothesis
+    Vector grow;                         ///< its obstacle's half extents plus the margin
+  };
+  std::vector<Slot> slots_;               ///< per interactive pair (by DynamicPair::state)
+  std::vector<unsigned char> slot_hits_;  ///< step_interactive's answers per slot
   T local_radius_ = T(0), local_duration_ = T(0), local_t0_ = T(0);
   std::uint32_t local_parent_ = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint32_t> local_pairs_;
