@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -63,16 +64,27 @@ class TimedPlaneProvider {
 /// linear combinations of its control points: row j of `S` ((n+1) x (n+1)) holds the weights of
 /// Q_j = blossom(u0 (n - j times), u1 (j times)).
 /// `work` is scratch.
+///
+/// Row j is de Casteljau's recursion from the identity: steps r = 1..n, each replacing rows
+/// m = 0..n-r by (1 - tau) row m + tau row m+1, with tau = u0 for r <= n - j and u1 after. The
+/// steps with u0 are the same for every row that makes them, so they are made once (the top
+/// half of `work`, rows j = n, n-1, ..., 0 taking 0, 1, ..., n of them), and each row continues
+/// from a copy (the bottom half) with its u1 steps: the same operations on the same values as
+/// running every row's recursion alone, so the same weights bit for bit.
 inline void sub_curve_matrix(int n, double u0, double u1, Eigen::MatrixXd& S, Eigen::MatrixXd& work) {
   S.setZero(n + 1, n + 1);
-  work.resize(n + 1, n + 1);
-  for (int j = 0; j <= n; ++j) {
-    work.setIdentity();
-    for (int r = 1; r <= n; ++r) {
-      const double tau = r <= n - j ? u0 : u1;
-      for (int m = 0; m + r <= n; ++m) work.row(m) = (1.0 - tau) * work.row(m) + tau * work.row(m + 1);
-    }
-    S.row(j) = work.row(0);
+  work.resize(2 * (n + 1), n + 1);
+  auto prefix = work.topRows(n + 1);
+  auto row = work.bottomRows(n + 1);
+  prefix.setIdentity();
+  for (int steps = 0; steps <= n; ++steps) {  // `prefix` has made `steps` steps with u0
+    const int j = n - steps;
+    row.topRows(j + 1) = prefix.topRows(j + 1);
+    for (int r = steps + 1; r <= n; ++r)
+      for (int m = 0; m + r <= n; ++m) row.row(m) = (1.0 - u1) * row.row(m) + u1 * row.row(m + 1);
+    S.row(j) = row.row(0);
+    const int r = steps + 1;  // the next step with u0
+    for (int m = 0; m + r <= n; ++m) prefix.row(m) = (1.0 - u0) * prefix.row(m) + u0 * prefix.row(m + 1);
   }
 }
 
@@ -627,6 +639,7 @@ class TrajectoryOptimizer {
   void timed_rows(const OptimizationRequest<T, DIM>& rq, bool soft, OptimizationStats& stats, double tol) {
     stats.dynamic_rows = stats.dsht_rows = stats.dsht_fixed_violations = 0;
     if (timed_.empty()) return;
+    sub_keys_.clear();
     const double dsht_tol = std::max(tol, params_.dsht_fixed_row_tolerance_m);
     const Vector origin = rq.position;
     double total = 0;
@@ -651,11 +664,10 @@ class TrajectoryOptimizer {
           continue;
         }
         if (h.max_signed_distance(hulls_[static_cast<std::size_t>(i)]) > T(0)) {
-          sub_curve_matrix(n_, (lo - start) / Ti, (hi - start) / Ti, sub_, sub_work_);
+          const double* sub = sub_curve_rows((lo - start) / Ti, (hi - start) / Ti);
           for (int j = 0; j < C_; ++j) {
             const double bnd = -static_cast<double>(h.offset);
-            wrow_ = sub_.row(j).transpose();
-            if (!functional_all(i, wrow_.data())) {
+            if (!functional_all(i, sub + static_cast<std::ptrdiff_t>(j) * C_)) {
               // Fixed by the initial state: no row is possible. Obstacle planes count the
               // violation and go on; a DSHT row must hold, so its violation refuses the attempt.
               const double v = functional_value(h.normal) - bnd;
@@ -675,6 +687,35 @@ class TrajectoryOptimizer {
       }
     }
   }
+
+  // The rows of sub_curve_matrix(n_, u0, u1) one after the other (C_ weights each). The windows
+  // of many planes give the same (u0, u1) (the dynamic obstacles' planes mostly cover whole
+  // pieces, the teammates' DSHTs share one grid): the matrices of one timed_rows call are kept
+  // by the bits of (u0, u1), up to kSubCurveCache of them.
+  const double* sub_curve_rows(double u0, double u1) {
+    const std::uint64_t k0 = bits_of(u0), k1 = bits_of(u1);
+    const std::size_t stride = static_cast<std::size_t>(C_) * static_cast<std::size_t>(C_);
+    for (std::size_t e = sub_keys_.size(); e >= 2; e -= 2)
+      if (sub_keys_[e - 2] == k0 && sub_keys_[e - 1] == k1) return sub_store_.data() + (e / 2 - 1) * stride;
+    sub_curve_matrix(n_, u0, u1, sub_, sub_work_);
+    const std::size_t e = sub_keys_.size() / 2;
+    const bool keep = e < kSubCurveCache;
+    const std::size_t at = (keep ? e : kSubCurveCache) * stride;  // past the kept ones: scratch
+    if (sub_store_.size() < at + stride) sub_store_.resize(at + stride);
+    for (int j = 0; j < C_; ++j)
+      for (int c = 0; c < C_; ++c) sub_store_[at + static_cast<std::size_t>(j * C_ + c)] = sub_(j, c);
+    if (keep) {
+      sub_keys_.push_back(k0);
+      sub_keys_.push_back(k1);
+    }
+    return sub_store_.data() + at;
+  }
+  static std::uint64_t bits_of(double x) {
+    std::uint64_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+  }
+  static constexpr std::size_t kSubCurveCache = 64;
 
   // ± rows |functional_k| <= bound on every axis, unless fixed by the initial state.
   void limit_rows(int /*piece*/, bool variable, double bound, OptimizationStats& stats, double tol) {
@@ -736,7 +777,8 @@ class TrajectoryOptimizer {
   std::vector<int> timed_slack_;
   std::vector<std::uint32_t> timed_group_ids_;
   Eigen::MatrixXd sub_, sub_work_;
-  Eigen::VectorXd wrow_;
+  std::vector<std::uint64_t> sub_keys_;  ///< (u0, u1) bits of the kept sub-curve matrices
+  std::vector<double> sub_store_;        ///< their rows (sub_curve_rows)
   RowBuffer rows_, eq_;
   qp::Problem problem_;
   qp::Result result_;
