@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <tuple>
 
+#include "mrnav/core/rounding.hpp"
+
 namespace mrnav::mh {
 
 /// p ⊕ q = 1 - (1 - p)(1 - q): the probability of hitting at least one of two independent
@@ -46,9 +48,9 @@ struct SearchCost {
 };
 
 /// Length [m] -> the integer units of SearchCost [nm], rounded to nearest.
-inline std::int64_t to_nanometres(double metres) { return static_cast<std::int64_t>(std::llround(metres * 1e9)); }
+inline std::int64_t to_nanometres(double metres) { return round_to_int64(metres * 1e9); }
 /// Duration [s] -> [ns], rounded to nearest.
-inline std::int64_t to_nanoseconds(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
+inline std::int64_t to_nanoseconds(double seconds) { return round_to_int64(seconds * 1e9); }
 
 /// f = g + h where the heuristic only bounds the additive terms from below (distance, duration;
 /// probabilities, violations and rotations get 0, which is admissible and, since every term is

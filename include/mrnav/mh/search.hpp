@@ -545,7 +545,7 @@ class SpatioTemporalSearch {
     for (int k = static_cast<int>(DIM) - 1; k >= 0; --k)
       idx = idx * span_[static_cast<unsigned>(k)] + static_cast<std::uint64_t>(c[k] - lo_[static_cast<unsigned>(k)]);
     idx = idx * (dirs_.size() + 1) + static_cast<std::uint64_t>(dir + 1);
-    if (time_dependent_) idx = (idx << 24) | (static_cast<std::uint64_t>(std::llround(time / time_resolution_)) & 0xFFFFFFu);
+    if (time_dependent_) idx = (idx << 24) | (static_cast<std::uint64_t>(round_to_int64(time / time_resolution_)) & 0xFFFFFFu);
     return idx;
   }
 
