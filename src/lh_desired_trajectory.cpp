@@ -206,14 +206,23 @@ Status LongHorizonPlanner::plan(const Vector3& start, const Vector3& goal, LongH
   return out.status = Status::Ok;
 }
 
-double distance_to_go(const DesiredTrajectory& desired, const Eigen::Vector3d& p, std::size_t& piece,
-                      std::size_t lookahead) {
+namespace {
+
+/// The nearest point q to p on the pieces piece, ..., piece + lookahead of `desired` (read as
+/// straight segments): its piece, its parameter in [0, 1] on it and its distance to p. Ties keep
+/// the earlier piece. `desired` must not be empty.
+struct RoutePoint {
+  std::size_t piece = 0;
+  double u = 0.0;
+  double distance = 0.0;
+};
+
+RoutePoint nearest_on_route(const DesiredTrajectory& desired, const Eigen::Vector3d& p, std::size_t piece,
+                            std::size_t lookahead) {
   const std::size_t n = desired.num_pieces();
-  if (n == 0) return 0.0;
   piece = std::min(piece, n - 1);
   const std::size_t last = std::min(n - 1, piece + lookahead);
-  double best_dist = std::numeric_limits<double>::infinity(), best_rest = 0.0;
-  std::size_t best_piece = piece;
+  RoutePoint best{piece, 0.0, std::numeric_limits<double>::infinity()};
   for (std::size_t k = piece; k <= last; ++k) {
     const auto& c = desired.piece(k);
     const Vector3 a = c.control_point(0);
@@ -221,18 +230,35 @@ double distance_to_go(const DesiredTrajectory& desired, const Eigen::Vector3d& p
     const double len2 = d.squaredNorm();
     const double t = len2 > 0.0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
     const double dist = (p - (a + t * d)).norm();
-    if (dist < best_dist) {  // ties keep the earlier piece
-      best_dist = dist;
-      best_rest = (1.0 - t) * std::sqrt(len2);
-      best_piece = k;
-    }
+    if (dist < best.distance) best = RoutePoint{k, t, dist};
   }
-  for (std::size_t k = best_piece + 1; k < n; ++k) {
-    const auto& c = desired.piece(k);
-    best_rest += (c.control_point(c.degree()) - c.control_point(0)).norm();
-  }
-  piece = best_piece;
-  return best_dist + best_rest;
+  return best;
+}
+
+double chord(const DesiredTrajectory& desired, std::size_t k) {
+  const auto& c = desired.piece(k);
+  return (c.control_point(c.degree()) - c.control_point(0)).norm();
+}
+
+}  // namespace
+
+double distance_to_go(const DesiredTrajectory& desired, const Eigen::Vector3d& p, std::size_t& piece,
+                      std::size_t lookahead) {
+  const std::size_t n = desired.num_pieces();
+  if (n == 0) return 0.0;
+  const RoutePoint q = nearest_on_route(desired, p, piece, lookahead);
+  double rest = (1.0 - q.u) * chord(desired, q.piece);
+  for (std::size_t k = q.piece + 1; k < n; ++k) rest += chord(desired, k);
+  piece = q.piece;
+  return q.distance + rest;
+}
+
+double schedule_time(const DesiredTrajectory& desired, const Eigen::Vector3d& p, std::size_t& piece,
+                     std::size_t lookahead) {
+  if (desired.num_pieces() == 0) return 0.0;
+  const RoutePoint q = nearest_on_route(desired, p, piece, lookahead);
+  piece = q.piece;
+  return desired.piece_start(q.piece) + q.u * desired.piece(q.piece).duration();
 }
 
 bool DeadlockDetector::update(TimeNs now, double to_go) {

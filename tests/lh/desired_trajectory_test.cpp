@@ -277,6 +277,32 @@ TEST(DistanceToGo, DecreasesAlongTheTrajectoryAlsoOnDetours) {
   EXPECT_EQ(distance_to_go(DesiredTrajectory(), V(1, 1, 1), p0), 0.0);
 }
 
+TEST(ScheduleTime, IsTheTimeOfTheSamePointDistanceToGoMeasuresFrom) {
+  // The U of DistanceToGo at 2 m/s: the legs take 2.5, 1 and 2.5 s.
+  const std::vector<V> w{V(0, 0, 1), V(5, 0, 1), V(5, 2, 1), V(0, 2, 1)};
+  const auto d = DesiredTrajectory::piecewise_linear_at_speed(w, 2.0);
+  std::size_t piece = 0;
+  for (double t = 0.0; t <= d.duration(); t += 0.1) {
+    std::size_t before = piece;
+    EXPECT_NEAR(schedule_time(d, d.eval(t), piece), t, 1e-9) << t;
+    EXPECT_GE(piece, before);
+  }
+  // Off the route: the time of the nearest point of the robot's own part of it, not of the
+  // return leg behind it, and the piece is the one distance_to_go keeps.
+  piece = 0;
+  std::size_t piece_to_go = 0;
+  EXPECT_NEAR(schedule_time(d, V(2, 0.9, 1), piece), 1.0, 1e-12);
+  distance_to_go(d, V(2, 0.9, 1), piece_to_go);
+  EXPECT_EQ(piece, piece_to_go);
+  // Behind the start and past the end: clamped to the schedule.
+  piece = 0;
+  EXPECT_EQ(schedule_time(d, V(-3, 0, 1), piece), 0.0);
+  EXPECT_NEAR(schedule_time(d, V(-3, 2, 1), piece), d.duration(), 1e-12);
+  EXPECT_EQ(piece, 2u);
+  std::size_t p0 = 0;
+  EXPECT_EQ(schedule_time(DesiredTrajectory(), V(1, 1, 1), p0), 0.0);
+}
+
 TEST(DeadlockDetector, ReportsAfterTimeoutWithoutProgressAndRepeats) {
   DeadlockDetectorParams p;
   p.progress_epsilon_m = 0.2;

@@ -114,7 +114,7 @@ TEST(OnboardStackMh, PlansOnItsOwnClockAndAtOnceOnANewAssignment) {
   OnboardStack stack(0, model::hummingbird(), params, Modules::parse("lh,mh,sh"), 0.005);
   stack.set_replan_phase(50'000'000);  // 0.05 s
   stack.hold(V(0, 0, 1), 0);
-  EXPECT_FALSE(stack.replan_due(kNsPerSecond));  // no desired trajectory yet
+  EXPECT_FALSE(stack.replan_due(40'000'000));  // before its phase
   ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(4, 0, 1)), 10'000'000));
   EXPECT_TRUE(stack.replan_due(10'000'000));  // the new assignment: at once
   const std::vector<AlignedBox<double, 3>> none;
@@ -132,6 +132,37 @@ TEST(OnboardStackMh, PlansOnItsOwnClockAndAtOnceOnANewAssignment) {
   const auto& ref = stack.reference();
   EXPECT_LT((ref.curve.eval(0.0, 0) - V(0, 0, 1)).norm(), 1e-9);
   EXPECT_GT(ref.curve.eval(1.0, 0).x(), 0.1);
+}
+
+// Before its first assignment a robot keeps station through MH (hold): it plans on its phase
+// grid, towards the hold point, and dodges what comes at it; with MH off it only hovers.
+TEST(OnboardStackMh, KeepsStationThroughMhUntilTheFirstAssignment) {
+  OnboardParams params;
+  params.teammates = TeammateMode::Boxes;
+  OnboardStack stack(0, model::hummingbird(), params, Modules::parse("lh,mh,sh"), 0.005);
+  stack.set_replan_phase(50'000'000);
+  stack.hold(V(0, 0, 1), 0);
+  EXPECT_EQ(stack.task_id(), 0u);
+  EXPECT_TRUE(stack.replan_due(50'000'000));
+  const std::vector<AlignedBox<double, 3>> none;
+  // Pushed 0.6 m off the hold point (SH dodging): the plan leads back towards it.
+  ASSERT_EQ(stack.replan(50'000'000, at(V(0.6, 0, 1)), open_space(none)), Status::Ok);
+  const auto& ref = stack.reference();
+  EXPECT_LT((ref.curve.eval(0.0, 0) - V(0.6, 0, 1)).norm(), 1e-6);
+  EXPECT_LT((ref.curve.eval(ref.curve.duration(), 0) - V(0, 0, 1)).norm(), 0.4);
+  EXPECT_FALSE(stack.check_deadlock(100 * kNsPerSecond, V(0.6, 0, 1)));  // no task: nothing to report
+  EXPECT_FALSE(stack.check_arrival(V(0, 0, 1), 0.3));
+  // The assignment replaces the station.
+  ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(4, 0, 1)), 60'000'000));
+  EXPECT_NEAR(stack.desired().curve.eval(stack.desired().curve.duration(), 0).x(), 4.0, 1e-12);
+  // A new hold (the simulator calls it once, at the start) does not undo an assignment.
+  stack.hold(V(0, 0, 1), 70'000'000);
+  EXPECT_NEAR(stack.desired().curve.eval(stack.desired().curve.duration(), 0).x(), 4.0, 1e-12);
+
+  OnboardStack no_mh(0, model::hummingbird(), params, Modules::parse("lh,sh"), 0.005);
+  no_mh.hold(V(0, 0, 1), 0);
+  EXPECT_TRUE(no_mh.desired().empty());
+  EXPECT_FALSE(no_mh.replan_due(kNsPerSecond));
 }
 
 TEST(OnboardStackMh, AFailedPlanKeepsThePreviousReference) {
@@ -198,6 +229,35 @@ TEST(OnboardStackMh, PlansFromTheSensedStateWhenTheRobotLagsTheReferenceFarBehin
       EXPECT_TRUE(stack.last_plan_from_reference());
       EXPECT_EQ(stack.mh_counters().reference_resets, 0u);
     }
+  }
+}
+
+// max_schedule_lag_s: a robot held back at its start sees MH's goal no further along the desired
+// trajectory than the cap allows; without the cap the goal runs on with the clock.
+TEST(OnboardStackMh, TheGoalWaitsForARobotThatFellBehindItsSchedule) {
+  for (const double lag : {0.0, 2.0}) {
+    OnboardParams params;
+    params.teammates = TeammateMode::Boxes;
+    params.max_schedule_lag_s = lag;
+    OnboardStack stack(0, model::hummingbird(), params, Modules::parse("lh,mh,sh"), 0.005);
+    stack.hold(V(0, 0, 1), 0);
+    ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(20, 0, 1)), 0));
+    const std::vector<AlignedBox<double, 3>> none;
+    mh::MediumHorizonInput<double, 3> in;
+    const TimeNs later = 6 * kNsPerSecond;
+    // Still at the start 6 s on.
+    stack.mh_input(later, at(V(0, 0, 1)), open_space(none), in);
+    EXPECT_NEAR(in.desired_time, lag > 0 ? lag : 6.0, 1e-12);
+    // On schedule or ahead of it: the clock.
+    const V on_time = stack.desired().curve.eval(6.0, 0);
+    stack.mh_input(later, at(on_time), open_space(none), in);
+    EXPECT_NEAR(in.desired_time, 6.0, 1e-12);
+    stack.mh_input(later, at(stack.desired().curve.eval(9.0, 0)), open_space(none), in);
+    EXPECT_NEAR(in.desired_time, 6.0, 1e-12);
+    // A new assignment starts the robot's place on the route afresh.
+    ASSERT_TRUE(stack.accept(assignment(1, 2, V(0, 0, 1), V(0, 20, 1)), later));
+    stack.mh_input(later + 5 * kNsPerSecond, at(V(0, 0, 1)), open_space(none), in);
+    EXPECT_NEAR(in.desired_time, lag > 0 ? lag : 5.0, 1e-12);
   }
 }
 

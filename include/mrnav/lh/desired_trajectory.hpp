@@ -157,10 +157,19 @@ class LongHorizonPlanner {
 double distance_to_go(const DesiredTrajectory& desired, const Eigen::Vector3d& p, std::size_t& piece,
                       std::size_t lookahead = 2);
 
+/// The time along `desired` (since its start) of the same nearest point q as distance_to_go:
+/// where on its schedule a robot at p actually is. `piece` moves forward in the same way; an
+/// empty trajectory gives 0.
+double schedule_time(const DesiredTrajectory& desired, const Eigen::Vector3d& p, std::size_t& piece,
+                     std::size_t lookahead = 2);
+
 struct DeadlockDetectorParams {
   double progress_epsilon_m = 0.25;  ///< the distance to go must drop by more than this to count as progress [m], > 0
   double timeout_s = 15.0;           ///< no progress for this long means deadlock [s], > 0
-  double repeat_s = 10.0;            ///< while still without progress, report again after this [s], > 0
+  /// While still without progress, report again after this [s], > 0. A re-plan from LH resets
+  /// the detector, so this is the re-send period of a report that got no answer: short, since the
+  /// report or the answer may be lost (issue 8: 10 s left robots waiting through runs of drops).
+  double repeat_s = 2.0;
 
   template <class V>
   void visit_fields(V& v) {

@@ -132,6 +132,12 @@ struct MediumHorizonParams {
   bool planar_if_extruded = true;            ///< search without vertical moves when every obstacle spans the workspace's height (DIM 3)
   double max_collision_probability = 0.999;  ///< a path whose collision probability exceeds this is a failure, in [0, 1]
   bool partial_paths = true;                 ///< when the goal is not reached within the budget, fly the best partial path (if it gets closer by min_progress_m)
+  /// Partial paths are ranked (and their progress measured) by the distance around the static
+  /// obstacles (wall_distance.hpp) to the point they aim at (the goal, or the DSHT sidestep
+  /// point) instead of the straight-line one, where the search is horizontal (2-D, or
+  /// planar_if_extruded). A robot whose goal is behind a wall then waits at the gap that leads
+  /// round it instead of in the dead end nearest the goal (issue 8).
+  bool partial_around_walls = true;
   double min_progress_m = 0.5;               ///< a partial path must end this much closer to the goal than the start [m], >= 0
 
   // ---- trajectory optimisation ----
@@ -199,6 +205,8 @@ struct MediumHorizonParams {
     v.field("planar_if_extruded", planar_if_extruded, "no vertical moves when every obstacle spans the workspace height");
     v.field("max_collision_probability", max_collision_probability, "paths with a larger collision probability fail", range::probability());
     v.field("partial_paths", partial_paths, "fly the best partial path when the goal is not reached within the budget");
+    v.field("partial_around_walls", partial_around_walls, "partial paths are ranked by the distance to the goal around "
+                                                          "the static obstacles (horizontal searches)");
     v.field("min_progress_m", min_progress_m, "a partial path must end this much closer to the goal [m]", range::non_negative());
     v.field("degree", degree, "Bézier degree of every piece", range::in(4, 12));
     v.field("min_pieces", min_pieces, "split the longest segments until there are this many pieces", range::at_least(1));

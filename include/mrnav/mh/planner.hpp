@@ -308,6 +308,7 @@ class MediumHorizonPlanner {
                                                     : std::numeric_limits<std::size_t>::max());
     r.all(out.obstacles, out.planes, out.timed_planes);
     search_.release_scratch(r);
+    wall_.release_scratch(r);
     composite_.release_scratch(r);
     evaluator_.release_scratch(r);
     dynamic_.release_scratch(r);
@@ -488,6 +489,14 @@ class MediumHorizonPlanner {
         min_progress = params_.dsht_min_progress_m;
       }
     }
+    // Partial paths are ranked by the distance round the walls to the point they aim at
+    // (horizontal searches).
+    if (rq.partial && params_.partial_around_walls && (DIM == 2 || rq.planar)) {
+      wall_.build(in.position, rq.step, bounds, rq.use_partial_target ? rq.partial_target : out.goal, in.half_extents,
+                  obstacles);
+      rq.partial_distance = &wall_;
+      progress_from = wall_(in.position);
+    }
     rq.time_resolution_s = static_cast<T>(params_.search_time_resolution_s);
     EdgeEvaluator<T, DIM>* obstacles_part = dynamic_active_ ? static_cast<EdgeEvaluator<T, DIM>*>(&dynamic_) : &evaluator_;
     EdgeEvaluator<T, DIM>* ev = obstacles_part;
@@ -634,6 +643,7 @@ class MediumHorizonPlanner {
   CompositeEvaluator<T, DIM> composite_;
   bool dsht_active_ = false;
   SpatioTemporalSearch<T, DIM> search_;
+  WallDistance<T, DIM> wall_;  ///< partial-path ranking around the walls (run_search)
   SearchResult<T, DIM> result_, escape_result_, wait_result_;
   std::vector<std::uint32_t> scratch_a_, scratch_b_;
 };

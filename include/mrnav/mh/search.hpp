@@ -20,6 +20,7 @@
 #include "mrnav/geometry/swept_box.hpp"
 #include "mrnav/mh/cost.hpp"
 #include "mrnav/mh/params.hpp"
+#include "mrnav/mh/wall_distance.hpp"
 
 namespace mrnav::mh {
 
@@ -241,6 +242,10 @@ struct SearchRequest {
   /// Partial paths are ranked by their distance to this point instead of the goal (when set).
   bool use_partial_target = false;
   VectorDIM<T, DIM> partial_target = VectorDIM<T, DIM>::Zero();
+  /// When set, partial paths are ranked by this distance around the static obstacles instead of
+  /// the straight-line one (built for this request's lattice, towards partial_target when that is
+  /// used, else the goal; not owned).
+  const WallDistance<T, DIM>* partial_distance = nullptr;
   /// Nodes whose collision probability (SearchCost::collision_probability) exceeds this are
   /// dropped: probabilities never decrease along a path, so none of their descendants could be
   /// accepted either. 1 keeps every node.
@@ -357,7 +362,10 @@ class SpatioTemporalSearch {
       if (rq.partial) {
         // Ranking of partial paths: probability / violation terms, then distance to the goal.
         SearchCost<T> key = g;
-        key.distance_nm = to_nanometres(static_cast<double>(((rq.use_partial_target ? rq.partial_target : rq.goal) - p).norm()));
+        const T to_go = rq.partial_distance != nullptr ? (*rq.partial_distance)(p)
+                        : rq.use_partial_target        ? (rq.partial_target - p).norm()
+                                                       : (rq.goal - p).norm();
+        key.distance_nm = to_nanometres(static_cast<double>(to_go));
         key.duration_ns = g.distance_nm;
         key.rotations = g.rotations;
         // The hold after the path's end only adds to the terms (computed when it can matter).

@@ -76,6 +76,13 @@ struct OnboardParams {
   /// that far only when something held it back (SH against a wall or a moving obstacle); the
   /// reference then runs on alone, and plans from it can lead past walls the robot is behind.
   double reference_reset_m = 1.0;
+  /// MH's goal selection reads "now" on the desired trajectory as at most this much later than
+  /// the time of the robot's nearest point on it (lh::schedule_time) [s]; 0 = never capped. A
+  /// robot held back (a moving obstacle in a gap, a lossy channel delaying LH's re-plan) would
+  /// otherwise see its goal run on along the route, to the last point of it inside the planning
+  /// region, which in a maze is often behind the wall the robot is at: its partial paths then
+  /// lead into the dead end nearest to that goal (issue 8).
+  double max_schedule_lag_s = 2.0;
   mh::DshtParams dsht;                  ///< DSHTs (teammates = dsht); every robot must use the same values
   sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
 
@@ -95,6 +102,9 @@ struct OnboardParams {
                                       "sensed or reference", plan_start_names());
     v.field("reference_reset_m", reference_reset_m, "plans from the reference start from the sensed state when the "
                                                     "robot is farther than this from it [m]; 0 = never",
+            range::non_negative());
+    v.field("max_schedule_lag_s", max_schedule_lag_s, "MH's goal selection treats the robot as at most this far "
+                                                      "behind the desired trajectory's schedule [s]; 0 = no cap",
             range::non_negative());
     v.field("dsht", dsht, "DSHT parameters (teammates = dsht)");
     v.field("sh", sh, "SH safety filter (max_accel_mps2, max_speed_mps and control_period_s are "
@@ -193,10 +203,19 @@ class OnboardStack {
   const model::VehicleParams& vehicle() const { return vehicle_; }
   Eigen::Vector3d half_extents() const { return half_extents_; }
 
-  /// Hover at `p` until the first assignment arrives.
+  /// Hover at `p` until the first assignment arrives. With MH on, the robot keeps station there
+  /// through MH meanwhile (a desired trajectory that rests at p), so that it dodges moving
+  /// obstacles: over a lossy channel the first assignment can take many seconds, and SH alone,
+  /// chased by a box into a pillar, is pinched (issue 8, forest_400_faulty). The assignment
+  /// replaces it; without faults it arrives before the first plan, so nothing changes there.
   void hold(const Eigen::Vector3d& p, TimeNs now) {
     reference_.curve = Trajectory3::piecewise_linear({p}, {});
     reference_.start_ns = now;
+    if (modules_.mh && task_id_ == 0) {
+      desired_.curve = Trajectory3::piecewise_linear({p, p}, {1.0});
+      desired_.start_ns = now;
+      schedule_piece_ = 0;
+    }
   }
 
   /// An assignment arrived over the channel at `now`. Taken only when its plan id is newer than
@@ -210,6 +229,7 @@ class OnboardStack {
     goal_ = a.goal;
     desired_.curve = a.desired_trajectory;
     desired_.start_ns = now;
+    schedule_piece_ = 0;
     if (!modules_.mh) reference_ = desired_;
     else plan_now_ = true;  // plan against the new desired trajectory at once (off the phase grid)
     if (new_task) reached_ = false;
@@ -280,6 +300,9 @@ class OnboardStack {
     in = mh::MediumHorizonInput<double, 3>{};
     in.desired = &desired_.curve;
     in.desired_time = desired_.local_time(now);
+    if (params_.max_schedule_lag_s > 0.0 && !desired_.empty())
+      in.desired_time = std::min(in.desired_time, lh::schedule_time(desired_.curve, state.p, schedule_piece_) +
+                                                      params_.max_schedule_lag_s);
     last_plan_from_reference_ = false;
     if (plans_from_reference() && !reference_.empty()) {
       const double t = reference_.local_time(now);
@@ -436,6 +459,7 @@ class OnboardStack {
   lh::DeadlockDetector deadlock_;
   Eigen::Vector3d half_extents_;
   TimedTrajectory desired_;
+  std::size_t schedule_piece_ = 0;  ///< the robot's piece of desired_ for lh::schedule_time
   TimedTrajectory reference_;
   comm::TaskId task_id_ = 0;
   comm::PlanId plan_id_ = 0;
