@@ -65,7 +65,7 @@ TEST(Determinism, GoldenHash) {
 // The full stack (MH's search and QP solver, DSHTs, estimation), checked in every build type like
 // the others: the Release build is -O3, the sanitizer build -O1.
 TEST(Determinism, GoldenHashFullStack) {
-  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "6c30deb17b1c5282");
+  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "cf6307355a2148e5");
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {

@@ -137,7 +137,7 @@ struct MediumHorizonParams {
   /// point) instead of the straight-line one, where the search is horizontal (2-D, or
   /// planar_if_extruded). A robot whose goal is behind a wall then waits at the gap that leads
   /// round it instead of in the dead end nearest the goal (issue 8).
-  bool partial_around_walls = true;
+  bool partial_around_walls = false;
   double min_progress_m = 0.5;               ///< a partial path must end this much closer to the goal than the start [m], >= 0
 
   // ---- trajectory optimisation ----
