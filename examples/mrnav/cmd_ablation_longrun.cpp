@@ -108,7 +108,8 @@ int long_run_command(const LongRunArgs& a) {
   std::ofstream csv(csv_path, std::ios::trunc);
   if (!csv) throw std::runtime_error("cannot write " + csv_path.string());
   csv << "sim_time_s,wall_time_s,real_time_factor,chunk_real_time_factor,peak_rss_mb,rss_mb,tasks,tasks_completed,"
-         "tasks_collided,tasks_unfinished,collisions,robots_deadlocked,heap_mb,cpu_time_s,cpu_real_time_factor\n";
+         "tasks_collided,tasks_unfinished,collisions,robots_deadlocked,heap_mb,cpu_time_s,cpu_real_time_factor,"
+         "peak_heap_mb\n";
   csv.flush();
 
   const double total_s = ns_to_seconds(sim.end_time());
@@ -117,6 +118,7 @@ int long_run_command(const LongRunArgs& a) {
   const double cpu_start = cpu_time_s();
   auto chunk_start = start;
   TimeNs chunk_begin_ns = sim.now();
+  double peak_heap = heap_in_use_mb();
   const TimeNs chunk_ns = std::max<TimeNs>(1, seconds_to_ns(a.chunk_s));
   if (!a.quiet)
     std::cerr << "long-run: " << sc.name << ", " << sc.robots << " robots, modules " << sc.modules << ", "
@@ -128,6 +130,9 @@ int long_run_command(const LongRunArgs& a) {
     while (sim.now() < chunk_end) {
       sim.run_until(std::min(chunk_end, sim.now() + kNsPerSecond));
       progress.update(ns_to_seconds(sim.now()), total_s);
+      // The heap in use, sampled each simulated second (between ticks), beside the peak RSS,
+      // which also counts the pages the allocator keeps after frees.
+      peak_heap = std::max(peak_heap, heap_in_use_mb());
     }
     summary = sim.summary();
     write_file_atomic((out / "summary.json").string(), summary.to_json());
@@ -147,10 +152,10 @@ int long_run_command(const LongRunArgs& a) {
     const double cpu = cpu_time_s() - cpu_start;
     const double cpu_rtf = cpu > 0 ? sim_s / cpu : 0.0;  // what one unloaded core would reach
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%.3f,%.3f,%.3f,%.1f,%.1f,%d,%d,%d,%d,%d,%d,%.1f,%.3f,%.3f\n",
+    std::snprintf(line, sizeof line, "%s,%.3f,%.3f,%.3f,%.1f,%.1f,%d,%d,%d,%d,%d,%d,%.1f,%.3f,%.3f,%.1f\n",
                   format_double(sim_s).c_str(), wall, rtf, chunk_rtf, peak, rss, summary.tasks.tasks,
                   summary.tasks.tasks_completed, summary.tasks.tasks_collided, summary.tasks.tasks_unfinished,
-                  collisions, summary.tasks.robots_deadlocked, heap, cpu, cpu_rtf);
+                  collisions, summary.tasks.robots_deadlocked, heap, cpu, cpu_rtf, peak_heap);
     csv << line;
     csv.flush();
     if (!a.quiet) {
@@ -158,10 +163,10 @@ int long_run_command(const LongRunArgs& a) {
       const double eta = rtf > 0 ? (total_s - sim_s) / rtf : 0.0;
       std::snprintf(line, sizeof line,
                     "long-run: sim %s / %s (%.1f%%) · wall %s · %.1fx real time (chunk %.1fx, per CPU second "
-                    "%.1fx) · peak RSS %.1f MB (now %.1f, heap %.1f) · tasks %d · collisions %d · deadlocked %d · "
+                    "%.1fx) · peak RSS %.1f MB (now %.1f, heap %.1f, peak heap %.1f) · tasks %d · collisions %d · deadlocked %d · "
                     "ETA %s\n",
                     format_duration(sim_s).c_str(), format_duration(total_s).c_str(), 100.0 * sim_s / total_s,
-                    format_duration(wall).c_str(), rtf, chunk_rtf, cpu_rtf, peak, rss, heap, summary.tasks.tasks,
+                    format_duration(wall).c_str(), rtf, chunk_rtf, cpu_rtf, peak, rss, heap, peak_heap, summary.tasks.tasks,
                     collisions,
                     summary.tasks.robots_deadlocked, format_duration(eta).c_str());
       std::cerr << line;

@@ -2,10 +2,12 @@
 // bezier_qp.hpp): the sub-curve matrix against de Casteljau splitting; the probability algebra
 // over hypotheses and obstacles; the search and the planner avoiding an obstacle that crosses the
 // straight path; ≥ 10³ seeded random optimiser instances whose timed planes hold at dense samples
-// over each window; DSHT planes never relaxed by the soft retry.
+// over each window; DSHT planes never relaxed by the soft retry; early rejection of edges
+// (extend_within) leaving the search's results unchanged.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "mrnav/core/rng.hpp"
@@ -133,6 +135,121 @@ TEST(DynamicObstacleEvaluator, SearchAvoidsAnObstacleCrossingTheStraightPath) {
       EXPECT_FALSE(shape.translated(p).intersects(Box3(o - obs[0].half_extents, o + obs[0].half_extents))) << t;
     }
   }
+}
+
+// Forwards a search's calls to `inner`. With `full`, extend_within is extend() (every edge
+// evaluated in full: the search as it was before extend_within); else it is forwarded and the
+// edges rejected early are counted.
+class Forwarding final : public EdgeEvaluator<double, 3> {
+ public:
+  Forwarding(EdgeEvaluator<double, 3>* inner, bool full) : inner_(inner), full_(full) {}
+  std::uint32_t begin_search() override { return inner_->begin_search(); }
+  std::uint32_t extend(std::uint32_t parent, const SearchSegment<double, 3>& s, SearchCost<double>& c) override {
+    return inner_->extend(parent, s, c);
+  }
+  std::uint32_t extend_within(std::uint32_t parent, const SearchSegment<double, 3>& s, SearchCost<double>& c,
+                              const SearchCost<double>* bound, double max_probability) override {
+    if (full_) return inner_->extend(parent, s, c);
+    ++calls;
+    const std::uint32_t a = inner_->extend_within(parent, s, c, bound, max_probability);
+    rejected += a == kRejected;
+    return a;
+  }
+  bool time_dependent() const override { return inner_->time_dependent(); }
+  void extend_hold(std::uint32_t a, const V3& p, double t, SearchCost<double>& c) override { inner_->extend_hold(a, p, t, c); }
+  long calls = 0, rejected = 0;
+
+ private:
+  EdgeEvaluator<double, 3>* inner_;
+  bool full_;
+};
+
+// Early rejection (extend_within) is exact: on random worlds of certain and uncertain static
+// boxes, moving obstacles (some interactive) and a DSHT, the search gives the same result, the
+// same expansion and node counts and the same hit_edges() > 0 as when every edge is evaluated
+// in full; and the worlds make it reject edges of both kinds (REACHGOAL, FORWARD / WAIT).
+TEST(DynamicObstacleEvaluator, EarlyRejectionLeavesTheSearchUnchanged) {
+  Rng rng(2024);
+  const V3 half(0.25, 0.25, 0.15);
+  StaticObstacleEvaluator<double, 3> statics;
+  DynamicObstacleEvaluator<double, 3> dynamic;
+  DshtSearchEvaluator<double, 3> dsht;
+  CompositeEvaluator<double, 3> composite;
+  SpatioTemporalSearch<double, 3> search;
+  SearchResult<double, 3> full, within;
+  long calls = 0, rejected = 0;
+  int reached = 0, partial = 0, shaped = 0;
+  for (int world = 0; world < 60; ++world) {
+    std::vector<PlanningObstacle<double, 3>> boxes;
+    for (int i = static_cast<int>(rng.uniform_int(0, 6)); i > 0; --i) {
+      const V3 c(rng.uniform(1, 6), rng.uniform(-3, 3), 1.0);
+      PlanningObstacle<double, 3> o;
+      o.box = Box3(c - V3(rng.uniform(0.2, 0.8), rng.uniform(0.2, 1.5), 1.5), c + V3(rng.uniform(0.2, 0.8), rng.uniform(0.2, 1.5), 1.5));
+      o.probability = rng.bernoulli(0.6) ? 1.0 : rng.uniform(0.1, 0.9);
+      boxes.push_back(o);
+    }
+    std::vector<PredictedObstacle<double, 3>> obs;
+    for (int i = static_cast<int>(rng.uniform_int(1, 8)); i > 0; --i) {
+      const V3 c(rng.uniform(0.5, 6), rng.uniform(-3, 3), 1.0);
+      const V3 v(rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), 0);
+      const B3 pushed(M3::constant_velocity(v), InteractionModel<double, 3>::repulsive(0.3, 2.0, 2.0, 0.5));
+      obs.push_back(obstacle(static_cast<std::uint32_t>(i), c, V3::Constant(rng.uniform(0.2, 0.5)),
+                             {{rng.bernoulli(0.3) ? pushed : B3(M3::constant_velocity(v)), 0.6},
+                              {B3(M3::rotation(c + V3(1, 0, 0), 0.4, rng.bernoulli(0.5))), 0.4}}));
+    }
+    // A teammate's DSHT: planes x <= 2 + 0.5 t (the own side behind a plane that moves away).
+    Dsht<double, 3> d;
+    d.window_ns = 50'000'000;
+    for (int k = 0; k < 200; ++k) d.planes.emplace_back(V3(1, 0, 0), -(2.0 + 0.5 * 0.05 * k + rng.uniform(0, 0.3)));
+    const std::vector<const Dsht<double, 3>*> held{&d};
+
+    SearchRequest<double, 3> rq;
+    rq.start = V3(0, 0, 1);
+    rq.goal = V3(rng.uniform(4, 7), rng.uniform(-2, 2), 1);
+    rq.bounds = Box3(V3(-4, -4, 0.15), V3(8, 4, 2.85));
+    rq.speed = 1.0;
+    rq.planar = true;
+    rq.wait = rng.bernoulli(0.5);
+    rq.max_expansions = static_cast<int>(rng.uniform_int(50, 600));
+    rq.max_collision_probability = 0.999;
+    rq.partial = true;
+    statics.reset(boxes, half);
+    dynamic.reset(&statics, obs, rq.start, half, settings());
+    dsht.reset(held, 0, half, Box3::empty());
+    composite.reset({&dynamic, rng.bernoulli(0.7) ? &dsht : nullptr});
+
+    Forwarding plain(&composite, true);
+    search.search(rq, plain, full);
+    const bool full_shaped = dynamic.hit_edges() > 0;
+    Forwarding counted(&composite, false);
+    search.search(rq, counted, within);
+    calls += counted.calls;
+    rejected += counted.rejected;
+    reached += full.status == Status::Ok;
+    partial += full.partial;
+    shaped += full_shaped;
+
+    EXPECT_EQ(within.status, full.status) << world;
+    EXPECT_EQ(within.expansions, full.expansions) << world;
+    EXPECT_EQ(within.generated, full.generated) << world;
+    EXPECT_EQ(within.partial, full.partial) << world;
+    EXPECT_EQ(within.partial_distance_to_goal, full.partial_distance_to_goal) << world;
+    EXPECT_TRUE(within.cost == full.cost) << world;
+    EXPECT_TRUE(within.held_cost == full.held_cost) << world;
+    EXPECT_EQ(dynamic.hit_edges() > 0, full_shaped) << world;
+    ASSERT_EQ(within.waypoints.size(), full.waypoints.size()) << world;
+    for (std::size_t i = 0; i < full.waypoints.size(); ++i) {
+      EXPECT_EQ(within.waypoints[i].position, full.waypoints[i].position) << world << " " << i;
+      EXPECT_EQ(within.waypoints[i].time, full.waypoints[i].time) << world << " " << i;
+      EXPECT_EQ(within.waypoints[i].action, full.waypoints[i].action) << world << " " << i;
+    }
+  }
+  std::printf("early rejection: %ld of %ld edges; %d reached, %d partial, %d shaped by moving obstacles\n", rejected,
+              calls, reached, partial, shaped);
+  EXPECT_GT(rejected, calls / 20);
+  EXPECT_GT(reached, 5);
+  EXPECT_GT(partial, 5);
+  EXPECT_GT(shaped, 20);
 }
 
 struct Scene {

@@ -156,9 +156,26 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
   }
 
   std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost) override {
+    return extend_edge(parent, s, cost, nullptr, T(0), false);
+  }
+
+  /// extend() that stops as soon as the edge is known to be dropped, except that hit_edges() > 0
+  /// (which the planner reads after the search) is decided as extend() decides it: while it is 0
+  /// the pairs are checked until the first new hit.
+  std::uint32_t extend_within(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost,
+                              const SearchCost<T>* bound, T max_probability) override {
+    return extend_edge(parent, s, cost, bound, max_probability, true);
+  }
+
+ private:
+  std::uint32_t extend_edge(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost,
+                            const SearchCost<T>* bound, T max_probability, bool within) {
     const Node pn = nodes_[parent];
     Node child;
     child.statics = statics_->extend(pn.statics, s, cost);
+    // The static terms are final here and the dynamic one can only grow from cost's.
+    bool rejected = within && cannot_be_kept(cost, bound, max_probability);
+    if (rejected && hit_edges_ > 0) return this->kRejected;
     child.hits = pn.hits;
     child.state = static_cast<std::uint32_t>(states_.size());
     states_.resize(states_.size() + static_cast<std::size_t>(interactive_));
@@ -177,6 +194,7 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
     }
     const Motion m = motion(s);
     step_interactive(m, pn.state, child.state);
+    bool stop = false;  // (within: rejected, and hit_edges_ > 0)
     auto visit = [&](std::uint32_t k) {
       // (Local edges: the list already passed the coarse test over the edge's area and window.)
       const bool hit = pair_hits(k, m, local);
@@ -184,17 +202,31 @@ class DynamicObstacleEvaluator final : public EdgeEvaluator<T, DIM> {
         ++hit_edges_;
         hits_.push_back({k, child.hits});
         child.hits = static_cast<std::uint32_t>(hits_.size());
+        if (within) {
+          if (!rejected) {
+            SearchCost<T> c = cost;
+            c.dynamic_probability = std::max(c.dynamic_probability, probability(child.hits));
+            rejected = cannot_be_kept(c, bound, max_probability);
+          }
+          stop = rejected;
+        }
       }
     };
     if (local) {
-      for (std::uint32_t k : local_pairs_) visit(k);
+      for (std::size_t i = 0; i < local_pairs_.size() && !stop; ++i) visit(local_pairs_[i]);
     } else {
-      for (std::uint32_t k = 0; k < pairs_.size(); ++k) visit(k);
+      for (std::uint32_t k = 0; k < pairs_.size() && !stop; ++k) visit(k);
+    }
+    if (rejected) {
+      states_.resize(child.state);
+      return this->kRejected;
     }
     cost.dynamic_probability = std::max(cost.dynamic_probability, probability(child.hits));
     nodes_.push_back(child);
     return static_cast<std::uint32_t>(nodes_.size() - 1);
   }
+
+ public:
 
   /// The box resting at `position` from t over hold_s (DynamicObstacleSettings::hold_s): the pairs
   /// it touches that the path did not hit yet add to the dynamic probability.

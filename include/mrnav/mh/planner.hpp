@@ -55,6 +55,12 @@ class DshtSearchEvaluator final : public EdgeEvaluator<T, DIM> {
   std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost) override {
     return edges_.extend(parent, s, cost);
   }
+  /// The count only shapes the edge's cost: nothing is counted for an edge the search drops.
+  std::uint32_t extend_within(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost,
+                              const SearchCost<T>* bound, T max_probability) override {
+    if (cannot_be_kept(cost, bound, max_probability)) return this->kRejected;
+    return edges_.extend(parent, s, cost);
+  }
   bool time_dependent() const override { return edges_.time_dependent(); }
   void extend_hold(std::uint32_t /*annotation*/, const Vector& position, T t, SearchCost<T>& cost) override {
     cost.dsht_violations += hold_violations(position, t);

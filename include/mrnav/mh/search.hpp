@@ -45,6 +45,19 @@ class EdgeEvaluator {
   /// additive terms; update its probability / violation terms for the edge `segment` and return
   /// the child's annotation. Terms must never decrease (A*'s order relies on it).
   virtual std::uint32_t extend(std::uint32_t parent, const SearchSegment<T, DIM>& segment, SearchCost<T>& cost) = 0;
+  /// What extend_within returns for an edge the search will drop.
+  static constexpr std::uint32_t kRejected = std::numeric_limits<std::uint32_t>::max();
+  /// extend() for an edge that the search keeps only when its final cost is below `*bound` (when
+  /// `bound` is not null) and its collision probability is at most `max_probability`. Since the
+  /// terms never decrease (and lexicographic order is monotone in each term), once the terms
+  /// computed so far fail that test (`cannot_be_kept`), so does the final cost: the evaluator may
+  /// then stop and return kRejected (`cost` is left partly updated; the search drops it). It must
+  /// return what extend() returns otherwise, and leave every answer it gives later (and the
+  /// state a caller reads after the search) as extend() would. Default: extend().
+  virtual std::uint32_t extend_within(std::uint32_t parent, const SearchSegment<T, DIM>& segment, SearchCost<T>& cost,
+                                      const SearchCost<T>* /*bound*/, T /*max_probability*/) {
+    return extend(parent, segment, cost);
+  }
   /// True when extend() depends on the segment's times (moving obstacles): the search then keeps
   /// time in its state key (cells reached at different times are different states).
   virtual bool time_dependent() const { return false; }
@@ -55,6 +68,13 @@ class EdgeEvaluator {
   virtual void extend_hold(std::uint32_t /*annotation*/, const VectorDIM<T, DIM>& /*position*/, T /*t*/,
                            SearchCost<T>& /*cost*/) {}
 };
+
+/// True when a cost whose terms can only grow from `c` cannot end below `*bound` (when not null)
+/// with a collision probability of at most `max_probability` (EdgeEvaluator::extend_within).
+template <typename T>
+bool cannot_be_kept(const SearchCost<T>& c, const SearchCost<T>* bound, T max_probability) {
+  return c.collision_probability() > max_probability || (bound != nullptr && !(c < *bound));
+}
 
 /// Several evaluators as one: each part fills its own terms of SearchCost, in the order given,
 /// and keeps its own annotation; the composite's annotation indexes a tuple of the parts'
@@ -86,9 +106,23 @@ class CompositeEvaluator final : public EdgeEvaluator<T, DIM> {
     const std::size_t base = static_cast<std::size_t>(parent) * n_;
     std::uint32_t a[kMaxParts];
     for (std::size_t k = 0; k < n_; ++k) a[k] = parts_[k]->extend(pool_[base + k], s, cost);
-    const std::uint32_t id = static_cast<std::uint32_t>(pool_.size() / (n_ > 0 ? n_ : 1));
-    for (std::size_t k = 0; k < n_; ++k) pool_.push_back(a[k]);
-    return n_ > 0 ? id : 0;
+    return push_tuple(a);
+  }
+
+  /// Each part in turn gets the bound, and decides what it may skip. Once one rejects, the parts
+  /// after it are still called (their state must stay as extend() leaves it), with a probability
+  /// bound below 0 that no cost meets: each may skip whatever only shapes the edge's cost.
+  std::uint32_t extend_within(std::uint32_t parent, const SearchSegment<T, DIM>& s, SearchCost<T>& cost,
+                              const SearchCost<T>* bound, T max_probability) override {
+    const std::size_t base = static_cast<std::size_t>(parent) * n_;
+    std::uint32_t a[kMaxParts];
+    bool rejected = false;
+    for (std::size_t k = 0; k < n_; ++k) {
+      a[k] = rejected ? parts_[k]->extend_within(pool_[base + k], s, cost, nullptr, T(-1))
+                      : parts_[k]->extend_within(pool_[base + k], s, cost, bound, max_probability);
+      rejected = rejected || a[k] == this->kRejected;
+    }
+    return rejected ? this->kRejected : push_tuple(a);
   }
 
   bool time_dependent() const override {
@@ -103,6 +137,12 @@ class CompositeEvaluator final : public EdgeEvaluator<T, DIM> {
   }
 
  private:
+  std::uint32_t push_tuple(const std::uint32_t* a) {
+    const std::uint32_t id = static_cast<std::uint32_t>(pool_.size() / (n_ > 0 ? n_ : 1));
+    for (std::size_t k = 0; k < n_; ++k) pool_.push_back(a[k]);
+    return n_ > 0 ? id : 0;
+  }
+
   EdgeEvaluator<T, DIM>* parts_[kMaxParts] = {};
   std::size_t n_ = 0;
   std::vector<std::uint32_t> pool_;
@@ -387,10 +427,14 @@ class SpatioTemporalSearch {
           c.rotations += 1;
         if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) {
           SearchSegment<T, DIM> s{p, rq.goal, time, time + len * inv_speed};
-          const std::uint32_t a = evaluator.extend(annotation, s, c);
+          // (Kept only below the best goal node so far and within the probability bound.)
+          const SearchCost<T>* bound = best_goal < 0 ? nullptr : &nodes_[static_cast<std::size_t>(best_goal)].g;
+          const std::uint32_t a = evaluator.extend_within(annotation, s, c, bound, rq.max_collision_probability);
+          const bool rejected = a == EdgeEvaluator<T, DIM>::kRejected;
           // The reference rests at the goal (the hold only adds: skipped when already beaten).
-          if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) evaluator.extend_hold(a, rq.goal, s.t1, c);
-          if ((best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) &&
+          if (!rejected && (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g))
+            evaluator.extend_hold(a, rq.goal, s.t1, c);
+          if (!rejected && (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) &&
               !(c.collision_probability() > rq.max_collision_probability)) {
             Node gn;
             gn.cell = cell;
@@ -569,7 +613,10 @@ class SpatioTemporalSearch {
     const Node* other = existing >= 0 ? &nodes_[static_cast<std::size_t>(existing)] : nullptr;
     if (other != nullptr && (other->closed || other->g <= c)) return;
     if (nodes_.size() >= max_nodes) return;
-    const std::uint32_t a = evaluator.extend(annotation, s, c);
+    // (Kept only below the node of the same key, when there is one, and within the bound.)
+    const std::uint32_t a =
+        evaluator.extend_within(annotation, s, c, other != nullptr ? &other->g : nullptr, rq.max_collision_probability);
+    if (a == EdgeEvaluator<T, DIM>::kRejected) return;
     if (c.collision_probability() > rq.max_collision_probability) return;
     if (other != nullptr && other->g <= c) return;
     Node child;
