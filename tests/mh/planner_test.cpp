@@ -436,7 +436,7 @@ TEST(MediumHorizonParams, ValidatesAndDescribesFields) {
 }
 
 
-// Freeing the per-plan buffers before each plan (MediumHorizonParams::scratch_cap_mib) changes no
+// Freeing the per-plan buffers between plans (MediumHorizonParams::scratch_cap_mib) changes no
 // plan: the recorded forest_400 plans (moving obstacles, DSHT rows, partial paths), planned in
 // turn by one planner that frees every buffer, one with the default cap and one that frees none.
 TEST(MediumHorizonPlanner, FreeingScratchBuffersDoesNotChangeThePlans) {

@@ -4,8 +4,9 @@
 // allocates nothing once the buffers are large enough. A buffer then keeps the capacity of the
 // largest call it ever served: over hours each robot holds the buffers of its worst plan, and the
 // heap grows in ever smaller steps (the six-hour run: 68 MB at 10 min, 107 MB at 6 h). A
-// ScratchRelease pass, made before a call refills the buffers, frees every buffer whose capacity
-// is above a cap; the next call that needs it allocates again. Memory then follows the current
+// ScratchRelease pass, made between calls (the MH planner: its output's lists before a plan, its
+// own buffers after it), frees every buffer whose capacity is above a cap; the next call that
+// needs it allocates again. Memory then follows the current
 // plans, not the largest one so far, at the price of an allocation in the calls that exceed the
 // cap. Only buffers a call rebuilds from empty before reading them may be passed: releasing one
 // never changes a result.

@@ -165,10 +165,11 @@ struct MediumHorizonParams {
   int qp_max_iterations = 2000;       ///< qp::Options::max_iterations, >= 1
 
   // ---- memory ----
-  /// Before each plan, every per-plan buffer (search nodes, evaluator lists, QP rows, planes)
-  /// whose capacity exceeds this is freed, so that a long run holds the buffers its recent plans
-  /// needed rather than those of its largest plan ever (include/mrnav/core/scratch.hpp). Results
-  /// do not depend on it. < 0: never [MiB]
+  /// Between plans, every per-plan buffer (search nodes, evaluator lists, QP rows, planes) whose
+  /// capacity exceeds this is freed (the planner's own when a plan ends, the output's lists when
+  /// the next begins), so that a long run holds only small buffers between plans rather than
+  /// those of its largest plan ever (include/mrnav/core/scratch.hpp). Results do not depend on
+  /// it. < 0: never [MiB]
   double scratch_cap_mib = 0.0625;
 
   template <class V>
@@ -230,7 +231,7 @@ struct MediumHorizonParams {
     v.field("duration_rescale_factor", duration_rescale_factor, "duration scale of each extra attempt", range::greater_than(1.0));
     v.field("qp_feasibility_tol", qp_feasibility_tol, "QP feasibility tolerance", range::positive());
     v.field("qp_max_iterations", qp_max_iterations, "QP iteration limit", range::at_least(1));
-    v.field("scratch_cap_mib", scratch_cap_mib, "per-plan buffers larger than this are freed before the next plan (results do not depend on it); < 0: never [MiB]");
+    v.field("scratch_cap_mib", scratch_cap_mib, "per-plan buffers larger than this are freed between plans (results do not depend on it); < 0: never [MiB]");
   }
 
   /// Cross-field checks. @throws std::invalid_argument.

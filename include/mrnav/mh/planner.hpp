@@ -170,8 +170,9 @@ struct MediumHorizonOutput {
   DshtPlanStats dsht;
   int start_overlaps = 0;  ///< obstacles the robot's box already touched at the start (ignored)
   int margin_dropped = 0;  ///< obstacles planned against without their margin (the start was inside it)
-  /// Before this plan (MediumHorizonParams::scratch_cap_mib): buffers freed, and the capacity of
-  /// the per-plan buffers kept [bytes].
+  /// MediumHorizonParams::scratch_cap_mib: buffers freed by this plan (the previous output's
+  /// lists before it, the planner's own buffers after it), and the capacity of the per-plan
+  /// buffers kept until the next plan [bytes].
   int scratch_released = 0;
   std::size_t scratch_kept_bytes = 0;
 };
@@ -222,8 +223,28 @@ class MediumHorizonPlanner {
   /// reference; otherwise out.failed_stage tells where it failed and the caller keeps its
   /// previous reference (out.reference is then empty).
   Status plan(const MediumHorizonInput<T, DIM>& in, MediumHorizonOutput<T, DIM>& out) {
+    // Buffers above the cap (core/scratch.hpp): the output's lists of the previous plan are freed
+    // now, the planner's own buffers when this plan is done, so that between plans a robot holds
+    // only buffers under the cap (eight robots holding their last plans' large buffers at once
+    // made the peaks of the long run's heap).
+    ScratchRelease release(params_.scratch_cap_mib >= 0.0
+                               ? static_cast<std::size_t>(params_.scratch_cap_mib * 1024.0 * 1024.0)
+                               : std::numeric_limits<std::size_t>::max());  // (no cap: only counts)
+    release.all(out.obstacles, out.planes, out.timed_planes);
+    const Status st = plan_body(in, out);
+    release_own_scratch(release);
+    out.scratch_released = static_cast<int>(release.released);
+    out.scratch_kept_bytes = release.kept_bytes;
+    return st;
+  }
+
+  /// The last QP the optimiser built, until the next plan(). Its inequality rows are freed at the
+  /// end of the plan that built them when they are above scratch_cap_mib.
+  const qp::Problem& last_problem() const { return optimizer_.last_problem(); }
+
+ private:
+  Status plan_body(const MediumHorizonInput<T, DIM>& in, MediumHorizonOutput<T, DIM>& out) {
     out.status = Status::Skipped;
-    release_scratch(out);
     out.reference.clear();
     out.planes.clear();
     out.timed_planes.clear();
@@ -300,19 +321,10 @@ class MediumHorizonPlanner {
     return Status::Ok;
   }
 
-  /// The last QP the optimiser built. Valid until the next plan(), which first frees the
-  /// inequality rows when they are above scratch_cap_mib (even if it fails before optimising).
-  const qp::Problem& last_problem() const { return optimizer_.last_problem(); }
-
- private:
-  // The previous plan's buffers above the cap (core/scratch.hpp), before this plan refills them:
-  // the output's lists, the search's nodes, the evaluators' lists, the optimiser's rows and the
-  // QP solver's. Each is emptied before it is read, so no result depends on this.
-  void release_scratch(MediumHorizonOutput<T, DIM>& out) {
-    // (With no cap the pass only counts what is kept.)
-    ScratchRelease r(params_.scratch_cap_mib >= 0.0 ? static_cast<std::size_t>(params_.scratch_cap_mib * 1024.0 * 1024.0)
-                                                    : std::numeric_limits<std::size_t>::max());
-    r.all(out.obstacles, out.planes, out.timed_planes);
+  // The plan's own buffers above the cap: the search's nodes, the evaluators' lists, the
+  // optimiser's rows and the QP solver's. The next plan empties each before reading it, so no
+  // result depends on this.
+  void release_own_scratch(ScratchRelease& r) {
     search_.release_scratch(r);
     wall_.release_scratch(r);
     composite_.release_scratch(r);
@@ -320,8 +332,6 @@ class MediumHorizonPlanner {
     dynamic_.release_scratch(r);
     optimizer_.release_scratch(r);
     solver_->release_scratch(r);
-    out.scratch_released = static_cast<int>(r.released);
-    out.scratch_kept_bytes = r.kept_bytes;
   }
 
   static MediumHorizonParams checked(const MediumHorizonParams& p) {
