@@ -50,8 +50,11 @@ fi
 expect long-run 0 "" -- "$mrnav" long-run "$tmp/tiny_a.yaml" --duration 3 --chunk 1 --no-log --out "$tmp/long"
 [[ $(wc -l < "$tmp/long/progress.csv") -eq 4 ]] && head -1 "$tmp/long/progress.csv" | grep -q '^sim_time_s,wall_time_s,real_time_factor,' &&
   ok "progress.csv: one line per chunk" || { fail "progress.csv"; cat "$tmp/long/progress.csv"; }
-# The last column is the peak heap in use, sampled each simulated second: a positive size.
-awk -F, 'NR == 1 { ok = $NF == "peak_heap_mb" } NR > 1 { ok = ok && $NF + 0 > 0 } END { exit !ok }' "$tmp/long/progress.csv" &&
+# The last column is the peak heap in use, sampled each simulated second: at least the heap in
+# use at the chunk's end (heap_mb, column 13). (Both are 0 under AddressSanitizer, whose malloc
+# mallinfo2 does not see.)
+awk -F, 'NR == 1 { ok = $13 == "heap_mb" && $NF == "peak_heap_mb" } NR > 1 { ok = ok && $NF ~ /^[0-9.]+$/ && $NF + 0 >= $13 + 0 }
+         END { exit !ok }' "$tmp/long/progress.csv" &&
   ok "progress.csv: peak_heap_mb" || { fail "progress.csv peak_heap_mb"; cat "$tmp/long/progress.csv"; }
 "$mrnav" run "$tmp/tiny_a.yaml" --duration 3 --no-log --quiet --out "$tmp/once" || fail "mrnav run"
 h1=$(grep -o '"log_hash": "[0-9a-f]*"' "$tmp/long/summary.json")
