@@ -172,12 +172,17 @@ Status Coordinator::handle(const comm::DeadlockReport& m, TimeNs now, Out& out) 
   }
   r->last_position = m.position;
   if (!r->has_task()) return new_task(*r, m.position, now, out);
-  const bool may_replan = params_.max_replans_per_task < 0 || r->replans < params_.max_replans_per_task;
-  if (may_replan && plan(*r, m.position, a.goal) == Status::Ok) {
-    ++r->replans;
-    send_new_plan(*r, now, out);
-    ++stats_.replans;
-    return Status::Ok;
+  const bool keep_goal = params_.max_replans_per_task < 0;
+  if (keep_goal || r->replans < params_.max_replans_per_task) {
+    const Status s = plan(*r, m.position, a.goal);
+    if (s == Status::Ok) {
+      ++r->replans;
+      send_new_plan(*r, now, out);
+      ++stats_.replans;
+      return Status::Ok;
+    }
+    ++stats_.replan_failures;
+    if (keep_goal) return s;
   }
   ++stats_.goals_changed_on_deadlock;
   return new_task(*r, m.position, now, out);

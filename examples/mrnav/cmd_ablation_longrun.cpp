@@ -108,7 +108,7 @@ int long_run_command(const LongRunArgs& a) {
   std::ofstream csv(csv_path, std::ios::trunc);
   if (!csv) throw std::runtime_error("cannot write " + csv_path.string());
   csv << "sim_time_s,wall_time_s,real_time_factor,chunk_real_time_factor,peak_rss_mb,rss_mb,tasks,tasks_completed,"
-         "tasks_collided,tasks_unfinished,collisions,robots_deadlocked,heap_mb,cpu_time_s,cpu_real_time_factor,"
+         "tasks_collided,tasks_unfinished,collision_episodes,robots_deadlocked,heap_mb,cpu_time_s,cpu_real_time_factor,"
          "peak_heap_mb\n";
   csv.flush();
 
@@ -147,7 +147,7 @@ int long_run_command(const LongRunArgs& a) {
     const double chunk_sim = ns_to_seconds(sim.now() - chunk_begin_ns);
     const double rtf = wall > 0 ? sim_s / wall : 0.0;
     const double chunk_rtf = chunk_wall > 0 ? chunk_sim / chunk_wall : 0.0;
-    const int collisions = summary.collisions_static + summary.collisions_dynamic + summary.collisions_teammate;
+    const int collisions = summary.collisions.episodes;
     const double peak = sim::peak_rss_mb(), rss = current_rss_mb(), heap = heap_in_use_mb();
     const double cpu = cpu_time_s() - cpu_start;
     const double cpu_rtf = cpu > 0 ? sim_s / cpu : 0.0;  // what one unloaded core would reach

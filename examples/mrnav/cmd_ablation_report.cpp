@@ -187,15 +187,17 @@ std::optional<json> parse_summary(const std::string& text, std::string* why) {
     return std::nullopt;
   }
   static const char* const kRequired[] = {"scenario", "seed", "modules", "sim_time_s", "robots", "tasks",
-                                          "tasks_collided", "tasks_completed", "robots_deadlocked",
-                                          "avg_navigation_duration_s", "log_hash"};
+                                          "tasks_collided", "tasks_completed", "tasks_abandoned",
+                                          "robots_deadlocked", "avg_navigation_duration_s", "collisions",
+                                          "finished", "clean", "log_hash"};
   for (const char* k : kRequired)
     if (!j.contains(k)) {
       if (why) *why = std::string("no key '") + k + "'";
       return std::nullopt;
     }
   if (!j["scenario"].is_string() || !j["modules"].is_string() || !j["seed"].is_number_unsigned() ||
-      !j["sim_time_s"].is_number() || !j["robots"].is_number_integer()) {
+      !j["sim_time_s"].is_number() || !j["robots"].is_number_integer() || !j["collisions"].is_object() ||
+      !j["clean"].is_boolean() || !j["finished"].is_boolean()) {
     if (why) *why = "a key has the wrong type";
     return std::nullopt;
   }
@@ -249,6 +251,51 @@ long long get_int(const json& j, const char* key) {
   return it != j.end() && it->is_number() ? it->get<long long>() : 0;
 }
 
+long long get_int(const json& j, const char* object, const char* key) {
+  const auto it = j.find(object);
+  return it != j.end() && it->is_object() ? get_int(*it, key) : 0;
+}
+
+/// One table row: the runs of one combination, summed over the seeds.
+struct RowTotals {
+  long long robots = 0, deadlocked = 0, tasks = 0, collided = 0, completed = 0, abandoned = 0, unfinished = 0;
+  long long episodes = 0, ground = 0, boundary = 0, outside_tasks = 0;
+  double duration_sum = 0;
+  bool every_run_clean = true;
+
+  void add(const json& s) {
+    robots += get_int(s, "robots");
+    deadlocked += get_int(s, "robots_deadlocked");
+    tasks += get_int(s, "tasks");
+    collided += get_int(s, "tasks_collided");
+    abandoned += get_int(s, "tasks_abandoned");
+    unfinished += get_int(s, "tasks_unfinished");
+    const long long c = get_int(s, "tasks_completed");
+    completed += c;
+    const auto it = s.find("avg_navigation_duration_s");
+    if (it != s.end() && it->is_number()) duration_sum += it->get<double>() * static_cast<double>(c);
+    episodes += get_int(s, "collisions", "episodes");
+    ground += get_int(s, "collisions", "ground");
+    boundary += get_int(s, "collisions", "boundary");
+    outside_tasks += get_int(s, "collisions", "outside_tasks");
+    const auto clean = s.find("clean");
+    every_run_clean = every_run_clean && clean != s.end() && clean->is_boolean() && clean->get<bool>();
+  }
+  /// The bold row: over the whole of every run, no collision episode of any kind (with or without
+  /// a task), no deadlocked robot, no abandoned task.
+  bool clean() const {
+    return every_run_clean && episodes == 0 && deadlocked == 0 && abandoned == 0 && tasks > 0;
+  }
+  /// "0", or "5 (2 ground, 1 boundary; 1 without a task)".
+  std::string episodes_cell() const {
+    std::string detail;
+    if (ground) detail += std::to_string(ground) + " ground";
+    if (boundary) detail += (detail.empty() ? "" : ", ") + std::to_string(boundary) + " boundary";
+    if (outside_tasks) detail += (detail.empty() ? "" : "; ") + std::to_string(outside_tasks) + " without a task";
+    return std::to_string(episodes) + (detail.empty() ? "" : " (" + detail + ")");
+  }
+};
+
 std::string join_seeds(const std::vector<std::uint64_t>& seeds) {
   std::string s;
   for (std::size_t i = 0; i < seeds.size(); ++i) s += (i ? ", " : "") + std::to_string(seeds[i]);
@@ -274,12 +321,16 @@ std::string render_markdown(std::vector<RunRecord> records) {
   sort_records(records);
   std::string md =
       "# Ablation study\n\n"
-      "One table per environment in the format of the paper's Tables I-IV. **Deadl. R.**: robots deadlocked\n"
-      "at the end of the run / robots; **Coll. R.**: ended tasks during which the robot collided / ended\n"
-      "tasks; **Comp. R.**: ended tasks completed without a collision / ended tasks. Fractions are summed\n"
-      "over the seeds. **Avg. N. Dur.**: mean duration of all completed (collision-free) tasks of all\n"
-      "seeds [s] (a mean weighted by each seed's number of completed tasks). Bold: no deadlock and no\n"
-      "collision in any seed. See docs/experiments.md.\n";
+      "One table per environment in the format of the paper's Tables I-IV; fractions are summed over the\n"
+      "seeds. **Deadl. R.**: robots deadlocked at the end of the run (a task older than the deadlock\n"
+      "threshold, or no task for that long) / robots. **Coll. R.**: tasks during which the robot had a\n"
+      "collision episode of any kind (the ground and the workspace faces included), reached or not /\n"
+      "tasks; **Comp. R.**: tasks reached without a collision / tasks; tasks = collided + completed +\n"
+      "abandoned. **Avg. N. Dur.**: mean duration of all completed tasks of all seeds [s]. **Aband.**:\n"
+      "tasks whose goal LH replaced before arrival (failures). **Unfin.**: tasks running at the end\n"
+      "without a collision (not in the rates). **Episodes**: collision episodes of every kind over the\n"
+      "whole run, with or without a task (a teammate contact once per pair). Bold: no collision\n"
+      "episode, no deadlocked robot and no abandoned task in any seed. See docs/experiments.md.\n";
 
   std::size_t i = 0;
   while (i < records.size()) {
@@ -308,15 +359,14 @@ std::string render_markdown(std::vector<RunRecord> records) {
     }
     md += robots.size() == 1 ? "; " + std::to_string(*robots.begin()) + " robots per run.\n\n"
                              : "; robot counts differ between runs.\n\n";
-    md += "| Modules | Deadl. R. | Coll. R. | Comp. R. | Avg. N. Dur. [s] |\n";
-    md += "|---|---|---|---|---|\n";
+    md += "| Modules | Deadl. R. | Coll. R. | Comp. R. | Avg. N. Dur. [s] | Aband. | Unfin. | Episodes |\n";
+    md += "|---|---|---|---|---|---|---|---|\n";
 
     std::size_t r = i;
     while (r < end) {
       std::size_t rend = r;
       while (rend < end && records[rend].modules == records[r].modules) ++rend;
-      long long robots_total = 0, deadlocked = 0, tasks = 0, collided = 0, completed = 0;
-      double duration_sum = 0;
+      RowTotals row;
       int ok = 0, unavailable = 0;
       std::vector<std::uint64_t> failed_seeds, have_seeds;
       for (std::size_t k = r; k < rend; ++k) {
@@ -331,15 +381,7 @@ std::string render_markdown(std::vector<RunRecord> records) {
           continue;
         }
         ++ok;
-        const json& s = rec.summary;
-        robots_total += get_int(s, "robots");
-        deadlocked += get_int(s, "robots_deadlocked");
-        tasks += get_int(s, "tasks");
-        collided += get_int(s, "tasks_collided");
-        const long long c = get_int(s, "tasks_completed");
-        completed += c;
-        const auto it = s.find("avg_navigation_duration_s");
-        if (it != s.end() && it->is_number()) duration_sum += it->get<double>() * static_cast<double>(c);
+        row.add(rec.summary);
       }
       std::vector<std::uint64_t> missing;
       std::set_difference(seeds.begin(), seeds.end(), have_seeds.begin(), have_seeds.end(),
@@ -347,11 +389,10 @@ std::string render_markdown(std::vector<RunRecord> records) {
       const std::string label = records[r].modules.label();
       if (ok == 0) {
         const std::string why = unavailable > 0 && failed_seeds.empty() ? "n/a (module not available)" : "failed";
-        md += "| " + label + " | " + why + " | n/a | n/a | n/a |\n";
+        md += "| " + label + " | " + why + " | n/a | n/a | n/a | n/a | n/a | n/a |\n";
       } else {
         const bool complete = failed_seeds.empty() && missing.empty() && unavailable == 0;
-        const bool clean = complete && deadlocked == 0 && collided == 0 && tasks > 0;
-        std::string cell = clean ? "**" + label + "**" : label;
+        std::string cell = complete && row.clean() ? "**" + label + "**" : label;
         if (!complete) {
           cell += " (" + std::to_string(ok) + " of " + std::to_string(seeds.size()) + " seeds";
           if (!failed_seeds.empty()) cell += "; failed: seed " + join_seeds(failed_seeds);
@@ -360,10 +401,11 @@ std::string render_markdown(std::vector<RunRecord> records) {
           cell += ")";
         }
         char avg[64];
-        if (completed > 0) std::snprintf(avg, sizeof avg, "%.2f", duration_sum / static_cast<double>(completed));
+        if (row.completed > 0) std::snprintf(avg, sizeof avg, "%.2f", row.duration_sum / static_cast<double>(row.completed));
         else std::snprintf(avg, sizeof avg, "–");
-        md += "| " + cell + " | " + fraction(deadlocked, robots_total) + " | " + fraction(collided, tasks) + " | " +
-              fraction(completed, tasks) + " | " + avg + " |\n";
+        md += "| " + cell + " | " + fraction(row.deadlocked, row.robots) + " | " + fraction(row.collided, row.tasks) +
+              " | " + fraction(row.completed, row.tasks) + " | " + avg + " | " + std::to_string(row.abandoned) + " | " +
+              std::to_string(row.unfinished) + " | " + row.episodes_cell() + " |\n";
       }
       r = rend;
     }
@@ -389,23 +431,33 @@ const std::vector<Column>& columns() {
       {"status", ""},
       {"sim_time_s", "/sim_time_s"},
       {"robots", "/robots"},
+      {"finished", "/finished"},
+      {"clean", "/clean"},
       {"robots_deadlocked", "/robots_deadlocked"},
+      {"robots_starved", "/robots_starved"},
       {"tasks", "/tasks"},
       {"tasks_collided", "/tasks_collided"},
       {"tasks_completed", "/tasks_completed"},
-      {"tasks_unfinished", "/tasks_unfinished"},
-      {"tasks_unfinished_collided", "/tasks_unfinished_collided"},
       {"tasks_abandoned", "/tasks_abandoned"},
+      {"tasks_unfinished", "/tasks_unfinished"},
+      {"tasks_collided_unfinished", "/tasks_collided_unfinished"},
       {"avg_navigation_duration_s", "/avg_navigation_duration_s"},
+      {"collision_episodes", "/collisions/episodes"},
       {"collisions_static", "/collisions/static"},
       {"collisions_dynamic", "/collisions/dynamic"},
       {"collisions_teammate", "/collisions/teammate"},
+      {"collisions_ground", "/collisions/ground"},
+      {"collisions_boundary", "/collisions/boundary"},
       {"collisions_outside_tasks", "/collisions/outside_tasks"},
+      {"collision_seconds_ground", "/collisions/seconds/ground"},
+      {"collision_seconds_boundary", "/collisions/seconds/boundary"},
       {"min_clearance_m", "/min_clearance_m"},
       {"messages_sent", "/messages/sent"},
       {"messages_dropped", "/messages/dropped"},
       {"lh_tasks_assigned", "/lh/tasks_assigned"},
       {"lh_replans", "/lh/replans"},
+      {"lh_replan_failures", "/lh/replan_failures"},
+      {"lh_goals_changed", "/lh/goals_changed"},
       {"lh_plan_failures", "/lh/plan_failures"},
       {"deadlock_reports", "/lh/deadlock_reports"},
       {"sh_interventions", "/sh/interventions"},
@@ -413,6 +465,7 @@ const std::vector<Column>& columns() {
       {"mh_plans", "/mh/plans"},
       {"mh_failures", "/mh/failures"},
       {"mh_soft_used", "/mh/soft_used"},
+      {"mh_longest_failure_streak_s", "/mh/longest_failure_streak_s"},
       {"log_lines", "/log_lines"},
       {"log_hash", "/log_hash"},
       // machine-dependent (kCsvMachineColumns): keep these last

@@ -178,7 +178,7 @@ std::uint64_t read_event_log(const std::string& path, LogVisitor& v) {
       v.header(header);
       header_sent = true;
     }
-    if (tag.size() != 1) line.fail("unknown record tag '" + std::string(tag) + "' (expected W, O, S, T, C, P or M)");
+    if (tag.size() != 1) line.fail("unknown record tag '" + std::string(tag) + "' (expected W, O, S, T, C, X, P, M or E)");
     switch (tag[0]) {
       case 'W': {
         line.need(8, "W", "W id minx miny minz maxx maxy maxz");
@@ -215,13 +215,24 @@ std::uint64_t read_event_log(const std::string& path, LogVisitor& v) {
         line.at_least(5, "T", "T t robot task assigned|reached gx gy gz, or T t robot task abandoned");
         const std::string_view what = line.word(4);
         const bool has_p = line.size() >= 8;
-        if (what == "assigned" || what == "reached") line.need(8, "T", "T t robot task assigned|reached x y z");
+        if (what == "assigned") line.at_least(8, "T", "T t robot task assigned gx gy gz [start_ns desired_duration_s]");
+        if (what == "reached") line.need(8, "T", "T t robot task reached x y z");
         v.task(line.time(1), line.robot(2, header.robots), line.integer(3), what, has_p, has_p ? line.vec(5) : V3{});
         break;
       }
       case 'C': {
-        line.need(8, "C", "C t robot static|dynamic|teammate other x y z");
+        line.need(8, "C", "C t robot static|dynamic|teammate|ground|boundary other x y z");
         v.collision(line.time(1), line.robot(2, header.robots), line.word(3), line.integer(4), line.vec(5));
+        break;
+      }
+      case 'X': {
+        line.need(6, "X", "X t robot kind other duration_s");
+        v.collision_end(line.time(1), line.robot(2, header.robots), line.word(3), line.integer(4), line.num(5));
+        break;
+      }
+      case 'E': {
+        line.need(2, "E", "E t");
+        v.end(line.time(1));
         break;
       }
       case 'P': {
@@ -236,7 +247,7 @@ std::uint64_t read_event_log(const std::string& path, LogVisitor& v) {
         break;
       }
       default:
-        line.fail("unknown record tag '" + std::string(tag) + "' (expected W, O, S, T, C, P or M)");
+        line.fail("unknown record tag '" + std::string(tag) + "' (expected W, O, S, T, C, X, P, M or E)");
     }
   }
   if (std::ferror(f)) throw std::invalid_argument(path + ": read error");

@@ -59,8 +59,14 @@ class LogVisitor {
   /// `what` is assigned (p = goal), reached (p = position) or abandoned (no p: has_p false).
   virtual void task(std::int64_t /*t_ns*/, int /*robot*/, std::int64_t /*task*/, std::string_view /*what*/,
                     bool /*has_p*/, V3 /*p*/) {}
+  /// A collision episode begins (kind: static, dynamic, teammate, ground, boundary).
   virtual void collision(std::int64_t /*t_ns*/, int /*robot*/, std::string_view /*kind*/, std::int64_t /*other*/,
                          V3 /*p*/) {}
+  /// A collision episode ends after `duration_s`.
+  virtual void collision_end(std::int64_t /*t_ns*/, int /*robot*/, std::string_view /*kind*/, std::int64_t /*other*/,
+                             double /*duration_s*/) {}
+  /// The run reached its end (the last record of a finished run).
+  virtual void end(std::int64_t /*t_ns*/) {}
   /// `details`: the rest of the line after module and what (may be empty).
   virtual void plan(std::int64_t /*t_ns*/, int /*robot*/, std::string_view /*module*/, std::string_view /*what*/,
                     std::string_view /*details*/) {}

@@ -387,13 +387,17 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
     const double tasks = getd(summary, "tasks"), col = getd(summary, "tasks_collided"),
                  comp = getd(summary, "tasks_completed"), robots = getd(summary, "robots"),
                  dead = getd(summary, "robots_deadlocked");
-    row("tasks", get(summary, "tasks") + " ended, " + get(summary, "tasks_unfinished") + " unfinished");
+    row("tasks", get(summary, "tasks") + " counted, " + get(summary, "tasks_unfinished") + " unfinished");
     row("  completed", get(summary, "tasks_completed") + "  (" + pct(comp, tasks) + ")");
     row("  collided", get(summary, "tasks_collided") + "  (" + pct(col, tasks) + ")");
+    row("  abandoned", get(summary, "tasks_abandoned", "0"));
     row("deadlocked", get(summary, "robots_deadlocked") + " of " + get(summary, "robots") + "  (" + pct(dead, robots) +
                           ")");
-    row("collisions", get(summary, "collisions.static", "0") + " static, " + get(summary, "collisions.dynamic", "0") +
-                          " dynamic, " + get(summary, "collisions.teammate", "0") + " teammate");
+    row("collisions", get(summary, "collisions.episodes", "0") + " episodes: " + get(summary, "collisions.static", "0") +
+                          " static, " + get(summary, "collisions.dynamic", "0") + " dynamic, " +
+                          get(summary, "collisions.teammate", "0") + " teammate,");
+    row("", get(summary, "collisions.ground", "0") + " ground, " + get(summary, "collisions.boundary", "0") +
+                " boundary; " + get(summary, "collisions.outside_tasks", "0") + " without a task");
     const double nav = getd(summary, "avg_navigation_duration_s"), clr = getd(summary, "min_clearance_m");
     row("avg. nav. time", std::isfinite(nav) ? fmt_fixed(nav, 2) + " s" : "–");
     row("min. clearance", std::isfinite(clr) ? fmt_fixed(clr, 3) + " m" : "–");

@@ -1,7 +1,7 @@
 // Ground-truth collision and clearance queries with FCL (the only translation unit that includes
-// it): oriented robot boxes vs the static fcl::OcTree, vs dynamic obstacle boxes (sweep-and-prune
-// broad phase on x) and vs each other; static checks skipped inside certified free balls; contact
-// episodes.
+// it): oriented robot boxes vs the static fcl::OcTree (then vs the static boxes, to name the ones
+// touched), vs dynamic obstacle boxes (sweep-and-prune broad phase on x), vs each other and vs the
+// workspace's faces; static checks skipped inside certified free balls; contact episodes.
 #include "mrnav/sim/collision.hpp"
 
 #include <fcl/geometry/octree/octree.h>
@@ -40,7 +40,9 @@ struct CollisionChecker::Impl {
   fcl::DistanceResultd dres;
 
   bool use_static_boxes = false;
-  std::vector<Box3> static_boxes;  // the octree's voxel union as boxes, for clearances
+  std::vector<Box3> static_boxes;  // the octree's voxel union as boxes, for clearances and box ids
+  bool has_workspace = false;
+  Box3 workspace;
   std::vector<Certificate> certs;
   std::vector<Box3> robot_aabbs;
   std::vector<fcl::Transform3d> robot_tfs;
@@ -196,6 +198,59 @@ struct CollisionChecker::Impl {
     cres.clear();
     return fcl::collide(&box_a, robot_tfs[i], tree.get(), fcl::Transform3d::Identity(), creq, cres) > 0;
   }
+
+  /// Robot i touches the octree: one contact per static box it touches. The boxes' union is the
+  /// octree's voxels, so at least one box touches it unless FCL's tolerances differ between the
+  /// two tests; then the nearest box whose AABB meets the robot's is named.
+  void static_contacts(std::size_t i, const RobotBody& body, std::vector<Contact>& contacts) {
+    const auto ri = static_cast<std::uint32_t>(i);
+    if (static_boxes.empty()) {
+      contacts.push_back({ri, ContactKind::Static, 0});
+      return;
+    }
+    const Box3& aabb = robot_aabbs[i];
+    std::uint32_t nearest = 0;
+    double nearest_d = std::numeric_limits<double>::infinity();
+    bool any = false;
+    for (std::size_t k = 0; k < static_boxes.size(); ++k) {
+      const Box3& b = static_boxes[k];
+      if (!aabb.intersects(b)) continue;
+      fcl::Transform3d tf = fcl::Transform3d::Identity();
+      tf.translation() = b.center();
+      if (collide_box_box(body.size, robot_tfs[i], b.size(), tf)) {
+        contacts.push_back({ri, ContactKind::Static, static_cast<std::uint32_t>(k)});
+        any = true;
+      } else if (!any) {
+        const double d = distance_box_box(body.size, robot_tfs[i], b.size(), tf, nearest_d);
+        if (d < nearest_d) {
+          nearest_d = d;
+          nearest = static_cast<std::uint32_t>(k);
+        }
+      }
+    }
+    if (!any) contacts.push_back({ri, ContactKind::Static, nearest});
+  }
+
+  /// Robot i's box below the ground or across another face of the workspace (its AABB's extent
+  /// along an axis is exactly the oriented box's).
+  void workspace_contacts(std::size_t i, std::vector<Contact>& contacts) const {
+    if (!has_workspace) return;
+    const auto ri = static_cast<std::uint32_t>(i);
+    const Box3& a = robot_aabbs[i];
+    if (a.min.z() < workspace.min.z()) contacts.push_back({ri, ContactKind::Ground, 0});
+    const std::uint32_t faces[3][2] = {{kFaceMinX, kFaceMaxX}, {kFaceMinY, kFaceMaxY}, {kFaceMinZ, kFaceMaxZ}};
+    for (int k = 0; k < 3; ++k) {
+      if (k < 2 && a.min[k] < workspace.min[k]) contacts.push_back({ri, ContactKind::Boundary, faces[k][0]});
+      if (a.max[k] > workspace.max[k]) contacts.push_back({ri, ContactKind::Boundary, faces[k][1]});
+    }
+  }
+
+  /// Distance from robot i's box to the nearest workspace face (0 when across one).
+  double workspace_gap(std::size_t i) const {
+    const Box3& a = robot_aabbs[i];
+    const Eigen::Vector3d lo = a.min - workspace.min, hi = workspace.max - a.max;
+    return std::max(0.0, std::min(lo.minCoeff(), hi.minCoeff()));
+  }
 };
 
 CollisionChecker::CollisionChecker(const octomap::OcTree* octree, const CollisionParams& params)
@@ -209,6 +264,11 @@ const CollisionStats& CollisionChecker::stats() const { return impl_->stats; }
 void CollisionChecker::set_static_boxes(std::vector<Box3> boxes) {
   impl_->static_boxes = std::move(boxes);
   impl_->use_static_boxes = true;
+}
+
+void CollisionChecker::set_workspace(const Box3& workspace) {
+  impl_->workspace = workspace;
+  impl_->has_workspace = true;
 }
 
 void CollisionChecker::reset_certificates() {
@@ -225,7 +285,8 @@ void CollisionChecker::check(const std::vector<RobotBody>& robots, const std::ve
   const std::size_t n = robots.size();
   for (std::size_t i = 0; i < n; ++i) {
     const auto ri = static_cast<std::uint32_t>(i);
-    if (m.static_hit(i, robots[i])) contacts.push_back({ri, ContactKind::Static, 0});
+    if (m.static_hit(i, robots[i])) m.static_contacts(i, robots[i], contacts);
+    m.workspace_contacts(i, contacts);
     if (!obstacles.empty()) {
       m.gather(m.robot_aabbs[i], obstacles);
       for (std::uint32_t id : m.candidates) {
@@ -268,6 +329,7 @@ void CollisionChecker::clearances(const std::vector<RobotBody>& robots, const st
   };
   for (std::size_t i = 0; i < n; ++i) {
     double& best = per_robot[i];
+    if (m.has_workspace) best = std::min(best, m.workspace_gap(i));
     if (m.use_static_boxes) {
       for (const Box3& b : m.static_boxes) {
         if (best <= 0.0) break;
@@ -310,17 +372,32 @@ double CollisionChecker::min_clearance(const std::vector<RobotBody>& robots, con
   return best;
 }
 
-void ContactTracker::update(const std::vector<Contact>& current, std::vector<Contact>& entered) {
+void ContactTracker::update(std::int64_t now_ns, const std::vector<Contact>& current, std::vector<Contact>& entered,
+                            std::vector<EndedContact>& ended) {
   entered.clear();
-  // Merge of two sorted lists: what is in `current` and not in `active_` begins now.
+  ended.clear();
+  next_active_.clear();
+  next_since_.clear();
+  // Merge of two sorted lists: what only `current` has begins now, what only `active_` has ends.
   std::size_t a = 0;
   for (const Contact& c : current) {
-    while (a < active_.size() && active_[a] < c) ++a;
-    if (a < active_.size() && active_[a] == c) continue;
-    entered.push_back(c);
+    while (a < active_.size() && active_[a] < c) {
+      ended.push_back({active_[a], since_[a], now_ns});
+      ++a;
+    }
+    if (a < active_.size() && active_[a] == c) {
+      next_since_.push_back(since_[a]);
+      ++a;
+    } else {
+      entered.push_back(c);
+      next_since_.push_back(now_ns);
+    }
+    next_active_.push_back(c);
   }
+  for (; a < active_.size(); ++a) ended.push_back({active_[a], since_[a], now_ns});
   episodes_ += entered.size();
-  active_.assign(current.begin(), current.end());
+  active_.swap(next_active_);
+  since_.swap(next_since_);
 }
 
 }  // namespace mrnav::sim

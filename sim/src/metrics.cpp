@@ -50,14 +50,22 @@ void LatencyHistogram::merge(const LatencyHistogram& o) {
   max_ = std::max(max_, o.max_);
 }
 
-TaskBook::TaskBook(int robots, const TaskParams& params) : params_(params), current_(robots, -1) {}
+TaskBook::TaskBook(int robots, const TaskParams& params, std::vector<int> task_limits)
+    : params_(params),
+      current_(static_cast<std::size_t>(robots), -1),
+      idle_since_(static_cast<std::size_t>(robots), 0),
+      ended_(static_cast<std::size_t>(robots), 0),
+      task_limits_(std::move(task_limits)) {
+  task_limits_.resize(static_cast<std::size_t>(robots), -1);
+}
 
-void TaskBook::assign(int robot, int task_id, TimeNs now, double desired_duration_s) {
+void TaskBook::assign(int robot, int task_id, TimeNs assigned_ns, double desired_duration_s, bool in_contact) {
   TaskRecord r;
   r.robot = robot;
   r.task_id = task_id;
-  r.assigned_ns = now;
+  r.assigned_ns = assigned_ns;
   r.desired_duration_s = desired_duration_s;
+  r.collisions = in_contact ? 1 : 0;
   current_[robot] = static_cast<long>(records_.size());
   records_.push_back(r);
 }
@@ -66,6 +74,8 @@ bool TaskBook::reach(int robot, TimeNs now) {
   if (current_[robot] < 0) return false;
   records_[current_[robot]].ended_ns = now;
   current_[robot] = -1;
+  idle_since_[robot] = now;
+  ++ended_[robot];
   return true;
 }
 
@@ -75,22 +85,35 @@ bool TaskBook::abandon(int robot, TimeNs now) {
   r.ended_ns = now;
   r.abandoned = true;
   current_[robot] = -1;
+  idle_since_[robot] = now;
+  ++ended_[robot];
   return true;
 }
 
-void TaskBook::collision(int robot) {
+bool TaskBook::collision(int robot) {
   if (current_[robot] < 0) {
     ++collisions_outside_tasks_;
-    return;
+    return false;
   }
   ++records_[current_[robot]].collisions;
+  return true;
 }
 
-bool TaskBook::deadlocked(int robot, TimeNs now) const {
-  const TaskRecord* r = current(robot);
-  if (!r) return false;
-  const double limit = std::max(params_.deadlock_min_s, params_.deadlock_factor * r->desired_duration_s);
-  return ns_to_seconds(now - r->assigned_ns) > limit;
+RobotTaskState TaskBook::state(int robot, TimeNs now) const {
+  RobotTaskState s;
+  if (const TaskRecord* r = current(robot)) {
+    s.has_task = true;
+    s.task_age_s = ns_to_seconds(now - r->assigned_ns);
+    const double limit = std::max(params_.deadlock_min_s, params_.deadlock_factor * r->desired_duration_s);
+    s.deadlocked = s.task_age_s > limit;
+    return s;
+  }
+  const int limit = task_limits_[robot];
+  if (limit >= 0 && ended_[robot] >= limit) return s;  // no further task is expected
+  s.idle_s = ns_to_seconds(now - idle_since_[robot]);
+  s.starved = s.idle_s > params_.deadlock_min_s;
+  s.deadlocked = s.starved;
+  return s;
 }
 
 TaskSummary TaskBook::summarize(TimeNs now) const {
@@ -98,23 +121,24 @@ TaskSummary TaskBook::summarize(TimeNs now) const {
   s.robots = static_cast<int>(current_.size());
   double sum = 0;
   for (const auto& r : records_) {
-    if (r.abandoned) {
-      ++s.tasks_abandoned;
-    } else if (r.ended()) {
-      ++s.tasks;
-      if (r.collisions > 0) {
-        ++s.tasks_collided;
-      } else {
-        ++s.tasks_completed;
-        sum += r.duration_s();
-      }
-    } else {
+    if (r.collisions > 0) {
+      ++s.tasks_collided;
+      if (r.running()) ++s.tasks_collided_unfinished;
+    } else if (r.running()) {
       ++s.tasks_unfinished;
-      if (r.collisions > 0) ++s.tasks_unfinished_collided;
+    } else if (r.abandoned) {
+      ++s.tasks_abandoned;
+    } else {
+      ++s.tasks_completed;
+      sum += r.duration_s();
     }
   }
-  for (int i = 0; i < s.robots; ++i)
-    if (deadlocked(i, now)) ++s.robots_deadlocked;
+  s.tasks = s.tasks_completed + s.tasks_collided + s.tasks_abandoned;
+  for (int i = 0; i < s.robots; ++i) {
+    const RobotTaskState st = state(i, now);
+    s.robots_deadlocked += st.deadlocked ? 1 : 0;
+    s.robots_starved += st.starved ? 1 : 0;
+  }
   s.avg_navigation_duration_s = s.tasks_completed ? sum / s.tasks_completed : 0.0;
   return s;
 }

@@ -12,8 +12,6 @@
 #include <stdexcept>
 #include <variant>
 
-#include <nlohmann/json.hpp>
-
 #include "mrnav/comm/messages.hpp"
 #include "mrnav/lh/coordinator.hpp"
 #include "mrnav/map/static_map.hpp"
@@ -24,6 +22,7 @@
 #include "mrnav/sim/collision.hpp"
 #include "mrnav/sim/quadrotor_dynamics.hpp"
 #include "mrnav/sim/recorder.hpp"
+#include "mrnav/sim/run_metrics.hpp"
 #include "mrnav/sim/sensing.hpp"
 
 namespace mrnav::sim {
@@ -97,14 +96,13 @@ struct Simulation::Impl {
   DynamicObstacleSet obstacles;
   Sensor sensor;
   CollisionChecker checker;
-  ContactTracker tracker;
   Channel<LhMessage> lh_channel;
   Channel<comm::PlanBroadcast3d> mh_channel;  ///< robot-to-robot plan broadcasts (DSHTs)
   comm::PlanBroadcast3d mh_msg;
   std::unique_ptr<lh::Coordinator> coordinator;
   std::vector<robot::OnboardStack> stacks;
-  TaskBook tasks;
   Recorder recorder;
+  RunMetrics metrics;
 
   // clocks
   TimeNs dt_ns = 0;
@@ -146,13 +144,11 @@ struct Simulation::Impl {
   };
   std::deque<PendingPrediction> est_pending;
   LatencyHistogram h_est_error_m;
-  std::vector<Contact> contacts, entered;
+  std::vector<Contact> contacts;
   std::vector<double> clearances;
   std::vector<comm::TaskAssignment> out;
 
   // metrics
-  int collisions[3] = {0, 0, 0};
-  double min_clearance;
   std::uint64_t deadlock_reports = 0;
   LatencyHistogram h_lh_ms, h_sh_us, h_control_us, h_physics_us, h_collision_us;
   LatencyHistogram h_mh_ms, h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms;
@@ -186,6 +182,13 @@ std::string events_path(const RunOptions& o) {
   return (std::filesystem::path(o.out_dir) / "events.log").string();
 }
 
+/// Per robot, the number of tasks after which it expects no new one: its scripted goals (-1: none).
+std::vector<int> task_limits(const ScenarioParams& sc) {
+  std::vector<int> limits;
+  for (const auto& r : sc.script) limits.push_back(static_cast<int>(r.goals.size()));
+  return limits;
+}
+
 map::StaticMap build_true_map(const World& w) {
   const double res = w.static_resolution_m > 0 ? w.static_resolution_m : 0.2;
   return map::StaticMap::from_boxes(w.static_boxes, res);
@@ -208,12 +211,12 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
       checker(world.static_boxes.empty() ? nullptr : &true_map.octree(), s.collision),
       lh_channel(s.channel, rng.stream("lh_channel")),
       mh_channel(s.channel, rng.stream("mh_channel")),
-      tasks(s.robots, s.tasks),
       recorder(events_path(o)),
-      min_clearance(s.timing.clearance_cutoff_m) {
+      metrics(s.robots, s.tasks, task_limits(s), s.timing.clearance_cutoff_m, recorder) {
   sc.validate();
   if (modules.lh) prior_map = true_map;
-  checker.set_static_boxes(true_map.known_boxes());  // exact box distances for clearances (14x faster than the octree's)
+  checker.set_static_boxes(true_map.known_boxes());  // box ids of static contacts; exact box distances for clearances
+  checker.set_workspace(world.workspace);
   dt_ns = seconds_to_ns(sc.timing.physics_step_s);
   control_every = static_cast<int>(std::llround(sc.timing.control_period_s / sc.timing.physics_step_s));
   {
@@ -248,6 +251,15 @@ void Simulation::Impl::start() {
     rs.precision(17);
     rs << "robot_size " << vehicle.box_size_m.transpose();
     recorder.comment(rs.str());
+    std::ostringstream ts;
+    ts.precision(17);
+    ts << "tasks " << sc.tasks.goal_tolerance_m << " " << sc.tasks.deadlock_min_s << " " << sc.tasks.deadlock_factor;
+    recorder.comment(ts.str());
+    if (!sc.script.empty()) {
+      std::string limits = "task_limits";
+      for (int l : task_limits(sc)) limits += " " + std::to_string(l);
+      recorder.comment(limits);
+    }
   }
   for (std::size_t i = 0; i < world.static_boxes.size(); ++i) {
     const auto& b = world.static_boxes[i];
@@ -343,14 +355,9 @@ void Simulation::Impl::on_assignment(int robot, const comm::TaskAssignment& a, T
       .add(static_cast<std::int64_t>(a.plan_id)).add(a.desired_trajectory.duration()).end();
   if (a.task_id != previous_task) {
     // A task runs from LH's assignment (the plan's start time) to the arrival.
-    if (tasks.has_task(robot)) {  // LH replaced an unreached goal (deadlock resolution)
-      tasks.abandon(robot, now);
-      recorder.begin('T').add(now).add(robot).add(static_cast<std::int64_t>(previous_task)).add("abandoned").end();
-    }
-    tasks.assign(robot, static_cast<int>(a.task_id), a.start_time, a.desired_trajectory.duration());
+    metrics.task_assigned(now, robot, static_cast<int>(a.task_id), a.start_time, a.desired_trajectory.duration(),
+                          a.goal);
     next_done_resend[static_cast<std::size_t>(robot)] = std::numeric_limits<TimeNs>::max();
-    recorder.begin('T').add(now).add(robot).add(static_cast<std::int64_t>(a.task_id)).add("assigned")
-        .add(a.goal.x()).add(a.goal.y()).add(a.goal.z()).end();
   }
 }
 
@@ -386,9 +393,7 @@ void Simulation::Impl::control_tick(TimeNs now) {
 
     // Robot side of the LH protocol.
     if (stack.check_arrival(s.p, sc.tasks.goal_tolerance_m)) {
-      tasks.reach(i, now);
-      recorder.begin('T').add(now).add(i).add(static_cast<std::int64_t>(stack.task_id())).add("reached")
-          .add(s.p.x()).add(s.p.y()).add(s.p.z()).end();
+      metrics.task_reached(now, i, static_cast<int>(stack.task_id()), s.p);
       send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
       next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
     } else if (stack.reached() && now >= next_done_resend[iu]) {
@@ -464,6 +469,7 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
   const auto t0 = Clock::now();
   const Status st = stack.replan(now, s, mp);
   h_mh_ms.add(elapsed_us(t0) / 1000.0);
+  metrics.mh_plan(now, i, st == Status::Ok);
   if (const auto* out = stack.last_plan()) {
     mh_scratch_released += static_cast<std::uint64_t>(out->scratch_released);
     auto& kept = mh_scratch_kept[static_cast<std::size_t>(i)];
@@ -510,18 +516,11 @@ void Simulation::Impl::check_collisions(TimeNs now) {
   }
   const auto t0 = Clock::now();
   checker.check(bodies, obstacles.boxes(), contacts);
-  tracker.update(contacts, entered);
   h_collision_us.add(elapsed_us(t0));
-  for (const Contact& c : entered) {
-    tasks.collision(static_cast<int>(c.robot));
-    ++collisions[static_cast<int>(c.kind)];
-    const Eigen::Vector3d& p = bodies[c.robot].position;
-    recorder.begin('C').add(now).add(static_cast<std::int64_t>(c.robot)).add(to_string(c.kind))
-        .add(static_cast<std::int64_t>(c.other)).add(p.x()).add(p.y()).add(p.z()).end();
-  }
+  metrics.contacts(now, contacts, bodies);
   if (step % sc.timing.clearance_every_steps == 0) {
     checker.clearances(bodies, obstacles.boxes(), sc.timing.clearance_cutoff_m, clearances);
-    for (double c : clearances) min_clearance = std::min(min_clearance, c);
+    metrics.clearances(clearances);
   }
 }
 
@@ -584,6 +583,7 @@ void Simulation::Impl::run_until(TimeNs t) {
   const auto t0 = Clock::now();
   const TimeNs until = std::min(t, end_ns);
   while (step * dt_ns < until) step_once();
+  if (step * dt_ns >= end_ns) metrics.finish(step * dt_ns);
   recorder.flush();
   wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
 }
@@ -601,14 +601,65 @@ const ScenarioParams& Simulation::scenario() const { return impl_->sc; }
 const World& Simulation::world() const { return impl_->world; }
 int Simulation::num_robots() const { return impl_->sc.robots; }
 model::QuadState Simulation::robot_state(int i) const { return impl_->dynamics.state(i); }
-const TaskBook& Simulation::task_book() const { return impl_->tasks; }
-double Simulation::min_clearance_m() const { return impl_->min_clearance; }
+bool Simulation::finished() const { return impl_->metrics.finished(); }
+const TaskBook& Simulation::task_book() const { return impl_->metrics.task_book(); }
+double Simulation::min_clearance_m() const { return impl_->metrics.min_clearance_m(); }
 std::string Simulation::log_hash() const { return impl_->recorder.hash_hex(); }
 
 namespace {
-TimingSummary timing_of(const std::string& name, const LatencyHistogram& h) {
-  return TimingSummary{name, h.quantile(0.5), h.quantile(0.99), h.max(), h.mean(), h.count()};
+
+TimingStats timing_of(const LatencyHistogram& h) {
+  return TimingStats{h.quantile(0.5), h.quantile(0.99), h.max(), h.mean(), h.count()};
 }
+
+MessageCounts message_counts(const ChannelStats& c) { return {c.sent, c.dropped, c.delivered, c.reordered}; }
+
+ShSummary sh_summary(const std::vector<robot::OnboardStack>& stacks) {
+  ShSummary s;
+  for (const auto& st : stacks) {
+    const auto& c = st.filter().counters();
+    s.calls += c.calls;
+    s.interventions += c.interventions;
+    s.infeasible += c.infeasible;
+    s.fallbacks += c.fallbacks();
+    s.braking += c.braking;
+    s.least_violation += c.least_violation;
+    s.pinch_escapes += c.pinch_escapes;
+    s.intervention_max_mps2 = std::max(s.intervention_max_mps2, c.intervention_max_mps2);
+    s.intervention_mean_mps2 += c.intervention_sum_mps2;
+  }
+  if (s.calls) s.intervention_mean_mps2 /= static_cast<double>(s.calls);
+  return s;
+}
+
+/// The planners' counters summed over the robots.
+void add_mh_counters(const std::vector<robot::OnboardStack>& stacks, MhSummary& s) {
+  for (const auto& st : stacks) {
+    const auto& c = st.mh_counters();
+    s.plans += c.plans;
+    s.failures += c.failures;
+    s.failures_goal += c.failures_by_stage[0];
+    s.failures_search += c.failures_by_stage[1];
+    s.failures_optimize += c.failures_by_stage[2];
+    s.soft_used += c.soft_used;
+    s.partial += c.partial;
+    s.truncated += c.truncated;
+    s.dynamic_obstacles += c.dynamic_obstacles;
+    s.dynamic_considered += c.dynamic_considered;
+    s.hypotheses_considered += c.hypotheses_considered;
+    s.dynamic_rows += c.dynamic_rows;
+    s.unseparable_windows += c.unseparable;
+    s.dsht_rejected += c.dsht_rejected;
+    s.reference_resets += c.reference_resets;
+    if (const auto* a = st.dsht_agent()) {
+      const auto& d = a->counters();
+      s.dsht_rows += d.timed_planes;
+      s.pruned += d.pruned + d.released;
+      s.dsht_not_formed += d.not_formed;
+    }
+  }
+}
+
 }  // namespace
 
 RunSummary Simulation::summary() const {
@@ -620,194 +671,36 @@ RunSummary Simulation::summary() const {
   s.sim_time_s = ns_to_seconds(now());
   s.wall_time_s = m.wall_s;
   s.real_time_factor = m.wall_s > 0 ? s.sim_time_s / m.wall_s : 0.0;
-  s.tasks = m.tasks.summarize(now());
-  s.collisions_static = m.collisions[0];
-  s.collisions_dynamic = m.collisions[1];
-  s.collisions_teammate = m.collisions[2];
-  s.collisions_outside_tasks = m.tasks.collisions_outside_tasks();
-  s.min_clearance_m = m.min_clearance;
+  m.metrics.fill(now(), s);
   s.log_hash = m.recorder.hash_hex();
   s.log_lines = m.recorder.lines();
-  s.timing = {timing_of("lh_plan_ms", m.h_lh_ms), timing_of("sh_solve_us", m.h_sh_us),
-              timing_of("control_us", m.h_control_us), timing_of("physics_us", m.h_physics_us),
-              timing_of("collision_us", m.h_collision_us), timing_of("mh_plan_ms", m.h_mh_ms),
-              timing_of("mh_goal_ms", m.h_mh_goal_ms), timing_of("mh_search_ms", m.h_mh_search_ms),
-              timing_of("mh_opt_ms", m.h_mh_opt_ms)};
-  const ChannelStats& cs = m.lh_channel.stats();
-  s.messages_sent = cs.sent;
-  s.messages_dropped = cs.dropped;
-  s.messages_delivered = cs.delivered;
-  s.messages_reordered = cs.reordered;
-  for (const auto& st : m.stacks) {
-    const auto& c = st.filter().counters();
-    s.sh_calls += c.calls;
-    s.sh_interventions += c.interventions;
-    s.sh_infeasible += c.infeasible;
-    s.sh_fallbacks += c.fallbacks();
-    s.sh_braking += c.braking;
-    s.sh_least_violation += c.least_violation;
-    s.sh_pinch_escapes += c.pinch_escapes;
-    s.sh_intervention_max_mps2 = std::max(s.sh_intervention_max_mps2, c.intervention_max_mps2);
-    s.sh_intervention_mean_mps2 += c.intervention_sum_mps2;
-  }
-  if (s.sh_calls) s.sh_intervention_mean_mps2 /= static_cast<double>(s.sh_calls);
-  for (const auto& st : m.stacks) {
-    const auto& c = st.mh_counters();
-    s.mh_plans += c.plans;
-    s.mh_failures += c.failures;
-    for (int k = 0; k < 3; ++k) s.mh_failures_by_stage[k] += c.failures_by_stage[k];
-    s.mh_soft_used += c.soft_used;
-    s.mh_partial += c.partial;
-    s.mh_truncated += c.truncated;
-    s.mh_dynamic_obstacles += c.dynamic_obstacles;
-    s.mh_dynamic_considered += c.dynamic_considered;
-    s.mh_hypotheses_considered += c.hypotheses_considered;
-    s.mh_dynamic_rows += c.dynamic_rows;
-    s.mh_unseparable += c.unseparable;
-    s.mh_dsht_rejected += c.dsht_rejected;
-    s.mh_reference_resets += c.reference_resets;
-    if (const auto* a = st.dsht_agent()) {
-      const auto& d = a->counters();
-      s.mh_dsht_rows += d.timed_planes;
-      s.mh_dsht_pruned += d.pruned + d.released;
-      s.mh_dsht_not_formed += d.not_formed;
-    }
-  }
-  {
-    const ChannelStats& ms = m.mh_channel.stats();
-    s.mh_messages_sent = ms.sent;
-    s.mh_messages_dropped = ms.dropped;
-    s.mh_messages_delivered = ms.delivered;
-    s.mh_messages_reordered = ms.reordered;
-  }
-  s.mh_recorded = m.mh_recorded;
-  s.mh_scratch_released = m.mh_scratch_released;
-  s.mh_scratch_kept_mb = static_cast<double>(m.mh_scratch_kept_sum) / (1024.0 * 1024.0);
-  s.mh_scratch_kept_max_mb = static_cast<double>(m.mh_scratch_kept_max) / (1024.0 * 1024.0);
-  s.mh_reference_resets -= m.mh_record_extra_resets;
-  s.mh_dsht_rows -= m.mh_record_extra_rows;
-  s.est_predictions = m.est_predictions;
-  s.est_top_correct = m.est_top_correct;
-  s.est_rotation_fits = m.est_rotation_fits;
-  s.est_center_error_mean_m = m.est_rotation_fits ? m.est_center_error_sum / static_cast<double>(m.est_rotation_fits) : 0.0;
-  s.est_prediction_errors = m.h_est_error_m.count();
-  s.est_prediction_error_mean_m = m.h_est_error_m.mean();
-  s.est_prediction_error_p50_m = m.h_est_error_m.quantile(0.5);
-  s.est_prediction_error_p95_m = m.h_est_error_m.quantile(0.95);
+  s.timing = {timing_of(m.h_lh_ms),      timing_of(m.h_sh_us),        timing_of(m.h_control_us),
+              timing_of(m.h_physics_us), timing_of(m.h_collision_us), timing_of(m.h_mh_ms),
+              timing_of(m.h_mh_goal_ms), timing_of(m.h_mh_search_ms), timing_of(m.h_mh_opt_ms)};
+  s.messages = message_counts(m.lh_channel.stats());
+  s.sh = sh_summary(m.stacks);
+  add_mh_counters(m.stacks, s.mh);
+  s.mh.messages = message_counts(m.mh_channel.stats());
+  s.mh.recorded = m.mh_recorded;
+  s.mh.scratch = {m.mh_scratch_released, static_cast<double>(m.mh_scratch_kept_sum) / (1024.0 * 1024.0),
+                  static_cast<double>(m.mh_scratch_kept_max) / (1024.0 * 1024.0)};
+  s.mh.reference_resets -= m.mh_record_extra_resets;
+  s.mh.dsht_rows -= m.mh_record_extra_rows;
+  EstimationSummary& e = s.mh.estimation;
+  e.predictions = m.est_predictions;
+  e.top_hypothesis_correct = m.est_top_correct;
+  e.top_hypothesis_accuracy = m.est_predictions ? static_cast<double>(m.est_top_correct) / static_cast<double>(m.est_predictions) : 0.0;
+  e.rotation_fits = m.est_rotation_fits;
+  e.rotation_center_error_mean_m = m.est_rotation_fits ? m.est_center_error_sum / static_cast<double>(m.est_rotation_fits) : 0.0;
+  e.prediction_errors = m.h_est_error_m.count();
+  e.prediction_error_mean_m = m.h_est_error_m.mean();
+  e.prediction_error_p50_m = m.h_est_error_m.quantile(0.5);
+  e.prediction_error_p95_m = m.h_est_error_m.quantile(0.95);
   const auto& ls = m.coordinator->stats();
-  s.lh_tasks_assigned = ls.tasks_assigned;
-  s.lh_replans = ls.replans;
-  s.lh_plan_failures = ls.plan_failures;
-  s.lh_resends = ls.resends;
-  s.deadlock_reports = m.deadlock_reports;
+  s.lh = {ls.tasks_assigned, ls.replans, ls.replan_failures, ls.goals_changed_on_deadlock, ls.plan_failures,
+          ls.resends, m.deadlock_reports};
   s.peak_rss_mb = peak_rss_mb();
   return s;
-}
-
-std::string RunSummary::to_json() const {
-  const auto per_plan = [&](std::uint64_t x) { return mh_plans ? static_cast<double>(x) / static_cast<double>(mh_plans) : 0.0; };
-  nlohmann::ordered_json j;
-  j["scenario"] = scenario;
-  j["seed"] = seed;
-  j["modules"] = modules;
-  j["sim_time_s"] = sim_time_s;
-  j["wall_time_s"] = wall_time_s;
-  j["real_time_factor"] = real_time_factor;
-  j["robots"] = tasks.robots;
-  j["tasks"] = tasks.tasks;
-  j["tasks_collided"] = tasks.tasks_collided;
-  j["tasks_completed"] = tasks.tasks_completed;
-  j["tasks_unfinished"] = tasks.tasks_unfinished;
-  j["tasks_unfinished_collided"] = tasks.tasks_unfinished_collided;
-  j["tasks_abandoned"] = tasks.tasks_abandoned;
-  j["robots_deadlocked"] = tasks.robots_deadlocked;
-  j["avg_navigation_duration_s"] = tasks.avg_navigation_duration_s;
-  j["collisions"] = {{"static", collisions_static},
-                     {"dynamic", collisions_dynamic},
-                     {"teammate", collisions_teammate},
-                     {"outside_tasks", collisions_outside_tasks}};
-  j["min_clearance_m"] = min_clearance_m;
-  j["log_hash"] = log_hash;
-  j["log_lines"] = log_lines;
-  nlohmann::ordered_json t = nlohmann::ordered_json::object();
-  for (const auto& x : timing)
-    t[x.name] = {{"p50", x.p50}, {"p99", x.p99}, {"max", x.max}, {"mean", x.mean}, {"count", x.count}};
-  j["timing"] = t;
-  j["messages"] = {{"sent", messages_sent},
-                   {"dropped", messages_dropped},
-                   {"delivered", messages_delivered},
-                   {"reordered", messages_reordered}};
-  j["sh"] = {{"calls", sh_calls},
-             {"interventions", sh_interventions},
-             {"infeasible", sh_infeasible},
-             {"fallbacks", sh_fallbacks},
-             {"braking", sh_braking},
-             {"least_violation", sh_least_violation},
-             {"pinch_escapes", sh_pinch_escapes},
-             {"intervention_mean_mps2", sh_intervention_mean_mps2},
-             {"intervention_max_mps2", sh_intervention_max_mps2}};
-  j["mh"] = {{"plans", mh_plans},
-             {"failures", mh_failures},
-             {"failures_goal", mh_failures_by_stage[0]},
-             {"failures_search", mh_failures_by_stage[1]},
-             {"failures_optimize", mh_failures_by_stage[2]},
-             {"soft_used", mh_soft_used},
-             {"partial", mh_partial},
-             {"truncated", mh_truncated},
-             {"recorded", mh_recorded},
-             {"dynamic_obstacles_per_plan", per_plan(mh_dynamic_obstacles)},
-             {"dynamic_considered_per_plan", per_plan(mh_dynamic_considered)},
-             {"hypotheses_per_plan", per_plan(mh_hypotheses_considered)},
-             {"dynamic_rows", mh_dynamic_rows},
-             {"unseparable_windows", mh_unseparable},
-             {"dsht_rows", mh_dsht_rows},
-             {"pruned", mh_dsht_pruned},
-             {"dsht_not_formed", mh_dsht_not_formed},
-             {"dsht_rejected", mh_dsht_rejected},
-             {"reference_resets", mh_reference_resets},
-             {"messages",
-              {{"sent", mh_messages_sent},
-               {"dropped", mh_messages_dropped},
-               {"delivered", mh_messages_delivered},
-               {"reordered", mh_messages_reordered}}},
-             {"scratch",
-              {{"released", mh_scratch_released},
-               {"kept_mb", mh_scratch_kept_mb},
-               {"kept_max_mb", mh_scratch_kept_max_mb}}},
-             {"estimation",
-              {{"predictions", est_predictions},
-               {"top_hypothesis_correct", est_top_correct},
-               {"top_hypothesis_accuracy", est_predictions ? static_cast<double>(est_top_correct) / static_cast<double>(est_predictions) : 0.0},
-               {"rotation_fits", est_rotation_fits},
-               {"rotation_center_error_mean_m", est_center_error_mean_m},
-               {"prediction_horizon_s", kPredictionCheckHorizon_s},
-               {"prediction_errors", est_prediction_errors},
-               {"prediction_error_mean_m", est_prediction_error_mean_m},
-               {"prediction_error_p50_m", est_prediction_error_p50_m},
-               {"prediction_error_p95_m", est_prediction_error_p95_m}}}};
-  j["lh"] = {{"tasks_assigned", lh_tasks_assigned},
-             {"replans", lh_replans},
-             {"plan_failures", lh_plan_failures},
-             {"resends", lh_resends},
-             {"deadlock_reports", deadlock_reports}};
-  j["peak_rss_mb"] = peak_rss_mb;
-  return j.dump(2) + "\n";
-}
-
-std::string RunSummary::to_text() const {
-  char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "scenario %s  seed %llu  modules %s\n"
-                "simulated %.1f s in %.1f s wall: %.1fx real time, peak memory %.0f MB\n"
-                "tasks %d: completed %d, collided %d; unfinished %d; deadlocked robots %d/%d\n"
-                "avg navigation duration %.2f s; collisions static %d, dynamic %d, teammate %d; "
-                "min clearance %.3f m\n"
-                "log hash %s\n",
-                scenario.c_str(), static_cast<unsigned long long>(seed), modules.c_str(), sim_time_s, wall_time_s,
-                real_time_factor, peak_rss_mb, tasks.tasks, tasks.tasks_completed, tasks.tasks_collided,
-                tasks.tasks_unfinished, tasks.robots_deadlocked, tasks.robots, tasks.avg_navigation_duration_s,
-                collisions_static, collisions_dynamic, collisions_teammate, min_clearance_m, log_hash.c_str());
-  return buf;
 }
 
 double peak_rss_mb() {

@@ -44,9 +44,10 @@ expect no-command 2 "" -- "$mrnav"
 expect help 0 "run" -- "$mrnav" --help
 
 expect short-run 0 "log hash" -- "$mrnav" run "$src/scenarios/demo.yaml" --duration 2 --robots 2 --out "$tmp/run"
-for key in scenario seed modules sim_time_s wall_time_s real_time_factor robots tasks tasks_collided \
-           tasks_completed tasks_unfinished robots_deadlocked avg_navigation_duration_s collisions \
-           min_clearance_m log_hash timing messages; do
+for key in scenario seed modules sim_time_s wall_time_s real_time_factor finished clean robots tasks \
+           tasks_collided tasks_completed tasks_abandoned tasks_unfinished robots_deadlocked robots_starved \
+           avg_navigation_duration_s collisions episodes ground boundary min_clearance_m log_hash timing messages \
+           per_robot; do
   if ! grep -q "\"$key\":" "$tmp/run/summary.json" 2>/dev/null; then
     echo "FAIL summary.json has no key '$key'"; failures=$((failures + 1))
   fi
@@ -64,6 +65,13 @@ if ! diff -q <("$mrnav" reference) "$src/docs/scenario-reference.md" > /dev/null
   failures=$((failures + 1))
 else
   echo "ok   docs/scenario-reference.md is current"
+fi
+# docs/summary-reference.md likewise, by `mrnav reference --summary`.
+if ! diff -q <("$mrnav" reference --summary) "$src/docs/summary-reference.md" > /dev/null; then
+  echo "FAIL docs/summary-reference.md is stale: regenerate it with 'build/bin/mrnav reference --summary > docs/summary-reference.md'"
+  failures=$((failures + 1))
+else
+  echo "ok   docs/summary-reference.md is current"
 fi
 
 echo "$failures failure(s)"

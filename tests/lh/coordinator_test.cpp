@@ -171,6 +171,33 @@ TEST_F(CoordinatorTest, DefaultNeverChangesTheGoalOnDeadlock) {
   EXPECT_EQ(coord.stats().goals_changed_on_deadlock, 0u);
 }
 
+TEST(Coordinator, AFailedReplanKeepsTheGoalByDefault) {
+  // A sealed room (walls of full height): from inside it no path leads to a goal outside.
+  const std::vector<Box3> room = {Box3(V(2.0, 2.0, 0), V(2.4, 6.0, 6)), Box3(V(5.6, 2.0, 0), V(6.0, 6.0, 6)),
+                                  Box3(V(2.0, 2.0, 0), V(6.0, 2.4, 6)), Box3(V(2.0, 5.6, 0), V(6.0, 6.0, 6))};
+  const StaticMap map = StaticMap::from_boxes(room, 0.2);
+  for (const int max_replans : {-1, 0}) {
+    CoordinatorParams p;
+    p.max_replans_per_task = max_replans;
+    Coordinator coord(map, map, kWorkspace, p, Rng(3));
+    std::vector<comm::TaskAssignment> out;
+    ASSERT_EQ(coord.add_robot(0, kRobot, V(-8, -8, 2), 0, out, nullptr), Status::Ok);
+    const comm::TaskAssignment first = out.back();
+    ASSERT_FALSE(first.goal.x() > 2.0 && first.goal.x() < 6.0 && first.goal.y() > 2.0 && first.goal.y() < 6.0);
+    out.clear();
+    const Status s = coord.handle(comm::DeadlockReport{0, first.task_id, first.plan_id, V(4, 4, 2), 5 * kS}, 5 * kS, out);
+    EXPECT_EQ(coord.stats().replan_failures, max_replans < 0 ? 1u : 0u);
+    if (max_replans < 0) {
+      EXPECT_NE(s, Status::Ok);
+      EXPECT_TRUE(out.empty());  // nothing sent: the robot keeps its trajectory and its task
+      EXPECT_EQ(coord.robot(0)->assignment.task_id, first.task_id);
+      EXPECT_EQ(coord.stats().goals_changed_on_deadlock, 0u);
+    } else {
+      EXPECT_EQ(coord.stats().goals_changed_on_deadlock, 1u);  // no re-plan allowed: a new goal
+    }
+  }
+}
+
 TEST_F(CoordinatorTest, NewGoalAfterRepeatedDeadlocks) {
   ASSERT_EQ(coord.add_robot(3, kRobot, start(3), 0, out), Status::Ok);
   const comm::TaskAssignment first = out.back();

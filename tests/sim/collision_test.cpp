@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -92,26 +93,38 @@ RobotBody body(const V3& p, const M3& r = M3::Identity(), const V3& size = V3(0.
   return b;
 }
 
-TEST(ContactTracker, OneReportPerEpisode) {
+TEST(ContactTracker, OneReportPerEpisodeWithItsDuration) {
   ContactTracker t;
   std::vector<Contact> entered;
+  std::vector<EndedContact> ended;
   const Contact a{0, ContactKind::Dynamic, 3}, b{1, ContactKind::Static, 0};
-  t.update({}, entered);
+  t.update(0, {}, entered, ended);
   EXPECT_TRUE(entered.empty());
-  t.update({a}, entered);
+  EXPECT_TRUE(ended.empty());
+  t.update(10, {a}, entered, ended);
   ASSERT_EQ(entered.size(), 1u);
   EXPECT_EQ(entered[0], a);
-  t.update({a}, entered);
+  t.update(20, {a}, entered, ended);
   EXPECT_TRUE(entered.empty());
-  t.update({a, b}, entered);
+  t.update(30, {a, b}, entered, ended);
   ASSERT_EQ(entered.size(), 1u);
   EXPECT_EQ(entered[0], b);
-  t.update({b}, entered);
+  EXPECT_TRUE(ended.empty());
+  t.update(40, {b}, entered, ended);
   EXPECT_TRUE(entered.empty());
-  t.update({a, b}, entered);
+  ASSERT_EQ(ended.size(), 1u);
+  EXPECT_EQ(ended[0].contact, a);
+  EXPECT_EQ(ended[0].begin_ns, 10);
+  EXPECT_EQ(ended[0].end_ns, 40);
+  t.update(50, {a, b}, entered, ended);
   EXPECT_EQ(entered.size(), 1u);
+  EXPECT_TRUE(ended.empty());
   EXPECT_EQ(t.episodes(), 3u);
-  EXPECT_EQ(t.active().size(), 2u);
+  ASSERT_EQ(t.active().size(), 2u);
+  EXPECT_EQ(t.active_since()[0], 50);  // a, again
+  EXPECT_EQ(t.active_since()[1], 30);  // b, since its first entry
+  t.update(60, {}, entered, ended);
+  EXPECT_EQ(ended.size(), 2u);
   t.reset();
   EXPECT_EQ(t.episodes(), 0u);
 }
@@ -124,6 +137,7 @@ TEST(Collision, RobotThroughABoxIsOneEpisodePerEntry) {
     CollisionChecker checker(kind == 1 ? tree.get() : nullptr);
     ContactTracker tracker;
     std::vector<Contact> contacts, entered;
+    std::vector<EndedContact> ended;
     std::uint64_t episodes = 0, teammate_episodes = 0;
     // Forward through the box, back out, and in again.
     std::vector<double> xs;
@@ -135,7 +149,7 @@ TEST(Collision, RobotThroughABoxIsOneEpisodePerEntry) {
       std::vector<RobotBody> robots = {body(V3(x, 0, 1))};
       if (kind == 2) robots.push_back(body(box.center(), M3::Identity(), box.size()));
       checker.check(robots, obstacles, contacts);
-      tracker.update(contacts, entered);
+      tracker.update(0, contacts, entered, ended);
       for (const Contact& c : entered) (c.robot == 0 ? episodes : teammate_episodes) += 1;
       if (kind == 2) {
         ASSERT_EQ(contacts.size() % 2, 0u);
@@ -178,6 +192,57 @@ TEST(Collision, OrientedBoxDiffersFromItsAabb) {
   EXPECT_EQ(tm[1], (Contact{1, ContactKind::Teammate, 0}));
 }
 
+TEST(Collision, TheGroundAndTheWorkspaceFacesAreObstacles) {
+  CollisionChecker checker(nullptr);
+  const Box3 workspace(V3(-5, -5, 0), V3(5, 5, 3));
+  const V3 size(0.5, 0.5, 0.3);
+  // Without a workspace nothing is checked against it.
+  EXPECT_TRUE(checker.check({body(V3(0, 0, -1), M3::Identity(), size)}, {}).empty());
+  checker.set_workspace(workspace);
+  EXPECT_TRUE(checker.check({body(V3(0, 0, 1), M3::Identity(), size)}, {}).empty());
+  // The underside 1 cm below the ground.
+  auto c = checker.check({body(V3(0, 0, 0.14), M3::Identity(), size)}, {});
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0], (Contact{0, ContactKind::Ground, 0}));
+  // Level, the centre 0.16 m up is clear; tilted by 30 degrees about x its lower edge reaches
+  // 0.16 - (0.25 sin 30° + 0.15 cos 30°) = -0.095 m.
+  EXPECT_TRUE(checker.check({body(V3(0, 0, 0.16), M3::Identity(), size)}, {}).empty());
+  const M3 tilt = Eigen::AngleAxisd(M_PI / 6, V3::UnitX()).toRotationMatrix();
+  c = checker.check({body(V3(0, 0, 0.16), tilt, size)}, {});
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].kind, ContactKind::Ground);
+  // Across the +x face and the top at once, and the -y face.
+  c = checker.check({body(V3(4.9, 0, 2.9), M3::Identity(), size), body(V3(0, -5.1, 1), M3::Identity(), size)}, {});
+  ASSERT_EQ(c.size(), 3u);
+  EXPECT_EQ(c[0], (Contact{0, ContactKind::Boundary, kFaceMaxX}));
+  EXPECT_EQ(c[1], (Contact{0, ContactKind::Boundary, kFaceMaxZ}));
+  EXPECT_EQ(c[2], (Contact{1, ContactKind::Boundary, kFaceMinY}));
+  // Clearances measure the faces too: 0.5 m from the ground is the nearest here.
+  std::vector<double> per;
+  checker.clearances({body(V3(0, 0, 0.65), M3::Identity(), size)}, {}, 2.0, per);
+  ASSERT_EQ(per.size(), 1u);
+  EXPECT_NEAR(per[0], 0.5, 1e-12);
+  checker.clearances({body(V3(0, 0, 0.1), M3::Identity(), size)}, {}, 2.0, per);
+  EXPECT_EQ(per[0], 0.0);
+}
+
+TEST(Collision, StaticContactsNameEveryBoxTouched) {
+  // Two voxel-aligned pillars 0.4 m apart: a robot between them touches both, one at a time as it
+  // slides from one to the other.
+  const std::vector<Box3> pillars = {Box3(V3(-1.0, -0.2, 0), V3(-0.2, 0.2, 3)), Box3(V3(0.2, -0.2, 0), V3(1.0, 0.2, 3))};
+  const auto tree = octree_from_boxes(pillars, 0.2);
+  CollisionChecker checker(tree.get());
+  checker.set_static_boxes(pillars);
+  const V3 size(0.5, 0.5, 0.3);
+  auto c = checker.check({body(V3(0, 0.3, 1), M3::Identity(), size)}, {});
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0], (Contact{0, ContactKind::Static, 0}));
+  EXPECT_EQ(c[1], (Contact{0, ContactKind::Static, 1}));
+  c = checker.check({body(V3(0.8, 0.3, 1), M3::Identity(), size)}, {});
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0], (Contact{0, ContactKind::Static, 1}));
+}
+
 TEST(Collision, MatchesBruteForceOracleOnRandomPoses) {
   Rng rng(31);
   // A small forest of grid-aligned pillars and blocks (so the octree holds them exactly).
@@ -198,8 +263,13 @@ TEST(Collision, MatchesBruteForceOracleOnRandomPoses) {
   CollisionParams no_cert;
   no_cert.static_certificates = false;
   CollisionChecker with_cert(tree.get()), without_cert(tree.get(), no_cert);
+  const Box3 workspace(wp.workspace_min, wp.workspace_max);
+  for (CollisionChecker* c : {&with_cert, &without_cert}) {
+    c->set_static_boxes(statics);
+    c->set_workspace(workspace);
+  }
   std::vector<Contact> c1, c2;
-  int static_hits = 0, dynamic_hits = 0, teammate_hits = 0, compared = 0;
+  int static_hits = 0, dynamic_hits = 0, teammate_hits = 0, ground_hits = 0, boundary_hits = 0, compared = 0;
   // Robots random-walking (so certificates are used and invalidated) plus random rotations.
   std::vector<RobotBody> robots(6);
   for (auto& r : robots) r = body(V3(rng.uniform(-6, 6), rng.uniform(-6, 6), rng.uniform(0, 4)));
@@ -216,10 +286,26 @@ TEST(Collision, MatchesBruteForceOracleOnRandomPoses) {
     std::vector<Contact> expected;
     bool ambiguous = false;
     for (std::uint32_t i = 0; i < robots.size(); ++i) {
-      double best = std::numeric_limits<double>::infinity();
-      for (const Box3& b : statics) best = std::min(best, sat_vs_aabb(robots[i], b));
-      ambiguous |= std::fabs(best) < 1e-7;
-      if (best <= 0) expected.push_back({i, ContactKind::Static, 0});
+      for (std::uint32_t k = 0; k < statics.size(); ++k) {
+        const double s = sat_vs_aabb(robots[i], statics[k]);
+        ambiguous |= std::fabs(s) < 1e-7;
+        if (s <= 0) expected.push_back({i, ContactKind::Static, k});
+      }
+      // The box's corners against the workspace's faces.
+      V3 lo = V3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+      for (int corner = 0; corner < 8; ++corner) {
+        const V3 sign((corner & 1) ? 1 : -1, (corner & 2) ? 1 : -1, (corner & 4) ? 1 : -1);
+        const V3 p = robots[i].position + robots[i].rotation * sign.cwiseProduct(robots[i].size / 2);
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+      ambiguous |= ((lo - workspace.min).cwiseAbs().minCoeff() < 1e-7) || ((hi - workspace.max).cwiseAbs().minCoeff() < 1e-7);
+      if (lo.x() < workspace.min.x()) expected.push_back({i, ContactKind::Boundary, kFaceMinX});
+      if (hi.x() > workspace.max.x()) expected.push_back({i, ContactKind::Boundary, kFaceMaxX});
+      if (lo.y() < workspace.min.y()) expected.push_back({i, ContactKind::Boundary, kFaceMinY});
+      if (hi.y() > workspace.max.y()) expected.push_back({i, ContactKind::Boundary, kFaceMaxY});
+      if (hi.z() > workspace.max.z()) expected.push_back({i, ContactKind::Boundary, kFaceMaxZ});
+      if (lo.z() < workspace.min.z()) expected.push_back({i, ContactKind::Ground, 0});
       for (std::uint32_t k = 0; k < obstacles.size(); ++k) {
         const double s = sat_vs_aabb(robots[i], obstacles[k]);
         ambiguous |= std::fabs(s) < 1e-7;
@@ -234,16 +320,21 @@ TEST(Collision, MatchesBruteForceOracleOnRandomPoses) {
     }
     if (ambiguous) continue;
     ++compared;
+    std::sort(expected.begin(), expected.end());
     ASSERT_EQ(c1, expected) << "step " << step;
     ASSERT_EQ(c2, expected) << "step " << step;
     for (const Contact& c : expected) {
       static_hits += c.kind == ContactKind::Static;
       dynamic_hits += c.kind == ContactKind::Dynamic;
       teammate_hits += c.kind == ContactKind::Teammate;
+      ground_hits += c.kind == ContactKind::Ground;
+      boundary_hits += c.kind == ContactKind::Boundary;
     }
   }
   EXPECT_GT(compared, 370);
   EXPECT_GT(static_hits, 50);
+  EXPECT_GT(ground_hits, 10);
+  EXPECT_GT(boundary_hits, 10);
   EXPECT_GT(dynamic_hits, 50);
   EXPECT_GE(teammate_hits, 0);
   // Teammates crowded in a small box, against the oracle.

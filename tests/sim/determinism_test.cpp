@@ -59,17 +59,17 @@ TEST(Determinism, DifferentSeedsGiveDifferentLogs) {
 // test in the Release build and in the Debug ASan+UBSan build). If a change alters the simulated
 // behaviour on purpose, update the value and say so in the commit message.
 TEST(Determinism, GoldenHash) {
-  EXPECT_EQ(run_hash(kScenario), "ed5d9a211f976ddb");
+  EXPECT_EQ(run_hash(kScenario), "d672323136ee5039");
 }
 
 // The full stack (MH's search and QP solver, DSHTs, estimation), checked in every build type like
 // the others: the Release build is -O3, the sanitizer build -O1.
 TEST(Determinism, GoldenHashFullStack) {
-  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "cf6307355a2148e5");
+  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "e0215b6d5f3eeb77");
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {
-  EXPECT_EQ(run_hash(kScenario, "none"), "c0be57ed97398c52");
+  EXPECT_EQ(run_hash(kScenario, "none"), "6d838e4e3360004b");
 }
 
 }  // namespace

@@ -48,13 +48,13 @@ TEST(DshtSimulation, IdealTrackingSwapOverAFaultyChannelNeverTouches) {
     Simulation sim(load_yaml_string<ScenarioParams>(swap_scene(4, 4.0, seed), "swap"));
     sim.run();
     const RunSummary s = sim.summary();
-    EXPECT_EQ(s.collisions_teammate, 0) << "seed " << seed;
-    EXPECT_EQ(s.collisions_static + s.collisions_dynamic, 0) << "seed " << seed;
+    EXPECT_EQ(s.collisions.teammate, 0) << "seed " << seed;
+    EXPECT_EQ(s.collisions.static_boxes + s.collisions.dynamic, 0) << "seed " << seed;
     EXPECT_GT(s.min_clearance_m, 0.0) << "seed " << seed;
-    EXPECT_GT(s.mh_dsht_rows, 0u);
-    EXPECT_GT(s.mh_messages_dropped, s.mh_messages_sent / 4);  // the channel really is faulty
-    EXPECT_GT(s.mh_messages_reordered, 0u);
-    EXPECT_EQ(s.mh_dsht_rejected, 0u);  // the optimiser never hands the agent a violating plan
+    EXPECT_GT(s.mh.dsht_rows, 0u);
+    EXPECT_GT(s.mh.messages.dropped, s.mh.messages.sent / 4);  // the channel really is faulty
+    EXPECT_GT(s.mh.messages.reordered, 0u);
+    EXPECT_EQ(s.mh.dsht_rejected, 0u);  // the optimiser never hands the agent a violating plan
     arrived += s.tasks.tasks_completed;
     total += s.tasks.robots;
   }
@@ -67,9 +67,9 @@ TEST(DshtSimulation, TeammateBoxesModeSendsNoPlanBroadcasts) {
   Simulation sim(load_yaml_string<ScenarioParams>(y, "swap"));
   sim.run_until(2 * kNsPerSecond);
   const RunSummary s = sim.summary();
-  EXPECT_EQ(s.mh_messages_sent, 0u);
-  EXPECT_EQ(s.mh_dsht_rows, 0u);
-  EXPECT_GT(s.mh_plans, 0u);
+  EXPECT_EQ(s.mh.messages.sent, 0u);
+  EXPECT_EQ(s.mh.dsht_rows, 0u);
+  EXPECT_GT(s.mh.plans, 0u);
 }
 
 }  // namespace

@@ -23,15 +23,15 @@ TEST(EstimationSimulation, TopHypothesisPredictsForest400ObstaclesTwoSecondsAhea
   Simulation sim(sc);
   sim.run();
   const RunSummary s = sim.summary();
-  ASSERT_GT(s.est_predictions, 100u);
+  ASSERT_GT(s.mh.estimation.predictions, 100u);
   // Predictions made less than the horizon before the end are never scored (in the short
   // sanitizer run that is about half of them).
-  EXPECT_GT(s.est_prediction_errors, 100u);
-  EXPECT_LE(s.est_prediction_errors, s.est_predictions);
-  EXPECT_GT(s.est_prediction_error_mean_m, 0.0);  // sensing noise: never exact
-  EXPECT_LT(s.est_prediction_error_mean_m, 0.05);
-  EXPECT_LT(s.est_prediction_error_p95_m, 0.15);
-  EXPECT_LE(s.est_prediction_error_p50_m, s.est_prediction_error_p95_m);
+  EXPECT_GT(s.mh.estimation.prediction_errors, 100u);
+  EXPECT_LE(s.mh.estimation.prediction_errors, s.mh.estimation.predictions);
+  EXPECT_GT(s.mh.estimation.prediction_error_mean_m, 0.0);  // sensing noise: never exact
+  EXPECT_LT(s.mh.estimation.prediction_error_mean_m, 0.05);
+  EXPECT_LT(s.mh.estimation.prediction_error_p95_m, 0.15);
+  EXPECT_LE(s.mh.estimation.prediction_error_p50_m, s.mh.estimation.prediction_error_p95_m);
 }
 
 }  // namespace

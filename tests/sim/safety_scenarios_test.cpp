@@ -20,7 +20,7 @@ RunSummary run(const std::string& yaml) {
   return sim.summary();
 }
 
-int collisions(const RunSummary& s) { return s.collisions_static + s.collisions_dynamic + s.collisions_teammate; }
+int collisions(const RunSummary& s) { return s.collisions.episodes; }
 
 // An empty world (no pillars, no obstacles) unless the scene adds some.
 const char* kEmpty = R"(
@@ -45,11 +45,11 @@ script:
   const RunSummary with_sh = run(yaml);
   EXPECT_EQ(collisions(with_sh), 0);
   EXPECT_GT(with_sh.min_clearance_m, 0.0);
-  EXPECT_GT(with_sh.sh_interventions, 0u);
+  EXPECT_GT(with_sh.sh.interventions, 0u);
   // The same scene without SH collides: the test would notice a filter that does nothing.
   std::string without = yaml;
   without.replace(without.find("modules: sh"), 11, "modules: none");
-  EXPECT_GT(run(without).collisions_teammate, 0);
+  EXPECT_GT(run(without).collisions.teammate, 0);
 }
 
 TEST(SafetyScenes, RobotFlyingAtAWallAtFullSpeedStopsShort) {
@@ -74,11 +74,11 @@ script:
   ASSERT_FALSE(sim.world().static_boxes.empty());
   sim.run();
   const RunSummary s = sim.summary();
-  EXPECT_EQ(s.collisions_static, 0);
-  EXPECT_GT(s.sh_interventions, 0u);
+  EXPECT_EQ(s.collisions.static_boxes, 0);
+  EXPECT_GT(s.sh.interventions, 0u);
   std::string without = yaml;
   without.replace(without.find("modules: sh"), 11, "modules: none");
-  EXPECT_GT(run(without).collisions_static, 0);
+  EXPECT_GT(run(without).collisions.static_boxes, 0);
 }
 
 TEST(SafetyScenes, RobotCrossesMovingBoxesWithoutTouching) {
@@ -97,10 +97,10 @@ script:
   - {start: [-5.5, -5.5, 1.5], goals: [[5.5, 5.5, 1.5], [-5.5, 5.5, 1.5], [5.5, -5.5, 1.5]]}
 )";
   const RunSummary s = run(yaml);
-  EXPECT_EQ(s.collisions_dynamic, 0);
+  EXPECT_EQ(s.collisions.dynamic, 0);
   std::string without = yaml;
   without.replace(without.find("modules: sh"), 11, "modules: none");
-  EXPECT_GT(run(without).collisions_dynamic, 0);
+  EXPECT_GT(run(without).collisions.dynamic, 0);
 }
 
 TEST(SafetyScenes, EightRobotsSwappingThroughTheOriginNeverTouch) {
@@ -112,11 +112,11 @@ TEST(SafetyScenes, EightRobotsSwappingThroughTheOriginNeverTouch) {
     y << "  - {start: [" << x << ", " << yy << ", 1.5], goals: [[" << -x << ", " << -yy << ", 1.5]]}\n";
   }
   const RunSummary s = run(y.str());
-  EXPECT_EQ(s.collisions_teammate, 0);
+  EXPECT_EQ(s.collisions.teammate, 0);
   EXPECT_GT(s.min_clearance_m, 0.0);
   std::string without = y.str();
   without.replace(without.find("modules: sh"), 11, "modules: none");
-  EXPECT_GT(run(without).collisions_teammate, 0);
+  EXPECT_GT(run(without).collisions.teammate, 0);
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ namespace mrnav::lh {
 struct CoordinatorParams {
   LongHorizonParams planner;           ///< A* and desired trajectories
   GoalSamplerParams goals;             ///< goal drawing
-  int max_replans_per_task = -1;       ///< deadlock re-plans towards one goal before a new goal is drawn, >= 0; -1 = never a new goal (the paper's LH)
+  int max_replans_per_task = -1;       ///< deadlock re-plans towards one goal before a new goal is drawn, >= 0; -1 = never a new goal (the paper's LH: it only re-plans)
   int max_goal_attempts = 20;          ///< goals drawn and planned to per assignment before giving up, >= 1
   double resend_after_s = 2.0;         ///< a report on an older plan made this long after the current one was sent means it was lost [s], >= 0
   double min_resend_interval_s = 1.0;  ///< at most one re-send per robot per this long [s], >= 0
@@ -70,6 +70,7 @@ struct CoordinatorStats {
   std::size_t tasks_assigned = 0;         ///< new goals sent
   std::size_t replans = 0;                ///< deadlock re-plans sent (same goal)
   std::size_t goals_changed_on_deadlock = 0;  ///< deadlocks answered with a new goal
+  std::size_t replan_failures = 0;        ///< deadlock re-plans that found no path (the goal is kept)
   std::size_t resends = 0;                ///< assignments sent again (lost)
   std::size_t ignored = 0;                ///< stale, duplicate or unknown reports
   std::size_t plans = 0;                  ///< planner calls
@@ -96,8 +97,10 @@ class PlanObserver {
 /// assignment, Skipped when it ignored the report, or the planning failure):
 /// - TaskDone for the current task -> a new task (new goal, from the reported position). A
 ///   duplicate names an old task: ignored, unless it shows a lost assignment (below).
-/// - DeadlockReport for the current plan -> re-plan to the same goal from the reported position;
-///   after max_replans_per_task of them for one task, or when the re-plan fails, a new goal.
+/// - DeadlockReport for the current plan -> re-plan to the same goal from the reported position.
+///   With max_replans_per_task = -1 the goal is never given up: a re-plan that finds no path
+///   sends nothing (the robot keeps its trajectory and its next report tries again). Otherwise,
+///   after max_replans_per_task re-plans for one task, or when the re-plan fails, a new goal.
 ///   Reports naming an older plan are stale: ignored (unless lost, below); newer ones too.
 /// - StateReport: updates the position; a robot without a task gets one.
 /// - Lost assignment: a report naming an older plan, made at least resend_after_s after the

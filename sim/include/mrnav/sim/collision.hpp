@@ -1,7 +1,8 @@
 // Ground-truth collision checking for the metrics (DESIGN §5) with FCL: each robot's true
-// oriented box against the static octree, the dynamic obstacles' boxes and the teammates' oriented
-// boxes; contact episodes (one collision per entering contact); clearance queries for
-// min_clearance_m. FCL stays inside collision.cpp (this header does not include it).
+// oriented box against the static octree (identifying the static boxes it touches), the dynamic
+// obstacles' boxes, the teammates' oriented boxes, the ground and the other faces of the
+// workspace; contact episodes (begin and end of each contact with one object); clearance queries
+// for min_clearance_m. FCL stays inside collision.cpp (this header does not include it).
 #pragma once
 
 #include <Eigen/Core>
@@ -31,18 +32,29 @@ struct RobotBody {
   }
 };
 
-enum class ContactKind : std::uint8_t { Static, Dynamic, Teammate };
+/// What a robot touches. Ground is the workspace's bottom face (z = workspace min z), a solid
+/// surface; Boundary is any other face of the workspace, crossed by part of the robot's box.
+enum class ContactKind : std::uint8_t { Static, Dynamic, Teammate, Ground, Boundary };
+inline constexpr int kContactKinds = 5;
 constexpr const char* to_string(ContactKind k) {
   switch (k) {
     case ContactKind::Static: return "static";
     case ContactKind::Dynamic: return "dynamic";
     case ContactKind::Teammate: return "teammate";
+    case ContactKind::Ground: return "ground";
+    case ContactKind::Boundary: return "boundary";
   }
   return "unknown";
 }
 
-/// Robot `robot` touches an object: the static map (other = 0), dynamic obstacle `other` or
-/// teammate `other`. Ordered by (robot, kind, other).
+/// The faces of the workspace, as `Contact::other` of a Boundary contact (kFaceMinZ is the ground,
+/// never a Boundary contact).
+enum WorkspaceFace : std::uint32_t { kFaceMinX = 0, kFaceMaxX, kFaceMinY, kFaceMaxY, kFaceMinZ, kFaceMaxZ };
+
+/// Robot `robot` touches an object: static box `other` (its index in the static boxes given to
+/// CollisionChecker::set_static_boxes; 0 when none were given), dynamic obstacle `other`, teammate
+/// `other`, the ground (other = 0) or the workspace face `other` (a WorkspaceFace). Ordered by
+/// (robot, kind, other).
 struct Contact {
   std::uint32_t robot = 0;
   ContactKind kind = ContactKind::Static;
@@ -100,15 +112,18 @@ class CollisionChecker {
   CollisionChecker(const CollisionChecker&) = delete;
   CollisionChecker& operator=(const CollisionChecker&) = delete;
 
-  /// All current contacts of `robots` with the static map, the dynamic obstacles `obstacles`
-  /// (index = id) and each other (both directions), sorted, into `contacts` (cleared first).
-  /// Exactly touching boxes are decided by FCL's tolerances (measure zero in practice).
+  /// All current contacts of `robots` with the static map (one per static box touched), the
+  /// dynamic obstacles `obstacles` (index = id), each other (both directions) and, once
+  /// set_workspace() was called, the ground and the workspace's other faces; sorted, into
+  /// `contacts` (cleared first). Exactly touching boxes are decided by FCL's tolerances (measure
+  /// zero in practice); a box exactly on a face does not cross it.
   void check(const std::vector<RobotBody>& robots, const std::vector<AlignedBox<double, 3>>& obstacles,
              std::vector<Contact>& contacts);
   std::vector<Contact> check(const std::vector<RobotBody>& robots, const std::vector<AlignedBox<double, 3>>& obstacles);
 
-  /// Per robot, the distance from its oriented box to the nearest static voxel, dynamic obstacle or
-  /// teammate, clipped at cutoff_m (0 when in contact), into `per_robot` (resized).
+  /// Per robot, the distance from its oriented box to the nearest static voxel, dynamic obstacle,
+  /// teammate or (once set_workspace() was called) workspace face, the ground included, clipped at
+  /// cutoff_m (0 when in contact), into `per_robot` (resized).
   void clearances(const std::vector<RobotBody>& robots, const std::vector<AlignedBox<double, 3>>& obstacles,
                   double cutoff_m, std::vector<double>& per_robot);
   /// The smallest of clearances() (cutoff_m when there are no robots).
@@ -118,8 +133,10 @@ class CollisionChecker {
   /// Static obstacles as boxes whose union is exactly the octree's occupied voxels (e.g.
   /// map::StaticMap::known_boxes()). clearances() then measures static distances against these
   /// boxes (FCL box-box on the boxes near each robot, ~10x faster than FCL's octree distance);
-  /// check() keeps using the octree.
+  /// check() keeps using the octree to detect a static contact and names the boxes touched.
   void set_static_boxes(std::vector<AlignedBox<double, 3>> boxes);
+  /// The workspace: its bottom face is the ground, its other faces bound where robots may be.
+  void set_workspace(const AlignedBox<double, 3>& workspace);
 
   /// Forgets the static certificates (call after teleporting robots or changing the map).
   void reset_certificates();
@@ -130,24 +147,37 @@ class CollisionChecker {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Turns per-step contacts into contact episodes: a contact is reported when it begins (it was
-/// not present at the previous update) and not again until it has ended.
+/// A contact episode that ended: the contact and when it began and ended [ns].
+struct EndedContact {
+  Contact contact;
+  std::int64_t begin_ns = 0;
+  std::int64_t end_ns = 0;
+};
+
+/// Turns per-step contacts into contact episodes: an episode begins when a contact appears (it
+/// was not present at the previous update) and ends at the first update without it.
 class ContactTracker {
  public:
-  /// `current` sorted as CollisionChecker::check returns it; the contacts that begin now go to
-  /// `entered` (cleared first). Allocates nothing once the buffers have grown.
-  void update(const std::vector<Contact>& current, std::vector<Contact>& entered);
+  /// `current` sorted as CollisionChecker::check returns it, at time `now_ns`. The contacts that
+  /// begin now go to `entered`, the episodes that end now to `ended` (both cleared first).
+  /// Allocates nothing once the buffers have grown.
+  void update(std::int64_t now_ns, const std::vector<Contact>& current, std::vector<Contact>& entered,
+              std::vector<EndedContact>& ended);
   /// Contacts present at the last update.
   const std::vector<Contact>& active() const { return active_; }
+  /// When each active contact's episode began [ns] (parallel to active()).
+  const std::vector<std::int64_t>& active_since() const { return since_; }
   /// Episodes begun since construction or reset().
   std::uint64_t episodes() const { return episodes_; }
   void reset() {
     active_.clear();
+    since_.clear();
     episodes_ = 0;
   }
 
  private:
-  std::vector<Contact> active_;
+  std::vector<Contact> active_, next_active_;
+  std::vector<std::int64_t> since_, next_since_;
   std::uint64_t episodes_ = 0;
 };
 

@@ -1,0 +1,297 @@
+// What a run reports (summary.json): every counter is declared once, in the field lists below,
+// which write summary.json (mrnav::to_json) and its reference (docs/summary-reference.md). The
+// definitions of the task, collision and deadlock metrics are those of DESIGN §5.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mrnav/core/fields.hpp"
+#include "mrnav/sim/metrics.hpp"
+
+namespace mrnav::sim {
+
+/// Horizon of the estimator's prediction check (mh.estimation.prediction_error_*) [s].
+inline constexpr double kPredictionCheckHorizon_s = 2.0;
+/// Streaks of failed MH plans longer than this are listed in the event log [s].
+inline constexpr double kFailureStreakLog_s = 5.0;
+
+/// Percentiles of one module's wall time per call (machine-dependent).
+struct TimingStats {
+  double p50 = 0, p99 = 0, max = 0, mean = 0;
+  std::uint64_t count = 0;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("p50", p50, "median");
+    v.field("p99", p99, "99th percentile");
+    v.field("max", max, "largest");
+    v.field("mean", mean, "mean");
+    v.field("count", count, "calls measured");
+  }
+};
+
+/// Wall time of the modules per call.
+struct ModuleTimings {
+  TimingStats lh_plan_ms, sh_solve_us, control_us, physics_us, collision_us;
+  TimingStats mh_plan_ms, mh_goal_ms, mh_search_ms, mh_opt_ms;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("lh_plan_ms", lh_plan_ms, "LH planner call [ms]");
+    v.field("sh_solve_us", sh_solve_us, "SH filter call [µs]");
+    v.field("control_us", control_us, "one robot's control tick, SH included [µs]");
+    v.field("physics_us", physics_us, "one physics step of every body [µs]");
+    v.field("collision_us", collision_us, "one ground-truth collision check of every robot [µs]");
+    v.field("mh_plan_ms", mh_plan_ms, "MH plan [ms]");
+    v.field("mh_goal_ms", mh_goal_ms, "MH goal selection [ms]");
+    v.field("mh_search_ms", mh_search_ms, "MH discrete search [ms]");
+    v.field("mh_opt_ms", mh_opt_ms, "MH trajectory optimisation [ms]");
+  }
+};
+
+/// Total duration of the collision episodes of each kind [s] (episodes still running at the end
+/// count up to then; a teammate contact once per pair).
+struct CollisionSeconds {
+  double static_boxes = 0, dynamic = 0, teammate = 0, ground = 0, boundary = 0;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("static", static_boxes, "with static boxes [s]");
+    v.field("dynamic", dynamic, "with moving obstacles [s]");
+    v.field("teammate", teammate, "between teammates, once per pair [s]");
+    v.field("ground", ground, "with the ground [s]");
+    v.field("boundary", boundary, "across the workspace's other faces [s]");
+  }
+};
+
+/// Collision episodes: one per (robot, object) pair from first contact to separation.
+struct CollisionSummary {
+  int episodes = 0;  ///< all kinds (a teammate contact once per pair)
+  int static_boxes = 0, dynamic = 0, teammate = 0, ground = 0, boundary = 0;
+  int outside_tasks = 0;  ///< robot episodes begun while the robot had no task
+  CollisionSeconds seconds;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("episodes", episodes, "collision episodes of every kind (a teammate contact once per pair)");
+    v.field("static", static_boxes, "episodes with a static box (one per box touched)");
+    v.field("dynamic", dynamic, "episodes with a moving obstacle");
+    v.field("teammate", teammate, "episodes between two robots, once per pair");
+    v.field("ground", ground, "episodes of a robot's box below the ground (z = workspace min z)");
+    v.field("boundary", boundary, "episodes of a robot's box across another face of the workspace");
+    v.field("outside_tasks", outside_tasks, "episodes begun while the robot had no task (per robot)");
+    v.field("seconds", seconds, "total duration of the episodes");
+  }
+};
+
+struct MessageCounts {
+  std::uint64_t sent = 0, dropped = 0, delivered = 0, reordered = 0;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("sent", sent, "messages sent");
+    v.field("dropped", dropped, "lost (drops and outages)");
+    v.field("delivered", delivered, "delivered by the end");
+    v.field("reordered", reordered, "delivered after a message sent later on the same link");
+  }
+};
+
+/// SH filter counters, summed over the robots.
+struct ShSummary {
+  std::uint64_t calls = 0, interventions = 0, infeasible = 0, fallbacks = 0, braking = 0, least_violation = 0,
+                pinch_escapes = 0;
+  double intervention_mean_mps2 = 0, intervention_max_mps2 = 0;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("calls", calls, "filter calls");
+    v.field("interventions", interventions, "calls that changed the desired acceleration");
+    v.field("infeasible", infeasible, "calls whose hard QP was infeasible");
+    v.field("fallbacks", fallbacks, "calls that needed a fallback");
+    v.field("braking", braking, "calls that braked at full acceleration");
+    v.field("least_violation", least_violation, "calls answered with the least-violation fallback");
+    v.field("pinch_escapes", pinch_escapes, "least-violation answers aimed out of a pinch");
+    v.field("intervention_mean_mps2", intervention_mean_mps2, "mean |a_safe - a_des| over calls [m/s²]");
+    v.field("intervention_max_mps2", intervention_max_mps2, "largest |a_safe - a_des| [m/s²]");
+  }
+};
+
+struct ScratchSummary {
+  std::uint64_t released = 0;
+  double kept_mb = 0, kept_max_mb = 0;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("released", released, "per-plan buffers freed above scratch_cap_mib");
+    v.field("kept_mb", kept_mb, "buffers the planners keep after their latest plans, summed [MB]");
+    v.field("kept_max_mb", kept_max_mb, "the most kept_mb was over the run [MB]");
+  }
+};
+
+/// The on-board behaviour estimation scored against the simulator's ground truth.
+struct EstimationSummary {
+  std::uint64_t predictions = 0, top_hypothesis_correct = 0;
+  double top_hypothesis_accuracy = 0;
+  std::uint64_t rotation_fits = 0;
+  double rotation_center_error_mean_m = 0;
+  double prediction_horizon_s = kPredictionCheckHorizon_s;
+  std::uint64_t prediction_errors = 0;
+  double prediction_error_mean_m = 0, prediction_error_p50_m = 0, prediction_error_p95_m = 0;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("predictions", predictions, "predicted obstacles over all plans");
+    v.field("top_hypothesis_correct", top_hypothesis_correct, "of which the most probable hypothesis has the true kinds");
+    v.field("top_hypothesis_accuracy", top_hypothesis_accuracy, "top_hypothesis_correct / predictions");
+    v.field("rotation_fits", rotation_fits, "rotation hypotheses on rotating obstacles");
+    v.field("rotation_center_error_mean_m", rotation_center_error_mean_m, "their mean horizontal centre error [m]");
+    v.field("prediction_horizon_s", prediction_horizon_s, "horizon of the prediction check [s]");
+    v.field("prediction_errors", prediction_errors, "predictions scored (those due before the end)");
+    v.field("prediction_error_mean_m", prediction_error_mean_m, "mean position error of the top hypothesis [m]");
+    v.field("prediction_error_p50_m", prediction_error_p50_m, "its median [m]");
+    v.field("prediction_error_p95_m", prediction_error_p95_m, "its 95th percentile [m]");
+  }
+};
+
+/// MH planner counters, summed over the robots.
+struct MhSummary {
+  std::uint64_t plans = 0, failures = 0, failures_goal = 0, failures_search = 0, failures_optimize = 0;
+  double longest_failure_streak_s = 0;     ///< the longest run of failed plans of any robot [s]
+  std::uint64_t failure_streaks_logged = 0;  ///< streaks longer than kFailureStreakLog_s
+  std::uint64_t soft_used = 0, partial = 0, truncated = 0, recorded = 0;
+  std::uint64_t dynamic_obstacles = 0, dynamic_considered = 0, hypotheses_considered = 0;
+  std::uint64_t dynamic_rows = 0, unseparable_windows = 0, dsht_rows = 0, pruned = 0, dsht_not_formed = 0,
+                dsht_rejected = 0, reference_resets = 0;
+  MessageCounts messages;
+  ScratchSummary scratch;
+  EstimationSummary estimation;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("plans", plans, "plans made");
+    v.field("failures", failures, "plans that failed (the previous reference was kept)");
+    v.field("failures_goal", failures_goal, "of which in goal selection");
+    v.field("failures_search", failures_search, "of which in the search");
+    v.field("failures_optimize", failures_optimize, "of which in the optimisation");
+    v.field("longest_failure_streak_s", longest_failure_streak_s, "longest streak of failed plans of any robot, "
+                                                                  "from its first failure to the next success [s]");
+    v.field("failure_streaks_logged", failure_streaks_logged, "failure streaks longer than 5 s (P ... failure_streak lines)");
+    v.field("soft_used", soft_used, "successful plans that needed the soft QP");
+    v.field("partial", partial, "successful plans along a partial search path");
+    v.field("truncated", truncated, "successful plans truncated to max_pieces");
+    v.field("recorded", recorded, "plan inputs written by --mh-record");
+    v.field("dynamic_obstacles", dynamic_obstacles, "predicted obstacles given to the planner, summed over plans");
+    v.field("dynamic_considered", dynamic_considered, "of which could reach the planning region");
+    v.field("hypotheses_considered", hypotheses_considered, "(obstacle, hypothesis) pairs the search rolled out");
+    v.field("dynamic_rows", dynamic_rows, "QP rows from moving-obstacle planes");
+    v.field("unseparable_windows", unseparable_windows, "piece windows of avoided pairs without a separating plane");
+    v.field("dsht_rows", dsht_rows, "DSHT rows given to the planner");
+    v.field("pruned", pruned, "DSHTs pruned or released");
+    v.field("dsht_not_formed", dsht_not_formed, "DSHTs that could not be formed");
+    v.field("dsht_rejected", dsht_rejected, "plans the DSHT agent rejected");
+    v.field("reference_resets", reference_resets, "plans started from the sensed state (robot far from its reference)");
+    v.field("messages", messages, "robot-to-robot plan broadcasts");
+    v.field("scratch", scratch, "per-plan buffers");
+    v.field("estimation", estimation, "behaviour estimation against the ground truth (docs/behavior-estimation.md)");
+  }
+};
+
+struct LhSummary {
+  std::uint64_t tasks_assigned = 0, replans = 0, replan_failures = 0, goals_changed = 0, plan_failures = 0,
+                resends = 0, deadlock_reports = 0;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("tasks_assigned", tasks_assigned, "new goals sent");
+    v.field("replans", replans, "deadlock re-plans to the same goal sent");
+    v.field("replan_failures", replan_failures, "deadlock re-plans that found no path (the task is kept)");
+    v.field("goals_changed", goals_changed, "deadlocks answered with a new goal (max_replans_per_task >= 0)");
+    v.field("plan_failures", plan_failures, "planner calls without a path");
+    v.field("resends", resends, "assignments sent again because they were lost");
+    v.field("deadlock_reports", deadlock_reports, "deadlock reports the robots sent");
+  }
+};
+
+/// One robot at the end of the run.
+struct RobotSummary {
+  int robot = 0;
+  int tasks_completed = 0, tasks_collided = 0, tasks_abandoned = 0;
+  int collision_episodes = 0;  ///< its own episodes (a teammate contact counts for both robots)
+  bool has_task = false;
+  double task_age_s = 0, idle_s = 0;
+  bool deadlocked = false, starved = false;
+  double longest_failure_streak_s = 0;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("robot", robot, "robot id");
+    v.field("tasks_completed", tasks_completed, "its completed tasks");
+    v.field("tasks_collided", tasks_collided, "its collided tasks");
+    v.field("tasks_abandoned", tasks_abandoned, "its abandoned tasks");
+    v.field("collision_episodes", collision_episodes, "its collision episodes (a teammate contact counts for both)");
+    v.field("has_task", has_task, "it has a task at the end");
+    v.field("task_age_s", task_age_s, "age of that task [s]");
+    v.field("idle_s", idle_s, "time without a task at the end [s] (0 once no task is expected)");
+    v.field("deadlocked", deadlocked, "deadlocked at the end");
+    v.field("starved", starved, "deadlocked for lack of a task");
+    v.field("longest_failure_streak_s", longest_failure_streak_s, "its longest streak of failed MH plans [s]");
+  }
+};
+
+/// Everything summary.json holds.
+struct RunSummary {
+  std::string scenario;
+  std::uint64_t seed = 0;
+  std::string modules;
+  double sim_time_s = 0;
+  double wall_time_s = 0;
+  double real_time_factor = 0;
+  bool finished = false;  ///< the run reached its end (the event log's E line)
+  bool clean = false;     ///< no collision episode of any kind, no deadlocked robot, no abandoned task
+  TaskSummary tasks;
+  CollisionSummary collisions;
+  double min_clearance_m = 0;
+  std::string log_hash;
+  std::uint64_t log_lines = 0;
+  ModuleTimings timing;
+  MessageCounts messages;  ///< the robot <-> LH link
+  ShSummary sh;
+  MhSummary mh;
+  LhSummary lh;
+  std::vector<RobotSummary> per_robot;
+  double peak_rss_mb = 0;
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("scenario", scenario, "scenario name");
+    v.field("seed", seed, "scenario seed");
+    v.field("modules", modules, "modules on (lh, mh, sh)");
+    v.field("sim_time_s", sim_time_s, "simulated time [s]");
+    v.field("wall_time_s", wall_time_s, "wall time spent stepping [s] (machine-dependent)");
+    v.field("real_time_factor", real_time_factor, "sim_time_s / wall_time_s (machine-dependent)");
+    v.field("finished", finished, "the run reached its end");
+    v.field("clean", clean, "no collision episode of any kind, no deadlocked robot and no abandoned task");
+    tasks.visit_fields(v);
+    v.field("collisions", collisions, "collision episodes by kind");
+    v.field("min_clearance_m", min_clearance_m, "smallest distance of a robot's box to any obstacle, teammate, the "
+                                                "ground or a workspace face, clipped at timing.clearance_cutoff_m [m]");
+    v.field("log_hash", log_hash, "FNV-1a hash of the event log");
+    v.field("log_lines", log_lines, "lines of the event log");
+    v.field("timing", timing, "module wall times (machine-dependent)");
+    v.field("messages", messages, "the robot <-> LH link");
+    v.field("sh", sh, "SH filter");
+    v.field("mh", mh, "MH planner");
+    v.field("lh", lh, "LH coordinator");
+    v.field("per_robot", per_robot, "each robot at the end");
+    v.field("peak_rss_mb", peak_rss_mb, "peak resident memory of the process [MB] (machine-dependent)");
+  }
+
+  /// The JSON text of summary.json.
+  std::string to_json() const;
+  /// A few human-readable lines for the terminal.
+  std::string to_text() const;
+};
+
+}  // namespace mrnav::sim
