@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "cmd_ablation_common.hpp"
+#include "cmd_batch.hpp"
 #include "commands.hpp"
 #include "mrnav/sim/config.hpp"
 #include "mrnav/sim/scenario.hpp"
@@ -55,15 +56,6 @@ struct AblationArgs {
   bool quiet = false;
 };
 
-/// One run of the study, planned.
-struct Planned {
-  RunRecord record;          ///< what it is (status/summary filled in when known)
-  std::string scenario_path; ///< absolute
-  std::string run_dir;       ///< absolute
-  std::string expected_yaml; ///< the scenario.yaml `mrnav run` writes for it
-  bool done = false;         ///< a matching summary.json exists
-};
-
 /// The paper's four scenario files: ./scenarios, else next to the program (build/bin/../../scenarios,
 /// <prefix>/bin/../share/mrnav/scenarios).
 std::vector<std::string> default_scenarios() {
@@ -83,100 +75,6 @@ std::vector<std::string> default_scenarios() {
       "maze_200.yaml, maze_0.yaml) are not in ./scenarios nor next to the program; give the scenario files");
 }
 
-/// Does summary `s` belong to run `want`? (scenario, modules, seed, duration, robots.)
-bool summary_matches(const json& s, const RunRecord& want, std::string* why) {
-  try {
-    if (s["scenario"].get<std::string>() != want.scenario) {
-      *why = "scenario '" + s["scenario"].get<std::string>() + "'";
-      return false;
-    }
-    if (!(Modules::parse(s["modules"].get<std::string>()) == want.modules)) {
-      *why = "modules '" + s["modules"].get<std::string>() + "'";
-      return false;
-    }
-    if (s["seed"].get<std::uint64_t>() != want.seed) {
-      *why = "seed " + std::to_string(s["seed"].get<std::uint64_t>());
-      return false;
-    }
-    if (std::abs(s["sim_time_s"].get<double>() - want.duration_s) > 1e-6) {
-      *why = "duration " + format_double(s["sim_time_s"].get<double>()) + " s";
-      return false;
-    }
-    if (s["robots"].get<int>() != want.robots) {
-      *why = std::to_string(s["robots"].get<int>()) + " robots";
-      return false;
-    }
-  } catch (const std::exception& e) {
-    *why = e.what();
-    return false;
-  }
-  return true;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-/// Is the run in `p.run_dir` finished and the one asked for? Sets p.record.summary when it is.
-bool check_done(Planned& p, std::string* why) {
-  const fs::path dir(p.run_dir);
-  if (!fs::exists(dir / "summary.json")) {
-    *why = "";
-    return false;
-  }
-  std::string parse_why;
-  const auto s = read_summary((dir / "summary.json").string(), &parse_why);
-  if (!s) {
-    *why = "summary.json is not a complete summary (" + parse_why + ")";
-    return false;
-  }
-  std::string match_why;
-  if (!summary_matches(*s, p.record, &match_why)) {
-    *why = "summary.json is for another run (" + match_why + ")";
-    return false;
-  }
-  if (fs::exists(dir / "scenario.yaml") && read_text(dir / "scenario.yaml") != p.expected_yaml) {
-    *why = "the scenario changed since it ran (scenario.yaml differs)";
-    return false;
-  }
-  p.record.summary = *s;
-  p.record.status = RunStatus::Ok;
-  return true;
-}
-
-std::vector<std::string> run_argv(const std::string& program, const Planned& p, const AblationArgs& a) {
-  std::vector<std::string> argv = {program,
-                                   "run",
-                                   p.scenario_path,
-                                   "--modules",
-                                   p.record.modules.to_string(),
-                                   "--seed",
-                                   std::to_string(p.record.seed),
-                                   "--duration",
-                                   format_double(p.record.duration_s)};
-  if (a.robots) {
-    argv.push_back("--robots");
-    argv.push_back(std::to_string(*a.robots));
-  }
-  argv.push_back("--out");
-  argv.push_back(p.run_dir);
-  argv.push_back("--quiet");
-  if (!a.log) argv.push_back("--no-log");
-  return argv;
-}
-
-std::string run_label(const RunRecord& r) {
-  return r.scenario + " " + r.modules.label() + " seed " + std::to_string(r.seed);
-}
-
-void remove_if_empty(const fs::path& p) {
-  std::error_code ec;
-  if (fs::is_directory(p, ec) && fs::is_empty(p, ec)) fs::remove(p, ec);
-}
-
 void write_reports(const fs::path& out, const std::vector<RunRecord>& records) {
   fs::create_directories(out);
   write_file_atomic((out / "ablation.md").string(), render_markdown(records));
@@ -184,7 +82,6 @@ void write_reports(const fs::path& out, const std::vector<RunRecord>& records) {
 }
 
 int ablation_command(const AblationArgs& a) {
-  using Clock = std::chrono::steady_clock;
   const auto combos = parse_combinations(a.combinations);
   // Empty: each scenario's own seed (parse_seeds never returns an empty list).
   const std::vector<std::uint64_t> seeds = a.seeds ? parse_seeds(*a.seeds) : std::vector<std::uint64_t>{};
@@ -193,7 +90,7 @@ int ablation_command(const AblationArgs& a) {
   const std::vector<std::string> scenario_files = a.scenarios.empty() ? default_scenarios() : a.scenarios;
 
   // Load every scenario first: bad input stops everything before anything runs.
-  std::vector<Planned> plan;
+  std::vector<PlannedRun> plan;
   std::map<std::string, std::string> names;  // scenario name -> file
   for (const auto& file : scenario_files) {
     if (!fs::is_regular_file(file))
@@ -212,13 +109,18 @@ int ablation_command(const AblationArgs& a) {
         if (a.duration_s) sc.duration_s = *a.duration_s;
         if (a.robots) sc.robots = *a.robots;
         sc.validate();
-        Planned p;
+        PlannedRun p;
         p.record.scenario = sc.name;
         p.record.modules = m;
         p.record.seed = seed;
         p.record.duration_s = sc.duration_s;
         p.record.robots = sc.robots;
-        p.scenario_path = path;
+        p.args = {"run", path, "--modules", m.to_string(), "--seed", std::to_string(seed), "--duration",
+                  format_double(sc.duration_s)};
+        if (a.robots) {
+          p.args.push_back("--robots");
+          p.args.push_back(std::to_string(*a.robots));
+        }
         p.run_dir = (out / "runs" / safe_dir_name(sc.name) / combination_dir(m) / ("seed" + std::to_string(seed))).string();
         p.expected_yaml = sim::to_yaml(sc, true) + "\n";
         plan.push_back(std::move(p));
@@ -226,29 +128,19 @@ int ablation_command(const AblationArgs& a) {
     }
   }
   std::stable_sort(plan.begin(), plan.end(),
-                   [](const Planned& x, const Planned& y) { return record_less(x.record, y.record); });
+                   [](const PlannedRun& x, const PlannedRun& y) { return record_less(x.record, y.record); });
 
   // Resumption: a run with a matching summary.json is done.
+  const int skipped = mark_done(plan, "ablation");
   std::vector<std::size_t> todo;
-  int skipped = 0;
-  for (std::size_t i = 0; i < plan.size(); ++i) {
-    std::string why;
-    if (check_done(plan[i], &why)) {
-      plan[i].done = true;
-      ++skipped;
-      continue;
-    }
-    if (!why.empty())
-      std::cerr << "ablation: " << run_label(plan[i].record) << ": " << why << "; running it again\n";
-    plan[i].record.status = RunStatus::Failed;  // until its summary is there
-    todo.push_back(i);
-  }
+  for (std::size_t i = 0; i < plan.size(); ++i)
+    if (!plan[i].done) todo.push_back(i);
 
   const std::string program = a.program.empty() ? self_exe() : a.program;
   if (a.emit_jobs) {
     for (const std::size_t i : todo) {
       std::string line;
-      for (const auto& w : run_argv(program, plan[i], a)) line += (line.empty() ? "" : " ") + shell_quote(w);
+      for (const auto& w : run_argv(program, plan[i], a.log)) line += (line.empty() ? "" : " ") + shell_quote(w);
       std::cout << line << "\n";
     }
     std::cerr << "ablation: " << todo.size() << " job(s) to run, " << skipped
@@ -261,76 +153,13 @@ int ablation_command(const AblationArgs& a) {
             << " seed(s)); skipped " << skipped << " already finished; running " << todo.size() << " with up to "
             << a.jobs << " at once\n";
 
-  std::vector<Job> jobs;
-  for (const std::size_t i : todo) {
-    const fs::path dir(plan[i].run_dir);
-    fs::create_directories(dir);
-    std::error_code ec;
-    fs::remove(dir / "summary.json", ec);  // a stale summary must not survive a failed re-run
-    // This very program (/proc/self/exe stays valid if the file is rebuilt meanwhile), named as itself.
-    jobs.push_back({run_argv(self_exe(), plan[i], a), (dir / "run.stderr").string(), "/proc/self/exe"});
-  }
-
-  const auto start = Clock::now();
-  int finished = 0, failed = 0, unavailable = 0, ok_now = 0;
-  std::set<std::string> unavailable_combos;
-  std::vector<bool> reaped(todo.size(), false);
-  const int signal = run_pool(jobs, a.jobs, [&](std::size_t j, const JobResult& r) {
-    Planned& p = plan[todo[j]];
-    const fs::path dir(p.run_dir);
-    const std::string err_path = (dir / "run.stderr").string();
-    if (r.interrupted) return;
-    reaped[j] = true;
-    ++finished;
-    std::string state;
-    const std::string err_text = read_text(err_path);
-    std::string why;
-    if (r.exit_code == 0 && check_done(p, &why)) {
-      ++ok_now;
-      state = "ok";
-    } else if (r.exit_code == 2 && err_text.find("not available") != std::string::npos) {
-      ++unavailable;
-      p.record.status = RunStatus::Unavailable;
-      unavailable_combos.insert(p.record.modules.to_string());
-      state = "n/a";
-    } else {
-      ++failed;
-      p.record.status = RunStatus::Failed;
-      state = "FAILED";
-      std::string how = r.spawn_failed              ? "could not be started"
-                        : r.signal                  ? "was killed by signal " + std::to_string(r.signal)
-                        : r.exit_code == 0          ? "exited 0 but left no matching summary.json (" + why + ")"
-                                                    : "exited with status " + std::to_string(r.exit_code);
-      std::cerr << "ablation: " << run_label(p.record) << " " << how << "; stderr (" << err_path << "), last lines:\n"
-                << file_tail(err_path, 15);
-    }
-    if (r.exit_code == 0 || p.record.status == RunStatus::Unavailable) {
-      std::error_code ec;
-      if (p.record.status == RunStatus::Unavailable || err_text.empty()) fs::remove(err_path, ec);
-      if (p.record.status == RunStatus::Unavailable) {  // leave no directory behind
-        fs::remove(dir / "scenario.yaml", ec);
-        remove_if_empty(dir);
-        remove_if_empty(dir.parent_path());
-      }
-    }
-    if (!a.quiet || state == "FAILED") {
-      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-      const int timed = ok_now + failed;
-      int left = 0;  // runs not reaped yet, less those of a combination found not available
-      for (std::size_t k = 0; k < todo.size(); ++k)
-        if (!reaped[k] && !unavailable_combos.count(plan[todo[k]].record.modules.to_string())) ++left;
-      char buf[512];
-      std::snprintf(buf, sizeof buf, "[%d/%zu] %-6s %s (%.1f s) · elapsed %s · ETA %s\n", skipped + finished,
-                    plan.size(), state.c_str(), run_label(p.record).c_str(), r.wall_s, format_duration(elapsed).c_str(),
-                    timed > 0 ? format_duration(elapsed / timed * left).c_str() : "?");
-      std::cerr << buf;
-    }
-  });
-  if (signal != 0) {
-    std::cerr << "ablation: interrupted (signal " << signal << ") after " << finished
+  const BatchResult r = run_batch(plan, "ablation", a.jobs, a.log, a.quiet);
+  if (r.signal != 0) {
+    std::cerr << "ablation: interrupted (signal " << r.signal << ") after " << (r.ok_now + r.failed + r.unavailable)
               << " run(s); the finished ones are kept: run the same command again to resume\n";
-    return 128 + signal;
+    return 128 + r.signal;
   }
+  const int ok_now = r.ok_now, failed = r.failed, unavailable = r.unavailable;
 
   std::vector<RunRecord> records;
   for (const auto& p : plan) records.push_back(p.record);

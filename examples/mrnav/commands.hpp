@@ -20,6 +20,7 @@ using Commands = std::vector<Command>;
 void add_run_commands(CLI::App& app, Commands& commands);       ///< run, reference (main.cpp)
 void add_ablation_commands(CLI::App& app, Commands& commands);  ///< ablation, merge (cmd_ablation.cpp)
 void add_render_commands(CLI::App& app, Commands& commands);    ///< render, replay, plot (cmd_render.cpp)
+void add_stress_command(CLI::App& app, Commands& commands);     ///< stress (cmd_stress.cpp)
 
 /// Writes `text` to `path` atomically (temporary file + rename), so a reader never sees half a file.
 void write_file_atomic(const std::string& path, const std::string& text);

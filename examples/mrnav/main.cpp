@@ -165,6 +165,7 @@ int main(int argc, char** argv) {
   mrnav::cli::add_run_commands(app, commands);
   mrnav::cli::add_ablation_commands(app, commands);
   mrnav::cli::add_render_commands(app, commands);
+  mrnav::cli::add_stress_command(app, commands);
 
   try {
     app.parse(argc, argv);

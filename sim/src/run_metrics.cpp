@@ -76,11 +76,13 @@ void RunMetrics::episode_begins(TimeNs now, const Contact& c, const RobotBody& b
   const int robot = static_cast<int>(c.robot);
   if (!tasks_.collision(robot)) ++collisions_.outside_tasks;
   ++robot_episodes_[c.robot];
+  const Eigen::Vector3d& p = body.position;
   if (tallied(c)) {
     ++collisions_.episodes;
     ++count_of(collisions_, c.kind);
+    if (collisions_.first.size() < kListedEpisodes)
+      collisions_.first.push_back({ns_to_seconds(now), robot, to_string(c.kind), static_cast<std::int64_t>(c.other), p});
   }
-  const Eigen::Vector3d& p = body.position;
   recorder_.begin('C').add(now).add(robot).add(to_string(c.kind)).add(static_cast<std::int64_t>(c.other))
       .add(p.x()).add(p.y()).add(p.z()).end();
 }

@@ -2,15 +2,18 @@
 // memory, so a crash loses at most the unflushed tail) and hashed as it is written, so that the
 // same scenario and seed give the same `log_hash` on every run and build.
 //
-// Format (space separated, doubles printed with %.17g so they round-trip exactly):
+// Format (space separated, doubles printed with %.17g so they round-trip exactly; docs/simulator.md
+// has the full table):
 //   # mrnav event log v1                       header, then the scenario as "# key value" lines
 //   W <id> <minx> <miny> <minz> <maxx> <maxy> <maxz>          static box of the world
 //   O <t> <id> <x> <y> <z> <sx> <sy> <sz>                     dynamic obstacle position and size
 //   S <t> <robot> <px> <py> <pz> <vx> <vy> <vz> <qw> <qx> <qy> <qz> <ades xyz> <asafe xyz>
-//   T <t> <robot> <task> assigned <gx> <gy> <gz>              task events (assigned/completed/…)
-//   C <t> <robot> <kind> <other> <x> <y> <z>                  collision episode starts
+//   T <t> <robot> <task> assigned <gx> <gy> <gz> <start> <desired_s> | reached <x> <y> <z> | abandoned
+//   C <t> <robot> <kind> <other> <x> <y> <z>                  collision episode begins
+//   X <t> <robot> <kind> <other> <duration_s>                 collision episode ends
 //   P <t> <robot> <module> <status> ...                       plan events
 //   M <t> <kind> <from> <to> <fate>                           messages
+//   E <t>                                                     the run reached its end (last line)
 #pragma once
 
 #include <cstdint>

@@ -3,6 +3,8 @@
 // definitions of the task, collision and deadlock metrics are those of DESIGN §5.
 #pragma once
 
+#include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -66,12 +68,34 @@ struct CollisionSeconds {
   }
 };
 
+/// One collision episode, where and when it began.
+struct EpisodeNote {
+  double t_s = 0;
+  int robot = 0;
+  std::string kind;          ///< static, dynamic, teammate, ground, boundary
+  std::int64_t other = 0;    ///< as in the event log's C line
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< the robot's, at the first contact [m]
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("t_s", t_s, "when it began [s]");
+    v.field("robot", robot, "robot");
+    v.field("kind", kind, "static, dynamic, teammate, ground or boundary");
+    v.field("other", other, "static box, obstacle, teammate, 0 (ground) or workspace face");
+    v.field("position", position, "the robot's position at the first contact [m]");
+  }
+};
+
+/// The first episodes of a run are listed in its summary (the rest only in the event log).
+inline constexpr std::size_t kListedEpisodes = 20;
+
 /// Collision episodes: one per (robot, object) pair from first contact to separation.
 struct CollisionSummary {
   int episodes = 0;  ///< all kinds (a teammate contact once per pair)
   int static_boxes = 0, dynamic = 0, teammate = 0, ground = 0, boundary = 0;
   int outside_tasks = 0;  ///< robot episodes begun while the robot had no task
   CollisionSeconds seconds;
+  std::vector<EpisodeNote> first;  ///< the first kListedEpisodes episodes (a teammate contact once)
 
   template <class V>
   void visit_fields(V& v) {
@@ -83,6 +107,7 @@ struct CollisionSummary {
     v.field("boundary", boundary, "episodes of a robot's box across another face of the workspace");
     v.field("outside_tasks", outside_tasks, "episodes begun while the robot had no task (per robot)");
     v.field("seconds", seconds, "total duration of the episodes");
+    v.field("first", first, "the first 20 episodes, in order (all of them are C lines of the event log)");
   }
 };
 
