@@ -1,5 +1,6 @@
-// The replay page of a run (issue 10): the run's data, thinned to a bounded number of samples, in a
-// self-contained HTML page (replay_template.html, embedded at build time) that plays it in a browser.
+// The replay page of a run: the run's data, thinned to a bounded number of samples, in a
+// self-contained HTML page (replay_template.html with three.js inlined, embedded at build time) that
+// plays it in a browser in a 2-D and a 3-D view.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -18,9 +19,14 @@ extern const char* const kReplayTemplate;
 
 namespace {
 
-/// Integer centimetres / milliseconds keep the page small.
+/// Integer centimetres / milliseconds / thousandths (of a unit quaternion) keep the page small.
 long cm(double m) { return std::lround(m * 100.0); }
 long ms(std::int64_t t_ns) { return static_cast<long>((t_ns + 500000) / 1000000); }
+long milli(double v) { return std::lround(v * 1000.0); }
+
+/// A robot's share of a frame: position [cm], then attitude quaternion wxyz [1/1000].
+constexpr std::size_t kRobotWidth = 7;
+constexpr std::size_t kPositionWidth = 3;
 
 /// Frames of one kind (robot states or obstacles) sampled at a period that doubles when there are
 /// too many of them, so the page stays small however long the run.
@@ -102,16 +108,17 @@ struct ReplayData : LogVisitor {
     t_end = std::max(t_end, t);
   }
   void state(const StateRecord& s) override {
-    const std::size_t w = 3 * static_cast<std::size_t>(h.robots);
+    const std::size_t w = kRobotWidth * static_cast<std::size_t>(h.robots);
     if (last_robot_row.size() != w) last_robot_row.assign(w, 0);
+    const auto j = kRobotWidth * static_cast<std::size_t>(s.robot);
+    const long sample[kRobotWidth] = {cm(s.p.x),   cm(s.p.y),   cm(s.p.z),  milli(s.qw),
+                                      milli(s.qx), milli(s.qy), milli(s.qz)};
+    std::copy(sample, sample + kRobotWidth, last_robot_row.begin() + static_cast<std::ptrdiff_t>(j));
     const bool fresh = robots.current_t != s.t_ns;
     if (auto* row = robots.at(s.t_ns, w)) {
-      if (fresh) *row = last_robot_row;  // a robot missing from this frame keeps its last position
-      const auto j = 3 * static_cast<std::size_t>(s.robot);
-      (*row)[j] = cm(s.p.x), (*row)[j + 1] = cm(s.p.y), (*row)[j + 2] = cm(s.p.z);
+      if (fresh) *row = last_robot_row;  // a robot missing from this frame keeps its last state
+      std::copy(sample, sample + kRobotWidth, row->begin() + static_cast<std::ptrdiff_t>(j));
     }
-    const auto j = 3 * static_cast<std::size_t>(s.robot);
-    last_robot_row[j] = cm(s.p.x), last_robot_row[j + 1] = cm(s.p.y), last_robot_row[j + 2] = cm(s.p.z);
     t_end = std::max(t_end, s.t_ns);
   }
   void task(std::int64_t t, int robot, std::int64_t, std::string_view what, bool has_p, V3 p) override {
@@ -149,6 +156,21 @@ void json_array(std::ostringstream& o, const V& v) {
   o << ']';
 }
 
+/// Per frame, the columns [first, first + count) of every robot's share of the row: positions (rp)
+/// or attitudes (rq), so the 2-D view reads positions without skipping attitudes.
+void write_robot_columns(std::ostringstream& o, const std::vector<std::vector<long>>& rows, std::size_t first,
+                         std::size_t count) {
+  std::vector<long> out;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    out.clear();
+    for (std::size_t k = 0; k + kRobotWidth <= rows[i].size(); k += kRobotWidth)
+      out.insert(out.end(), rows[i].begin() + static_cast<std::ptrdiff_t>(k + first),
+                 rows[i].begin() + static_cast<std::ptrdiff_t>(k + first + count));
+    o << (i ? ",\n" : "");
+    json_array(o, out);
+  }
+}
+
 }  // namespace
 
 std::size_t write_replay(const std::string& run_dir, const std::string& out, const ReplayOptions& options) {
@@ -164,7 +186,7 @@ std::size_t write_replay(const std::string& run_dir, const std::string& out, con
   if (!d.h.has_workspace) {
     ws = {{-1, -1, 0}, {1, 1, 1}};
     for (const auto& r : d.robots.rows)
-      for (std::size_t k = 0; k + 2 < r.size(); k += 3) {
+      for (std::size_t k = 0; k + kRobotWidth <= r.size(); k += kRobotWidth) {
         ws.min = {std::min(ws.min.x, r[k] / 100.0), std::min(ws.min.y, r[k + 1] / 100.0), std::min(ws.min.z, r[k + 2] / 100.0)};
         ws.max = {std::max(ws.max.x, r[k] / 100.0), std::max(ws.max.y, r[k + 1] / 100.0), std::max(ws.max.z, r[k + 2] / 100.0)};
       }
@@ -211,10 +233,9 @@ std::size_t write_replay(const std::string& run_dir, const std::string& out, con
   o << "],\n\"rt\":[";
   for (std::size_t i = 0; i < d.robots.t.size(); ++i) o << (i ? "," : "") << ms(d.robots.t[i]);
   o << "],\n\"rp\":[";
-  for (std::size_t i = 0; i < d.robots.rows.size(); ++i) {
-    o << (i ? ",\n" : "");
-    json_array(o, d.robots.rows[i]);
-  }
+  write_robot_columns(o, d.robots.rows, 0, kPositionWidth);
+  o << "],\n\"rq\":[";
+  write_robot_columns(o, d.robots.rows, kPositionWidth, kRobotWidth - kPositionWidth);
   o << "],\n\"ot\":[";
   for (std::size_t i = 0; i < d.obstacles.t.size(); ++i) o << (i ? "," : "") << ms(d.obstacles.t[i]);
   o << "],\n\"op\":[";
