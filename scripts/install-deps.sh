@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libode-dev liboctomap-dev libfcl-dev libccd-dev libnlopt-cxx-dev libnlopt-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev parallel
+  libjs-three  # three.js, inlined into the replay page for its 3-D view (examples/mrnav/render.cmake)
   chromium  # headless browser for the replay page's test (tests/cli/render_replay_chromium.sh)
 )
 missing=()

@@ -204,10 +204,14 @@ printf 'scenario,modules,robots,tasks,tasks_collided,tasks_completed,robots_dead
 expect "plot-ablation bad number" 2 "badnum.csv:2: column 'tasks': 'three' is not a number" -- "$mrnav" plot-ablation "$tmp/badnum.csv"
 expect "plot-ablation missing file" 2 "nope.csv: cannot open" -- "$mrnav" plot-ablation "$tmp/nope.csv"
 
-# Replay page: self-contained (no external script or style), with the run's data, bounded in size.
+# Replay page: self-contained (no element that loads a file; the inlined three.js names web addresses
+# in strings and comments, so render_replay3d_chromium.sh watches the browser's requests instead),
+# with the run's data, bounded in size.
 expect "replay" 0 "wrote $tmp/lh/replay.html" -- "$mrnav" replay "$tmp/lh"
 page=$tmp/lh/replay.html
-if grep -qE '<script[^>]+src=|<link[^>]+href=|https?://' "$page"; then fail "replay page loads something from outside"; else ok "replay page is self-contained"; fi
+if grep -qE '<(script|link|img|iframe|source|video|audio|embed|object)[[:space:]][^>]*(src|href|data)=' "$page"; then
+  fail "replay page loads something from outside"; else ok "replay page is self-contained"; fi
+grep -qE 'REVISION="[0-9]+"' "$page" && ok "replay page has three.js inlined" || fail "replay page has no three.js"
 grep -q '"rt":\[0,' "$page" && ok "replay page has the robot frames" || fail "replay page has no robot frames"
 grep -q '/\*MRNAV_DATA\*/' "$page" && fail "replay page still has the data marker" || ok "replay page data filled in"
 out=$("$mrnav" replay "$tmp/lh" --out "$tmp/small.html" --max-samples 300 2>&1)
