@@ -95,12 +95,13 @@ void add_render_commands(CLI::App& app, Commands& commands) {
   }
   {
     auto a = std::make_shared<RenderArgs>();
-    CLI::App* c = app.add_subcommand("replay", "write a self-contained HTML page that plays a run in a browser "
-                                               "(time slider, play/pause)");
+    CLI::App* c = app.add_subcommand("replay", "write a self-contained HTML page that plays a run in a browser: "
+                                               "2-D (top, side) and orbitable 3-D views, time slider, play/pause");
     c->add_option("run_dir", a->input, "run directory written by 'mrnav run ... --out DIR'")->required();
     c->add_option("--out", a->out, "HTML file (default RUN_DIR/replay.html)");
     c->add_option("--max-samples", a->max_samples,
-                  "at most about this many robot + obstacle positions in the page (default 400000)")
+                  "at most about this many robot + obstacle positions (robots' with their attitude) in the page "
+                  "(default 400000)")
         ->check(CLI::PositiveNumber);
     commands.push_back({c, [a] { return replay_command(*a); }});
   }
