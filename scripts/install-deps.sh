@@ -8,7 +8,8 @@ packages=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev parallel
   libjs-three  # three.js, inlined into the replay page for its 3-D view (examples/mrnav/render.cmake)
-  chromium  # headless browser for the replay page's test (tests/cli/render_replay_chromium.sh)
+  chromium  # headless browser for the replay page's tests (tests/cli/render_replay*_chromium.sh)
+  python3  # the picture tests' PNG reader and the 3-D replay test's browser driver (tests/cli/*.py, render_pngstat.sh)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -4,7 +4,8 @@
 #   render_pngstat.sh FILE.png [--region X0 Y0 X1 Y1] [TOLERANCE] '#rrggbb' ...
 # prints "size W H", then for each colour "colour #rrggbb count N cx CX cy CY": how many pixels (in
 # the region, default the whole image) are within TOLERANCE (default 4) of it in every channel, and
-# their centroid (-1 -1 when none).
+# their centroid (-1 -1 when none); last "dominant #rrggbb count N distinct D": the region's most
+# frequent colour and how many different colours it has (a blank picture has one).
 # Exit status 2 when the file is not a PNG this decoder reads (8-bit grey, RGB, RGBA or palette).
 set -u
 exec python3 - "$@" <<'PY'
@@ -81,9 +82,11 @@ w, h, pixels = read_png(path)
 print("size %d %d" % (w, h))
 stats = [[0, 0, 0] for _ in targets]
 cache = {}
+frequency = {}
 for x, y, rgb in pixels():
     if region and not (region[0] <= x < region[2] and region[1] <= y < region[3]):
         continue
+    frequency[rgb] = frequency.get(rgb, 0) + 1
     hit = cache.get(rgb)
     if hit is None:
         hit = [k for k, t in enumerate(targets) if all(abs(rgb[i] - t[i]) <= tol for i in range(3))]
@@ -95,4 +98,6 @@ for c, s in zip(args, stats):
         print("colour %s count %d cx %.1f cy %.1f" % (c, s[0], s[1] / s[0], s[2] / s[0]))
     else:
         print("colour %s count 0 cx -1 cy -1" % c)
+top = max(frequency, key=frequency.get) if frequency else (0, 0, 0)
+print("dominant #%02x%02x%02x count %d distinct %d" % (top + (frequency.get(top, 0), len(frequency))))
 PY

@@ -2,31 +2,15 @@
 # The replay page in a real browser (headless Chromium): it loads, plays (the clock advances under
 # Chromium's virtual time), and a screenshot shows every robot, in a different place after playing.
 # Usage: render_replay_chromium.sh MRNAV_BINARY SOURCE_DIR
-# Without chromium: exit 77 (ctest: skipped) with a SKIPPED message, unless MRNAV_REQUIRE_CHROMIUM is
-# set (CI sets it), in which case it is a failure. MRNAV_SCREENSHOT_OUT=FILE keeps the played screenshot.
+# Without chromium: exit 77 (ctest: skipped), or a failure with MRNAV_REQUIRE_CHROMIUM set (chromium_lib.sh).
+# MRNAV_SCREENSHOT_OUT=FILE keeps the played screenshot.
 set -u
 mrnav=$1
 src=$2
 here=$(cd "$(dirname "$0")" && pwd)
 
-# MRNAV_CHROMIUM=PATH picks the browser (a path that does not exist: as if none were installed).
-browser=""
-if [[ -n ${MRNAV_CHROMIUM:-} ]]; then
-  [[ -x $MRNAV_CHROMIUM ]] && browser=$MRNAV_CHROMIUM
-else
-  for b in chromium chromium-browser google-chrome; do
-    if command -v "$b" > /dev/null 2>&1; then browser=$(command -v "$b"); break; fi
-  done
-fi
-if [[ -z $browser ]]; then
-  if [[ -n ${MRNAV_REQUIRE_CHROMIUM:-} ]]; then
-    echo "FAIL chromium not found and MRNAV_REQUIRE_CHROMIUM is set: install it (bash scripts/install-deps.sh)"
-    exit 1
-  fi
-  echo "SKIPPED: chromium not found, the replay page was not tested in a browser (install the Debian package"
-  echo "         'chromium', or set MRNAV_REQUIRE_CHROMIUM=1 to make this a failure)"
-  exit 77
-fi
+source "$here/chromium_lib.sh"
+find_chromium
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
