@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
 # Regenerates the pictures in docs/images/ (README "Pictures", docs/getting-started.md): one run of
 # the full stack (LH+MH+SH, the scenarios' default modules) of each of the paper's four environments,
-# 120 simulated seconds, seed 1; the forest_400 run's plots; and a headless-Chromium screenshot of its
-# replay page. Prints each run's metrics, so captions can be checked against them.
+# 120 simulated seconds, seed 1; the forest_400 run's plots; and headless-Chromium screenshots of its
+# replay page (2-D, and 3-D on Chromium's software WebGL, reduced to a palette with pngquant to stay
+# small). Prints each run's metrics, so captions can be checked against them.
 # Usage: bash docs/images/regenerate.sh [BUILD_DIR (default build)] [RUNS_DIR (default: a temporary
 # directory, removed at the end)]   (from the source tree's root)
 set -euo pipefail
+command -v pngquant > /dev/null || { echo "regenerate.sh: needs pngquant (apt-get install pngquant)"; exit 1; }
 cd "$(dirname "$0")/../.."
 src=$PWD
 build=${1:-build}
@@ -39,4 +41,13 @@ chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --d
   --disable-component-update --disable-sync --hide-scrollbars --user-data-dir="$(mktemp -d -p "$runs")" \
   --screenshot="$src/docs/images/replay.png" --window-size=1100,800 --virtual-time-budget=2000 \
   "file://$runs/replay.html?t=84&play=1&speed=1&trail=20" 2> /dev/null
+shot3d() {  # shot3d NAME URL_PARAMETERS: the 3-D view of the same moment
+  chromium --headless --no-sandbox --disable-gpu --enable-unsafe-swiftshader --disable-quic --no-first-run \
+    --disable-background-networking --disable-component-update --disable-sync --hide-scrollbars \
+    --user-data-dir="$(mktemp -d -p "$runs")" --screenshot="$runs/$1.png" --window-size=1300,820 \
+    "file://$runs/replay.html?$2" 2> /dev/null
+  pngquant --force --quality=70-95 --speed 1 --output "$src/docs/images/$1.png" "$runs/$1.png"
+}
+shot3d replay3d "view=3d&t=86&trail=20"
+shot3d replay3d_closeup "view=3d&t=86&trail=20&cam=-3,-9,16,6,5.5,2"
 ls -l "$src/docs/images/"*.png
