@@ -198,13 +198,17 @@ std::size_t write_replay(const std::string& run_dir, const std::string& out, con
   std::vector<std::pair<std::string, std::string>> metrics = {
       {"scenario", d.h.scenario}, {"modules", d.h.modules}, {"seed", d.h.seed}, {"robots", std::to_string(d.h.robots)}};
   if (!summary.empty()) {
-    metrics.push_back({"tasks ended", value("tasks")});
+    metrics.push_back({"tasks", value("tasks")});
     metrics.push_back({"completed", value("tasks_completed")});
     metrics.push_back({"collided", value("tasks_collided")});
+    metrics.push_back({"abandoned", value("tasks_abandoned", "0")});
     metrics.push_back({"unfinished", value("tasks_unfinished")});
     metrics.push_back({"deadlocked robots", value("robots_deadlocked")});
-    metrics.push_back({"collisions", value("collisions.static", "0") + " static, " + value("collisions.dynamic", "0") +
-                                         " dyn., " + value("collisions.teammate", "0") + " team"});
+    metrics.push_back({"collision episodes", value("collisions.episodes", "0")});
+    metrics.push_back({"  by kind", value("collisions.static", "0") + " static, " + value("collisions.dynamic", "0") +
+                                        " dyn., " + value("collisions.teammate", "0") + " team, " +
+                                        value("collisions.ground", "0") + " ground, " +
+                                        value("collisions.boundary", "0") + " boundary"});
   }
 
   std::ostringstream o;
