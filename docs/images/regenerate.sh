@@ -29,9 +29,11 @@ import json, sys
 j = json.load(open(sys.argv[1]))
 c = j["collisions"]
 print(f'{j["scenario"]} [{j["modules"]}]: tasks {j["tasks"]}, completed {j["tasks_completed"]}, '
-      f'collided {j["tasks_collided"]}; collisions static {c["static"]}, dynamic {c["dynamic"]}, '
-      f'teammate {c["teammate"]}; deadlocked robots {j["robots_deadlocked"]}/{j["robots"]}; '
-      f'MH plans {j["mh"]["plans"]}, failed {j["mh"]["failures"]}; log hash {j["log_hash"]}')
+      f'collided {j["tasks_collided"]}, abandoned {j["tasks_abandoned"]}; collision episodes {c["episodes"]}: '
+      f'static {c["static"]}, dynamic {c["dynamic"]}, teammate {c["teammate"]}, ground {c["ground"]}, '
+      f'boundary {c["boundary"]}; deadlocked robots {j["robots_deadlocked"]}/{j["robots"]}; '
+      f'deadlock reports {j["lh"]["deadlock_reports"]}; MH plans {j["mh"]["plans"]}, failed {j["mh"]["failures"]}; '
+      f'clean {j["clean"]}; log hash {j["log_hash"]}')
 PY
 done
 "$mrnav" plot runs/forest_400 --out plots
