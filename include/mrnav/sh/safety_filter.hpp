@@ -219,6 +219,12 @@ struct BarrierRow {
 /// One filter per robot (it owns its scratch buffers and counters; not thread-safe). Nothing
 /// throws in filter(); nothing is allocated once the largest row counts have been seen (or
 /// reserved with reserve()).
+///
+/// filter() builds one row per teammate, dynamic obstacle and selected static box, then runs a
+/// chain of stages until one gives an acceptable acceleration: u_des itself, the hard QP, the QP
+/// with softened teammate rows, the least-violation QP (aimed sideways by the pinch escape when
+/// two obstacle rows close a gap), and braking. The three QPs share one layout (the DIM
+/// accelerations, then one slack per softened row) and one fill routine.
 template <typename T, unsigned DIM>
 class SafetyFilter {
  public:
@@ -260,6 +266,22 @@ class SafetyFilter {
   const char* solver_name() const { return solver().name(); }
 
  private:
+  /// One of the filter's QPs: variables u (DIM), then `slacks` slack variables σ >= 0, one per
+  /// softened row, with the rows written into it by the last fill.
+  struct SlackQp {
+    qp::Problem problem;
+    qp::Result result;
+    int used = 0;  ///< rows written by the last fill_qp (the rest have b = +inf)
+  };
+  struct Escape {
+    int axis = -1;  // < 0: none
+    T direction = T(0);
+  };
+  struct StaticCandidate {
+    BarrierState<T, DIM> state;
+    int index;
+  };
+
   qp::Solver& solver() {
     if (external_) return *external_;
     return own_solver_;
@@ -268,18 +290,35 @@ class SafetyFilter {
     if (external_) return *external_;
     return own_solver_;
   }
-  void ensure_capacity(int rows, int teammates);
-  void add_row(const BarrierState<T, DIM>& s, T rhs, RowKind kind, int source);
+
+  // Rows (rows_: teammates first, then dynamic obstacles, then static boxes).
+  void add_rows(const Input& in, Output& out);
+  void add_teammate_rows(const Input& in, Output& out);
+  void add_dynamic_obstacle_rows(const Input& in, Output& out);
+  void add_static_rows(const Input& in, Output& out);
+  bool admits_row(const BarrierState<T, DIM>& s, Output& out) const;
+  T pair_rhs(const BarrierState<T, DIM>& s, T pair_alpha) const;
   T recovery_rhs(const BarrierState<T, DIM>& s) const;
-  bool accept(const Vector& u, bool soft, T* worst) const;  // rows (+ slack when soft) and bounds
-  Vector brake(const Vector& velocity) const;
-  T row_violation(const Vector& u) const;
-  struct Escape {
-    int axis = -1;  // < 0: none
-    T direction = T(0);
-  };
+  void add_row(const BarrierState<T, DIM>& s, T rhs, RowKind kind, int source);
+
+  // The stages, in the order filter() tries them.
+  bool must_brake(const Input& in, const Output& out);
+  bool desired_is_safe(const Vector& desired) const;
+  bool solve_hard(const Vector& desired, Output& out, Vector& u);
+  bool solve_softened(const Vector& desired, Output& out, Vector& u);
+  bool solve_least_violation(const Input& in, Output& out, Vector& u);
   Escape pinch_escape(const Input& in) const;
   bool escape_blocked(int i, int j, unsigned axis, T direction, T distance) const;
+  Vector brake(const Vector& velocity) const;
+  Output finish(const Input& in, Outcome o, const Vector& u, Output& out);
+
+  // The QPs.
+  void ensure_capacity(int rows, int teammates);
+  void size_qp(SlackQp& qp, int slacks, double slack_weight);
+  void fill_qp(SlackQp& qp, const Vector& desired, int slack_rows);
+  bool solve_qp(SlackQp& qp, Output& out, Vector& u);
+  bool accept(const Vector& u, bool softened) const;  // rows (less the teammate slacks when softened) and bounds
+  T row_violation(const Vector& u) const;
 
   SafetyFilterParams params_;
   qp::Solver* external_ = nullptr;
@@ -290,69 +329,134 @@ class SafetyFilter {
   SafetyFilterCounters counters_;
 
   std::vector<Row> rows_;
-  struct StaticCandidate {
-    BarrierState<T, DIM> state;
-    int index;
-  };
+  int team_rows_ = 0;                     // rows_ of teammates (the first ones)
   std::vector<StaticCandidate> statics_;  // static boxes in range
   int row_capacity_ = 0, team_capacity_ = 0;
-  int hard_used_ = 0, soft_used_ = 0;  // rows written into the problems last time
-  int all_used_ = 0;
-  qp::Problem hard_, soft_, all_soft_;
-  qp::Result hard_result_, soft_result_, all_result_;
-  Eigen::VectorXd slack_;  // slacks of the last soft solve
+  SlackQp hard_;             // no slack
+  SlackQp softened_;         // a slack per teammate row, weight ρ
+  SlackQp least_violation_;  // a slack per row, weights set per call
 };
 
 // ---- implementation ---------------------------------------------------------------------------
 
 template <typename T, unsigned DIM>
-void SafetyFilter<T, DIM>::ensure_capacity(int rows, int teammates) {
-  constexpr int n = static_cast<int>(DIM);
-  if (rows > row_capacity_ || teammates > team_capacity_) {
-    row_capacity_ = std::max({rows, row_capacity_, 8});
-    team_capacity_ = std::max({teammates, team_capacity_, 4});
-    const double inf = std::numeric_limits<double>::infinity();
-    const double a = params_.max_accel_mps2;
-    hard_.H = Eigen::MatrixXd::Identity(n, n);
-    hard_.g = Eigen::VectorXd::Zero(n);
-    hard_.A_eq.resize(0, 0);
-    hard_.b_eq.resize(0);
-    hard_.A_in = Eigen::MatrixXd::Zero(row_capacity_, n);
-    hard_.b_in = Eigen::VectorXd::Constant(row_capacity_, inf);
-    hard_.lb = Eigen::VectorXd::Constant(n, -a);
-    hard_.ub = Eigen::VectorXd::Constant(n, a);
-    const int ns = n + team_capacity_;
-    soft_.H = Eigen::MatrixXd::Zero(ns, ns);
-    for (int k = 0; k < ns; ++k) soft_.H(k, k) = k < n ? 1.0 : params_.teammate_slack_weight;
-    soft_.g = Eigen::VectorXd::Zero(ns);
-    soft_.A_eq.resize(0, 0);
-    soft_.b_eq.resize(0);
-    soft_.A_in = Eigen::MatrixXd::Zero(row_capacity_, ns);
-    soft_.b_in = Eigen::VectorXd::Constant(row_capacity_, inf);
-    soft_.lb = Eigen::VectorXd::Zero(ns);
-    soft_.ub = Eigen::VectorXd::Constant(ns, inf);
-    soft_.lb.head(n).setConstant(-a);
-    soft_.ub.head(n).setConstant(a);
-    const int na = n + row_capacity_;
-    all_soft_.H = Eigen::MatrixXd::Zero(na, na);
-    for (int k = 0; k < na; ++k) all_soft_.H(k, k) = 1.0;  // slack weights are set per call
-    all_soft_.g = Eigen::VectorXd::Zero(na);
-    all_soft_.A_eq.resize(0, 0);
-    all_soft_.b_eq.resize(0);
-    all_soft_.A_in = Eigen::MatrixXd::Zero(row_capacity_, na);
-    all_soft_.b_in = Eigen::VectorXd::Constant(row_capacity_, inf);
-    all_soft_.lb = Eigen::VectorXd::Zero(na);
-    all_soft_.ub = Eigen::VectorXd::Constant(na, inf);
-    all_soft_.lb.head(n).setConstant(-a);
-    all_soft_.ub.head(n).setConstant(a);
-    all_result_.x = Eigen::VectorXd::Zero(na);
-    hard_used_ = soft_used_ = all_used_ = 0;
-    hard_result_.x = Eigen::VectorXd::Zero(n);
-    soft_result_.x = Eigen::VectorXd::Zero(ns);
-    slack_ = Eigen::VectorXd::Zero(team_capacity_);
-    if (external_ == nullptr) own_solver_.reserve(na, row_capacity_ + 2 * na);
+typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::filter(const Input& in) {
+  ++counters_.calls;
+  Output out;
+  out.safe_acceleration = in.desired_acceleration;
+  add_rows(in, out);
+  if (must_brake(in, out)) return finish(in, Outcome::Braking, brake(in.velocity), out);
+  const Vector& desired = in.desired_acceleration;
+  if (desired_is_safe(desired)) return finish(in, Outcome::Unchanged, desired, out);
+  const bool recovering = out.undefined_rows > 0;
+  Vector u;
+  if (solve_hard(desired, out, u)) return finish(in, recovering ? Outcome::Recovering : Outcome::Modified, u, out);
+  if (solve_softened(desired, out, u))
+    return finish(in, recovering ? Outcome::Recovering : Outcome::SoftenedTeammates, u, out);
+  if (solve_least_violation(in, out, u)) return finish(in, Outcome::LeastViolation, u, out);
+  return finish(in, Outcome::Braking, brake(in.velocity), out);
+}
+
+// ---- rows ----
+
+template <typename T, unsigned DIM>
+void SafetyFilter<T, DIM>::add_rows(const Input& in, Output& out) {
+  rows_.clear();
+  const int teammates = static_cast<int>(in.teammates.size);
+  const int dynamics = static_cast<int>(in.dynamic_obstacles.size);
+  ensure_capacity(teammates + dynamics + std::min(params_.max_static_boxes, static_cast<int>(in.static_boxes.size)),
+                  teammates);
+  add_teammate_rows(in, out);
+  team_rows_ = static_cast<int>(rows_.size());
+  add_dynamic_obstacle_rows(in, out);
+  add_static_rows(in, out);
+  out.rows = static_cast<int>(rows_.size());
+  for (const Row& r : rows_)
+    if (!r.recovery) out.min_barrier = std::min(out.min_barrier, r.h);
+}
+
+template <typename T, unsigned DIM>
+void SafetyFilter<T, DIM>::add_teammate_rows(const Input& in, Output& out) {
+  // Cooperative share α/(α + α_j) of the pair row (the full row if α_j is unknown).
+  const Vector ego = in.half_extents.cwiseAbs();
+  for (int j = 0; j < static_cast<int>(in.teammates.size); ++j) {
+    const Agent<T, DIM>& other = in.teammates[j];
+    const Vector e = ego + other.half_extents.cwiseAbs();
+    const bool cooperative = other.max_accel > T(0);
+    const T a_pair = cooperative ? alpha_ + other.max_accel : alpha_;
+    const BarrierState<T, DIM> s =
+        evaluate_barrier_centred<T, DIM>(in.position - other.position, e, in.velocity - other.velocity, a_pair, margin_);
+    if (!admits_row(s, out)) continue;
+    T rhs = pair_rhs(s, a_pair);
+    if (cooperative) rhs *= alpha_ / a_pair;
+    add_row(s, rhs, RowKind::Teammate, j);
   }
-  if (static_cast<int>(rows_.capacity()) < row_capacity_) rows_.reserve(row_capacity_);
+}
+
+template <typename T, unsigned DIM>
+void SafetyFilter<T, DIM>::add_dynamic_obstacle_rows(const Input& in, Output& out) {
+  // Full responsibility, worst case over |a_o,k| <= ā_o.
+  const Vector ego = in.half_extents.cwiseAbs();
+  for (int j = 0; j < static_cast<int>(in.dynamic_obstacles.size); ++j) {
+    const Agent<T, DIM>& other = in.dynamic_obstacles[j];
+    const Vector e = ego + other.half_extents.cwiseAbs();
+    const T a_bar = std::max(T(0), other.max_accel);
+    const T a_eff = std::max(alpha_ - a_bar, static_cast<T>(params_.min_obstacle_alpha_fraction) * alpha_);
+    const BarrierState<T, DIM> s =
+        evaluate_barrier_centred<T, DIM>(in.position - other.position, e, in.velocity - other.velocity, a_eff, margin_);
+    if (!admits_row(s, out)) continue;
+    const T rhs = pair_rhs(s, a_eff) - a_bar * s.normal.template lpNorm<1>();
+    add_row(s, rhs, RowKind::DynamicObstacle, j);
+  }
+}
+
+template <typename T, unsigned DIM>
+void SafetyFilter<T, DIM>::add_static_rows(const Input& in, Output& out) {
+  // The K nearest boxes within the influence radius, full responsibility. Boxes in range keep
+  // their input order when there are at most K of them.
+  statics_.clear();
+  const Vector ego = in.half_extents.cwiseAbs();
+  const T radius = static_cast<T>(influence_radius(params_, static_cast<double>(in.velocity.norm())));
+  for (int j = 0; j < static_cast<int>(in.static_boxes.size); ++j) {
+    const Box& b = in.static_boxes[j];
+    const Vector centre = (b.min + b.max) / T(2);
+    const Vector e = (b.max - b.min) / T(2) + ego;
+    const BarrierState<T, DIM> s = evaluate_barrier_centred<T, DIM>(in.position - centre, e, in.velocity, alpha_, margin_);
+    if (s.distance <= radius) statics_.push_back(StaticCandidate{s, j});
+  }
+  const std::size_t k = std::min(statics_.size(), static_cast<std::size_t>(params_.max_static_boxes));
+  if (statics_.size() > k)
+    std::partial_sort(statics_.begin(), statics_.begin() + static_cast<std::ptrdiff_t>(k), statics_.end(),
+                      [](const StaticCandidate& x, const StaticCandidate& y) {
+                        return x.state.distance < y.state.distance ||
+                               (x.state.distance == y.state.distance && x.index < y.index);
+                      });
+  for (std::size_t c = 0; c < k; ++c) {
+    const BarrierState<T, DIM>& s = statics_[c].state;
+    if (!admits_row(s, out)) continue;
+    add_row(s, pair_rhs(s, alpha_), RowKind::StaticObstacle, statics_[c].index);
+  }
+}
+
+template <typename T, unsigned DIM>
+bool SafetyFilter<T, DIM>::admits_row(const BarrierState<T, DIM>& s, Output& out) const {
+  // Every pair counts towards the distances; an undefined one (d <= D_s) gets a recovery row, or
+  // none when the filter brakes at once.
+  out.min_distance = std::min(out.min_distance, s.distance);
+  if (!s.defined) ++out.undefined_rows;
+  return s.defined || params_.recover_inside_margin;
+}
+
+template <typename T, unsigned DIM>
+T SafetyFilter<T, DIM>::pair_rhs(const BarrierState<T, DIM>& s, T pair_alpha) const {
+  return s.defined ? barrier_row_rhs<T, DIM>(s, pair_alpha, static_cast<T>(params_.gamma)) : recovery_rhs(s);
+}
+
+template <typename T, unsigned DIM>
+T SafetyFilter<T, DIM>::recovery_rhs(const BarrierState<T, DIM>& s) const {
+  // −nᵀΔu <= k_v ḋ − k_p (D_s − d)  <=>  nᵀΔu >= k_p (D_s − d) − k_v ḋ (κ >= 0 dropped).
+  return static_cast<T>(params_.recovery_gain_vel) * s.distance_rate -
+         static_cast<T>(params_.recovery_gain_pos) * (margin_ - s.distance);
 }
 
 template <typename T, unsigned DIM>
@@ -368,48 +472,78 @@ void SafetyFilter<T, DIM>::add_row(const BarrierState<T, DIM>& s, T rhs, RowKind
   rows_.push_back(r);
 }
 
-template <typename T, unsigned DIM>
-T SafetyFilter<T, DIM>::recovery_rhs(const BarrierState<T, DIM>& s) const {
-  // −nᵀΔu <= k_v ḋ − k_p (D_s − d)  <=>  nᵀΔu >= k_p (D_s − d) − k_v ḋ (κ >= 0 dropped).
-  return static_cast<T>(params_.recovery_gain_vel) * s.distance_rate -
-         static_cast<T>(params_.recovery_gain_pos) * (margin_ - s.distance);
-}
+// ---- stages ----
 
 template <typename T, unsigned DIM>
-T SafetyFilter<T, DIM>::row_violation(const Vector& u) const {
-  T worst = T(0);
-  for (const Row& r : rows_) worst = std::max(worst, r.a.dot(u) - r.rhs);
-  return worst;
-}
-
-template <typename T, unsigned DIM>
-bool SafetyFilter<T, DIM>::accept(const Vector& u, bool soft, T* worst) const {
-  const T tol = static_cast<T>(params_.row_tolerance_mps2);
-  if (!u.allFinite()) return false;
-  for (unsigned k = 0; k < DIM; ++k)
-    if (std::abs(u[k]) > alpha_ + tol) return false;
-  T w = T(0);
-  int team = 0;
-  for (const Row& r : rows_) {
-    T v = r.a.dot(u) - r.rhs;
-    if (r.kind == RowKind::Teammate) {
-      if (soft) v -= static_cast<T>(std::max(0.0, slack_[team]));
-      ++team;
-    }
-    w = std::max(w, v);
+bool SafetyFilter<T, DIM>::must_brake(const Input& in, const Output& out) {
+  // Non-finite input, or an undefined row without recovery: no QP is worth solving.
+  if (!in.desired_acceleration.allFinite() || !in.position.allFinite() || !in.velocity.allFinite() ||
+      !in.half_extents.allFinite()) {
+    ++counters_.invalid_input;
+    return true;
   }
-  *worst = w;
-  return w <= tol;
+  if (out.undefined_rows > 0) {
+    ++counters_.undefined;
+    if (!params_.recover_inside_margin) return true;
+  }
+  for (const Row& r : rows_)
+    if (!std::isfinite(r.rhs)) {
+      ++counters_.invalid_input;
+      return true;
+    }
+  return false;
 }
 
 template <typename T, unsigned DIM>
-typename SafetyFilter<T, DIM>::Vector SafetyFilter<T, DIM>::brake(const Vector& velocity) const {
-  if (!velocity.allFinite()) return Vector::Zero();
-  const T speed = velocity.norm();
-  const T dt = static_cast<T>(params_.control_period_s);
-  // Full α against the velocity; below α·Δt, the acceleration that stops within one period.
-  if (speed > alpha_ * dt) return -alpha_ / speed * velocity;
-  return -velocity / dt;
+bool SafetyFilter<T, DIM>::desired_is_safe(const Vector& desired) const {
+  // Exact comparisons, no tolerance: u_des is then returned bit for bit.
+  for (unsigned k = 0; k < DIM; ++k)
+    if (!(std::abs(desired[k]) <= alpha_)) return false;
+  for (const Row& r : rows_)
+    if (!(r.a.dot(desired) <= r.rhs)) return false;
+  return true;
+}
+
+template <typename T, unsigned DIM>
+bool SafetyFilter<T, DIM>::solve_hard(const Vector& desired, Output& out, Vector& u) {
+  fill_qp(hard_, desired, 0);
+  if (solve_qp(hard_, out, u)) {
+    if (accept(u, false)) return true;
+    ++counters_.rejected;
+  }
+  ++counters_.infeasible;
+  return false;
+}
+
+template <typename T, unsigned DIM>
+bool SafetyFilter<T, DIM>::solve_softened(const Vector& desired, Output& out, Vector& u) {
+  // Slack σ_j >= 0 on each teammate row, penalty ρσ²; obstacle rows and bounds stay hard.
+  if (team_rows_ == 0) return false;
+  fill_qp(softened_, desired, team_rows_);
+  if (!solve_qp(softened_, out, u)) return false;
+  if (accept(u, true)) return true;
+  ++counters_.rejected;
+  return false;
+}
+
+template <typename T, unsigned DIM>
+bool SafetyFilter<T, DIM>::solve_least_violation(const Input& in, Output& out, Vector& u) {
+  // Slack on every row (teammates ρ, obstacles obstacle_slack_weight), bounds hard. Always
+  // feasible; a solution is accepted when it is finite (it is within the bounds). In a pinch it
+  // aims at full α sideways instead of at u_des.
+  constexpr int n = static_cast<int>(DIM);
+  const int m = static_cast<int>(rows_.size());
+  if (!params_.least_violation_fallback || m == 0) return false;
+  const Escape escape = params_.pinch_escape ? pinch_escape(in) : Escape{};
+  qp::Problem& p = least_violation_.problem;
+  for (int i = 0; i < m; ++i)
+    p.H(n + i, n + i) = rows_[i].kind == RowKind::Teammate ? params_.teammate_slack_weight : params_.obstacle_slack_weight;
+  for (int i = m; i < least_violation_.used; ++i) p.H(n + i, n + i) = 1.0;  // unused slack: any positive weight (it stays 0)
+  fill_qp(least_violation_, in.desired_acceleration, m);
+  if (escape.axis >= 0) p.g[escape.axis] = -static_cast<double>(escape.direction * alpha_);
+  if (!solve_qp(least_violation_, out, u) || !u.allFinite()) return false;
+  if (escape.axis >= 0) ++counters_.pinch_escapes;
+  return true;
 }
 
 template <typename T, unsigned DIM>
@@ -493,227 +627,132 @@ typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::pinch_escape(const I
 }
 
 template <typename T, unsigned DIM>
-typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::filter(const Input& in) {
+typename SafetyFilter<T, DIM>::Vector SafetyFilter<T, DIM>::brake(const Vector& velocity) const {
+  if (!velocity.allFinite()) return Vector::Zero();
+  const T speed = velocity.norm();
+  const T dt = static_cast<T>(params_.control_period_s);
+  // Full α against the velocity; below α·Δt, the acceleration that stops within one period.
+  if (speed > alpha_ * dt) return -alpha_ / speed * velocity;
+  return -velocity / dt;
+}
+
+template <typename T, unsigned DIM>
+typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::finish(const Input& in, Outcome o, const Vector& u,
+                                                                    Output& out) {
+  switch (o) {
+    case Outcome::SoftenedTeammates: ++counters_.softened; break;
+    case Outcome::Recovering: ++counters_.recovering; break;
+    case Outcome::LeastViolation: ++counters_.least_violation; break;
+    case Outcome::Braking: ++counters_.braking; break;
+    case Outcome::Unchanged:
+    case Outcome::Modified: break;
+  }
+  out.outcome = o;
+  out.safe_acceleration = u;
+  out.max_row_violation = row_violation(u);
+  if (o != Outcome::Unchanged) {
+    ++counters_.interventions;
+    const double change = static_cast<double>((u - in.desired_acceleration).norm());
+    counters_.intervention_sum_mps2 += change;
+    counters_.intervention_max_mps2 = std::max(counters_.intervention_max_mps2, change);
+  }
+  return out;
+}
+
+// ---- the QPs ----
+
+template <typename T, unsigned DIM>
+void SafetyFilter<T, DIM>::ensure_capacity(int rows, int teammates) {
+  if (rows > row_capacity_ || teammates > team_capacity_) {
+    row_capacity_ = std::max({rows, row_capacity_, 8});
+    team_capacity_ = std::max({teammates, team_capacity_, 4});
+    size_qp(hard_, 0, 1.0);
+    size_qp(softened_, team_capacity_, params_.teammate_slack_weight);
+    size_qp(least_violation_, row_capacity_, 1.0);  // slack weights are set per call
+    const int most_variables = static_cast<int>(DIM) + row_capacity_;
+    if (external_ == nullptr) own_solver_.reserve(most_variables, row_capacity_ + 2 * most_variables);
+  }
+  if (static_cast<int>(rows_.capacity()) < row_capacity_) rows_.reserve(row_capacity_);
+}
+
+template <typename T, unsigned DIM>
+void SafetyFilter<T, DIM>::size_qp(SlackQp& qp, int slacks, double slack_weight) {
+  // min ½|u|² + ½ w Σσ² − u_desᵀu over |u_k| <= α, σ >= 0, with row_capacity_ rows (b = +inf
+  // until filled).
   constexpr int n = static_cast<int>(DIM);
-  ++counters_.calls;
-  Output out;
-  out.safe_acceleration = in.desired_acceleration;
-  rows_.clear();
-
-  const T alpha = alpha_;
-  const T gamma = static_cast<T>(params_.gamma);
-  const Vector& p = in.position;
-  const Vector& v = in.velocity;
-  const Vector ego = in.half_extents.cwiseAbs();
-
-  auto note_distance = [&out](T d) { out.min_distance = std::min(out.min_distance, d); };
-
-  // Teammates: cooperative share α/(α + α_j) of the pair row (full row if α_j unknown).
-  const int teammates = static_cast<int>(in.teammates.size);
-  const int dynamics = static_cast<int>(in.dynamic_obstacles.size);
-  ensure_capacity(teammates + dynamics + std::min(params_.max_static_boxes, static_cast<int>(in.static_boxes.size)),
-                  teammates);
-  for (int j = 0; j < teammates; ++j) {
-    const Agent<T, DIM>& other = in.teammates[j];
-    const Vector e = ego + other.half_extents.cwiseAbs();
-    const bool cooperative = other.max_accel > T(0);
-    const T a_pair = cooperative ? alpha + other.max_accel : alpha;
-    const BarrierState<T, DIM> s =
-        evaluate_barrier_centred<T, DIM>(p - other.position, e, v - other.velocity, a_pair, margin_);
-    note_distance(s.distance);
-    if (!s.defined) ++out.undefined_rows;
-    if (!s.defined && !params_.recover_inside_margin) continue;
-    T rhs = s.defined ? barrier_row_rhs<T, DIM>(s, a_pair, gamma) : recovery_rhs(s);
-    if (cooperative) rhs *= alpha / a_pair;
-    add_row(s, rhs, RowKind::Teammate, j);
-  }
-  const int team_rows = static_cast<int>(rows_.size());
-
-  // Dynamic obstacles: full responsibility, worst case over |a_o,k| <= ā_o.
-  for (int j = 0; j < dynamics; ++j) {
-    const Agent<T, DIM>& other = in.dynamic_obstacles[j];
-    const Vector e = ego + other.half_extents.cwiseAbs();
-    const T a_bar = std::max(T(0), other.max_accel);
-    const T a_eff = std::max(alpha - a_bar, static_cast<T>(params_.min_obstacle_alpha_fraction) * alpha);
-    const BarrierState<T, DIM> s =
-        evaluate_barrier_centred<T, DIM>(p - other.position, e, v - other.velocity, a_eff, margin_);
-    note_distance(s.distance);
-    if (!s.defined) ++out.undefined_rows;
-    if (!s.defined && !params_.recover_inside_margin) continue;
-    const T rhs = (s.defined ? barrier_row_rhs<T, DIM>(s, a_eff, gamma) : recovery_rhs(s)) -
-                  a_bar * s.normal.template lpNorm<1>();
-    add_row(s, rhs, RowKind::DynamicObstacle, j);
-  }
-
-  // Static boxes: the K nearest within the influence radius, full responsibility. Boxes in
-  // range keep their input order when there are at most K of them.
-  {
-    statics_.clear();
-    const T radius = static_cast<T>(influence_radius(params_, static_cast<double>(v.norm())));
-    const int count = static_cast<int>(in.static_boxes.size);
-    for (int j = 0; j < count; ++j) {
-      const Box& b = in.static_boxes[j];
-      const Vector centre = (b.min + b.max) / T(2);
-      const Vector e = (b.max - b.min) / T(2) + ego;
-      const BarrierState<T, DIM> s = evaluate_barrier_centred<T, DIM>(p - centre, e, v, alpha, margin_);
-      if (s.distance <= radius) statics_.push_back(StaticCandidate{s, j});
-    }
-    const std::size_t k = std::min(statics_.size(), static_cast<std::size_t>(params_.max_static_boxes));
-    if (statics_.size() > k)
-      std::partial_sort(statics_.begin(), statics_.begin() + static_cast<std::ptrdiff_t>(k), statics_.end(),
-                        [](const StaticCandidate& x, const StaticCandidate& y) {
-                          return x.state.distance < y.state.distance ||
-                                 (x.state.distance == y.state.distance && x.index < y.index);
-                        });
-    for (std::size_t c = 0; c < k; ++c) {
-      const BarrierState<T, DIM>& s = statics_[c].state;
-      note_distance(s.distance);
-      if (!s.defined) ++out.undefined_rows;
-      if (!s.defined && !params_.recover_inside_margin) continue;
-      add_row(s, s.defined ? barrier_row_rhs<T, DIM>(s, alpha, gamma) : recovery_rhs(s), RowKind::StaticObstacle,
-              statics_[c].index);
-    }
-  }
-
-  const int m = static_cast<int>(rows_.size());
-  out.rows = m;
-  for (const Row& r : rows_)
-    if (!r.recovery) out.min_barrier = std::min(out.min_barrier, r.h);
-
-  auto finish = [&](Outcome o, const Vector& u) {
-    out.outcome = o;
-    out.safe_acceleration = u;
-    out.max_row_violation = row_violation(u);
-    if (o != Outcome::Unchanged) {
-      ++counters_.interventions;
-      const double change = static_cast<double>((u - in.desired_acceleration).norm());
-      counters_.intervention_sum_mps2 += change;
-      counters_.intervention_max_mps2 = std::max(counters_.intervention_max_mps2, change);
-    }
-    return out;
-  };
-  auto braking = [&]() {
-    ++counters_.braking;
-    return finish(Outcome::Braking, brake(v));
-  };
-
-  const Vector& ud = in.desired_acceleration;
-  if (!ud.allFinite() || !p.allFinite() || !v.allFinite() || !ego.allFinite()) {
-    ++counters_.invalid_input;
-    return braking();
-  }
-  if (out.undefined_rows > 0) {
-    ++counters_.undefined;
-    if (!params_.recover_inside_margin) return braking();
-  }
-  const bool recovering = out.undefined_rows > 0;
-  for (const Row& r : rows_)
-    if (!std::isfinite(r.rhs)) {
-      ++counters_.invalid_input;
-      return braking();
-    }
-
-  // Fast path: the desired acceleration is already safe (exact comparisons, no tolerance).
-  {
-    bool safe = true;
-    for (unsigned k = 0; k < DIM && safe; ++k) safe = std::abs(ud[k]) <= alpha;
-    for (int i = 0; i < m && safe; ++i) safe = rows_[i].a.dot(ud) <= rows_[i].rhs;
-    if (safe) return finish(Outcome::Unchanged, ud);
-  }
-
-  // Hard QP.
+  const int variables = n + slacks;
   const double inf = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < n; ++k) hard_.g[k] = -static_cast<double>(ud[k]);
+  const double a = params_.max_accel_mps2;
+  qp::Problem& p = qp.problem;
+  p.H = Eigen::MatrixXd::Zero(variables, variables);
+  for (int k = 0; k < variables; ++k) p.H(k, k) = k < n ? 1.0 : slack_weight;
+  p.g = Eigen::VectorXd::Zero(variables);
+  p.A_eq.resize(0, 0);
+  p.b_eq.resize(0);
+  p.A_in = Eigen::MatrixXd::Zero(row_capacity_, variables);
+  p.b_in = Eigen::VectorXd::Constant(row_capacity_, inf);
+  p.lb = Eigen::VectorXd::Zero(variables);
+  p.ub = Eigen::VectorXd::Constant(variables, inf);
+  p.lb.head(n).setConstant(-a);
+  p.ub.head(n).setConstant(a);
+  qp.result.x = Eigen::VectorXd::Zero(variables);
+  qp.used = 0;
+}
+
+template <typename T, unsigned DIM>
+void SafetyFilter<T, DIM>::fill_qp(SlackQp& qp, const Vector& desired, int slack_rows) {
+  // g = −u_des; row i: aᵢᵀu (− σᵢ for the first slack_rows rows) <= rhsᵢ; rows left over from a
+  // larger call are switched off with b = +inf.
+  constexpr int n = static_cast<int>(DIM);
+  const int m = static_cast<int>(rows_.size());
+  qp::Problem& p = qp.problem;
+  p.g.setZero();
+  for (int k = 0; k < n; ++k) p.g[k] = -static_cast<double>(desired[k]);
   for (int i = 0; i < m; ++i) {
-    for (int k = 0; k < n; ++k) hard_.A_in(i, k) = static_cast<double>(rows_[i].a[k]);
-    hard_.b_in[i] = static_cast<double>(rows_[i].rhs);
+    p.A_in.row(i).setZero();
+    for (int k = 0; k < n; ++k) p.A_in(i, k) = static_cast<double>(rows_[i].a[k]);
+    if (i < slack_rows) p.A_in(i, n + i) = -1.0;
+    p.b_in[i] = static_cast<double>(rows_[i].rhs);
   }
-  for (int i = m; i < hard_used_; ++i) hard_.b_in[i] = inf;
-  hard_used_ = m;
-  solver().solve_into(hard_, options_, hard_result_);
-  out.qp_status = hard_result_.status;
-  out.qp_iterations += hard_result_.iterations;
-  if (hard_result_.status == qp::Status::Optimal && hard_result_.x.size() == n) {
-    Vector u;
-    for (int k = 0; k < n; ++k) u[k] = std::clamp(static_cast<T>(hard_result_.x[k]), -alpha, alpha);
-    T worst = T(0);
-    if (accept(u, false, &worst)) {
-      if (!recovering) return finish(Outcome::Modified, u);
-      ++counters_.recovering;
-      return finish(Outcome::Recovering, u);
-    }
-    ++counters_.rejected;
-  }
-  ++counters_.infeasible;
+  for (int i = m; i < qp.used; ++i) p.b_in[i] = std::numeric_limits<double>::infinity();
+  qp.used = m;
+}
 
-  // Soft QP: slack σ_j >= 0 on each teammate row, penalty ρσ²; obstacle rows and bounds hard.
-  if (team_rows > 0) {
-    const int ns = static_cast<int>(soft_.g.size());
-    soft_.g.setZero();
-    for (int k = 0; k < n; ++k) soft_.g[k] = -static_cast<double>(ud[k]);
-    for (int i = 0; i < m; ++i) {
-      for (int c = 0; c < ns; ++c) soft_.A_in(i, c) = 0.0;
-      for (int k = 0; k < n; ++k) soft_.A_in(i, k) = static_cast<double>(rows_[i].a[k]);
-      if (i < team_rows) soft_.A_in(i, n + i) = -1.0;
-      soft_.b_in[i] = static_cast<double>(rows_[i].rhs);
-    }
-    for (int i = m; i < soft_used_; ++i) soft_.b_in[i] = inf;
-    soft_used_ = m;
-    solver().solve_into(soft_, options_, soft_result_);
-    out.qp_status = soft_result_.status;
-    out.qp_iterations += soft_result_.iterations;
-    if (soft_result_.status == qp::Status::Optimal && soft_result_.x.size() == ns) {
-      Vector u;
-      for (int k = 0; k < n; ++k) u[k] = std::clamp(static_cast<T>(soft_result_.x[k]), -alpha, alpha);
-      for (int j = 0; j < team_rows; ++j) slack_[j] = soft_result_.x[n + j];
-      T worst = T(0);
-      if (accept(u, true, &worst)) {
-        if (!recovering) {
-          ++counters_.softened;
-          return finish(Outcome::SoftenedTeammates, u);
-        }
-        ++counters_.recovering;
-        return finish(Outcome::Recovering, u);
-      }
-      ++counters_.rejected;
-    }
-  }
+template <typename T, unsigned DIM>
+bool SafetyFilter<T, DIM>::solve_qp(SlackQp& qp, Output& out, Vector& u) {
+  // u: the solution's accelerations clamped to the bounds (the backend meets them to a tolerance).
+  solver().solve_into(qp.problem, options_, qp.result);
+  out.qp_status = qp.result.status;
+  out.qp_iterations += qp.result.iterations;
+  if (qp.result.status != qp::Status::Optimal || qp.result.x.size() != qp.problem.g.size()) return false;
+  for (unsigned k = 0; k < DIM; ++k) u[k] = std::clamp(static_cast<T>(qp.result.x[k]), -alpha_, alpha_);
+  return true;
+}
 
-  // Least violation: slack on every row (teammates ρ, obstacles obstacle_slack_weight), bounds
-  // hard. Always feasible; a solution is accepted when it is finite (it is within the bounds).
-  if (params_.least_violation_fallback && m > 0) {
-    const int na = static_cast<int>(all_soft_.g.size());
-    all_soft_.g.setZero();
-    for (int k = 0; k < n; ++k) all_soft_.g[k] = -static_cast<double>(ud[k]);
-    const Escape escape = params_.pinch_escape ? pinch_escape(in) : Escape{};
-    if (escape.axis >= 0) all_soft_.g[escape.axis] = -static_cast<double>(escape.direction * alpha);
-    for (int i = 0; i < m; ++i) {
-      for (int c = 0; c < na; ++c) all_soft_.A_in(i, c) = 0.0;
-      for (int k = 0; k < n; ++k) all_soft_.A_in(i, k) = static_cast<double>(rows_[i].a[k]);
-      all_soft_.A_in(i, n + i) = -1.0;
-      all_soft_.b_in[i] = static_cast<double>(rows_[i].rhs);
-      all_soft_.H(n + i, n + i) = rows_[i].kind == RowKind::Teammate ? params_.teammate_slack_weight
-                                                                     : params_.obstacle_slack_weight;
+template <typename T, unsigned DIM>
+bool SafetyFilter<T, DIM>::accept(const Vector& u, bool softened) const {
+  const T tol = static_cast<T>(params_.row_tolerance_mps2);
+  if (!u.allFinite()) return false;
+  for (unsigned k = 0; k < DIM; ++k)
+    if (std::abs(u[k]) > alpha_ + tol) return false;
+  T worst = T(0);
+  int team = 0;
+  for (const Row& r : rows_) {
+    T v = r.a.dot(u) - r.rhs;
+    if (r.kind == RowKind::Teammate) {
+      if (softened) v -= static_cast<T>(std::max(0.0, softened_.result.x[static_cast<int>(DIM) + team]));
+      ++team;
     }
-    for (int i = m; i < all_used_; ++i) {
-      all_soft_.b_in[i] = inf;
-      all_soft_.H(n + i, n + i) = 1.0;  // unused slack: any positive weight (it stays 0)
-    }
-    all_used_ = m;
-    solver().solve_into(all_soft_, options_, all_result_);
-    out.qp_status = all_result_.status;
-    out.qp_iterations += all_result_.iterations;
-    if (all_result_.status == qp::Status::Optimal && all_result_.x.size() == na) {
-      Vector u;
-      for (int k = 0; k < n; ++k) u[k] = std::clamp(static_cast<T>(all_result_.x[k]), -alpha, alpha);
-      if (u.allFinite()) {
-        ++counters_.least_violation;
-        if (escape.axis >= 0) ++counters_.pinch_escapes;
-        return finish(Outcome::LeastViolation, u);
-      }
-    }
+    worst = std::max(worst, v);
   }
-  return braking();
+  return worst <= tol;
+}
+
+template <typename T, unsigned DIM>
+T SafetyFilter<T, DIM>::row_violation(const Vector& u) const {
+  T worst = T(0);
+  for (const Row& r : rows_) worst = std::max(worst, r.a.dot(u) - r.rhs);
+  return worst;
 }
 
 extern template class SafetyFilter<double, 3>;
