@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <vector>
@@ -131,6 +132,22 @@ struct DynamicStats {
   int unseparable = 0;             ///< piece windows of avoided pairs that admitted no plane (no rows)
   double probability = 0;          ///< the path's P(collision with a moving obstacle) as searched
 };
+
+/// What a search result gives the plan; a later value is the better use.
+enum class SearchUse : std::uint8_t {
+  Nothing,  ///< nothing to fly
+  Partial,  ///< a partial path: it makes progress, or (SearchStats::dodged) is safer than hovering
+  Goal,     ///< a path to the goal
+};
+
+constexpr const char* to_string(SearchUse u) {
+  switch (u) {
+    case SearchUse::Nothing: return "nothing";
+    case SearchUse::Partial: return "partial";
+    case SearchUse::Goal: return "goal";
+  }
+  return "unknown";
+}
 
 template <typename T, unsigned DIM>
 struct SearchStats {
@@ -403,17 +420,35 @@ class MediumHorizonPlanner {
     }
   }
 
-  // Is search result a (usable: 2 goal, 1 partial, 0 nothing) better than b? Something to fly
-  // first, then lower collision probability (with the hold at the end), then fewer DSHT
-  // violations, then reaching the goal, then nearer to it, then cheaper.
-  static bool better(const SearchResult<T, DIM>& a, int ua, const SearchResult<T, DIM>& b, int ub) {
-    if ((ua > 0) != (ub > 0)) return ua > 0;
-    if (ua == 0) return false;
+  // A search result as run_search judges it.
+  struct SearchVerdict {
+    SearchUse use = SearchUse::Nothing;
+    bool dodge = false;  // a partial path kept because it is safer than hovering
+  };
+
+  // One run_search: the request the searches share, the evaluator they use, how partial paths
+  // are judged, and the verdict on the result kept so far (result_).
+  struct SearchRun {
+    SearchRequest<T, DIM> request;
+    EdgeEvaluator<T, DIM>* evaluator = nullptr;
+    T progress_from = T(0);       // distance from the start to the point partial paths aim at
+    double min_progress = 0;      // the progress a partial path must make [m]
+    bool dynamic_shaped = false;  // moving obstacles shaped the first search
+    SearchVerdict verdict;        // of result_
+  };
+
+  // Is search result a (verdict ua) better than b (verdict ub)? Something to fly first, then
+  // lower collision probability (with the hold at the end), then fewer DSHT violations, then
+  // reaching the goal, then nearer to it, then cheaper.
+  static bool better(const SearchResult<T, DIM>& a, SearchUse ua, const SearchResult<T, DIM>& b, SearchUse ub) {
+    if ((ua != SearchUse::Nothing) != (ub != SearchUse::Nothing)) return ua != SearchUse::Nothing;
+    if (ua == SearchUse::Nothing) return false;
     const T pa = a.held_cost.collision_probability(), pb = b.held_cost.collision_probability();
     if (pa != pb) return pa < pb;
     if (a.held_cost.dsht_violations != b.held_cost.dsht_violations) return a.held_cost.dsht_violations < b.held_cost.dsht_violations;
     if (ua != ub) return ua > ub;
-    if (ua == 1 && a.partial_distance_to_goal != b.partial_distance_to_goal) return a.partial_distance_to_goal < b.partial_distance_to_goal;
+    if (ua == SearchUse::Partial && a.partial_distance_to_goal != b.partial_distance_to_goal)
+      return a.partial_distance_to_goal < b.partial_distance_to_goal;
     return a.cost < b.cost;
   }
 
@@ -430,15 +465,47 @@ class MediumHorizonPlanner {
     }
   }
 
+  // The search stage: the first search, then the strategies that may replace its result (waiting,
+  // the vertical escape), then the kept path cut into the optimiser's pieces.
   Status run_search(const MediumHorizonInput<T, DIM>& in, const Box& bounds, View<PlanningObstacle<T, DIM>> obstacles,
                     MediumHorizonOutput<T, DIM>& out) {
+    SearchStats<T, DIM>& st = out.search;
+    SearchRun run;
+    prepare_search(in, bounds, obstacles, out, run);
+    search_.search(run.request, *run.evaluator, result_);
+    st.expansions = result_.expansions;
+    st.generated = result_.generated;
+    run.dynamic_shaped = dynamic_active_ && dynamic_.hit_edges() > 0;
+    run.verdict = judge(result_, in, run);
+    st.waited = try_waiting(in, run, st);
+    try_vertical_escape(in, run, st);
+    st.status = st.search_status = result_.status;
+    st.cost = result_.cost;
+    if (dsht_active_) out.dsht.violations = held_dsht_violations(result_.waypoints);
+    if (run.verdict.use == SearchUse::Nothing) return result_.status;
+    if (run.verdict.use == SearchUse::Partial) {
+      st.partial = true;
+      st.dodged = run.verdict.dodge;
+      st.status = Status::Ok;
+    }
+    if (result_.cost.collision_probability() > static_cast<T>(params_.max_collision_probability)) {
+      st.status = Status::NoPath;
+      return Status::NoPath;
+    }
+    return cut_into_pieces(out);
+  }
+
+  // The request, the evaluators (static obstacles, moving obstacles, DSHTs) and the measure of
+  // partial paths' progress for this plan's searches.
+  void prepare_search(const MediumHorizonInput<T, DIM>& in, const Box& bounds, View<PlanningObstacle<T, DIM>> obstacles,
+                      MediumHorizonOutput<T, DIM>& out, SearchRun& run) {
     SearchStats<T, DIM>& st = out.search;
     const T distance = (out.goal - in.position).norm();
     const T horizon = std::max(out.horizon_s, static_cast<T>(params_.replan_period_s));
     st.speed = std::clamp(distance / horizon, static_cast<T>(params_.min_speed_mps), static_cast<T>(params_.max_speed_mps));
     st.planar = params_.planar_if_extruded && extruded(in, obstacles);
 
-    SearchRequest<T, DIM> rq;
+    SearchRequest<T, DIM>& rq = run.request;
     rq.start = in.position;
     rq.goal = out.goal;
     rq.bounds = bounds;
@@ -449,48 +516,73 @@ class MediumHorizonPlanner {
     rq.partial = params_.partial_paths;
     rq.max_collision_probability = static_cast<T>(params_.max_collision_probability);
     evaluator_.reset(obstacles, in.half_extents);
-    dynamic_active_ = false;
-    if (!in.dynamic_obstacles.empty()) {
-      DynamicObstacleSettings ds;
-      ds.margin_m = params_.dynamic_margin_m;
-      ds.min_probability = params_.dynamic_min_probability;
-      ds.rollout_step_s = params_.dynamic_rollout_step_s;
-      ds.interactive_max_speed_mps = params_.dynamic_interactive_max_speed_mps;
-      ds.planning_radius_m = params_.planning_radius_m;
-      ds.horizon_s = params_.dynamic_horizon_s;
-      ds.plane_at_obstacle = params_.plane_at_obstacle;
-      ds.max_window_splits = params_.dynamic_max_window_splits;
-      ds.hold_s = params_.dynamic_hold_s;
-      // The robot stops at the desired trajectory's end; elsewhere the next plans carry it on.
-      ds.goal_hold_s = out.goal_selection.at_end ? params_.dynamic_hold_s : params_.dynamic_goal_hold_s;
-      dynamic_.reset(&evaluator_, in.dynamic_obstacles, in.position, in.half_extents, ds);
-      dynamic_active_ = !dynamic_.pairs().empty();
-      dynamic_.set_goal(out.goal);
-      out.dynamic.obstacles_considered = dynamic_.obstacles_considered();
-      out.dynamic.hypotheses_considered = static_cast<int>(dynamic_.pairs().size());
-      for (const auto& pr : dynamic_.pairs()) out.dynamic.interactive_hypotheses += pr.interactive;
-    }
+    prepare_dynamic_obstacles(in, out);
     // Time in the key (moving obstacles): a smaller budget bounds the re-expansions in time.
     if (dynamic_active_) rq.max_expansions = std::min(params_.max_expansions, params_.dynamic_max_expansions);
-    auto local_edges = [&](bool planar, bool axis_vertical) {
-      const T diag = rq.step * std::sqrt(static_cast<T>(planar || axis_vertical ? 2 : DIM));
-      evaluator_.set_local_radius(diag);
-      if (dynamic_active_) dynamic_.set_local_edges(diag, diag / rq.speed);
-      dsht_.set_local_edges(diag, diag / rq.speed);
-    };
-    local_edges(rq.planar, false);
-    // DSHTs (part 3): the violation term, composed with the obstacle evaluator. Time enters the
-    // state key only when some held DSHT reaches the planning region.
-    dsht_active_ = false;
-    if (!in.dshts.empty()) {
-      dsht_list_.assign(in.dshts.begin(), in.dshts.end());
-      dsht_.reset(dsht_list_, in.plan_start_ns, in.half_extents, planning_region(in.position, in.workspace));
-      dsht_active_ = dsht_.num_relevant() > 0;
-      out.dsht.relevant = static_cast<int>(dsht_.num_relevant());
+    set_local_edges(rq, rq.planar, false);
+    prepare_dshts(in, out);
+    aim_partial_paths(in, bounds, obstacles, distance, out, run);
+    rq.time_resolution_s = static_cast<T>(params_.search_time_resolution_s);
+    EdgeEvaluator<T, DIM>* obstacles_part = dynamic_active_ ? static_cast<EdgeEvaluator<T, DIM>*>(&dynamic_) : &evaluator_;
+    run.evaluator = obstacles_part;
+    if (dsht_active_) {
+      composite_.reset({obstacles_part, &dsht_});
+      run.evaluator = &composite_;
     }
-    // Blocked by DSHTs, partial paths aim to the right of the goal (right-hand rule).
-    T progress_from = distance;
-    double min_progress = params_.min_progress_m;
+  }
+
+  // Moving obstacles: the pairs (obstacle, hypothesis) that can reach the region, evaluated on
+  // top of the static obstacles.
+  void prepare_dynamic_obstacles(const MediumHorizonInput<T, DIM>& in, MediumHorizonOutput<T, DIM>& out) {
+    dynamic_active_ = false;
+    if (in.dynamic_obstacles.empty()) return;
+    DynamicObstacleSettings ds;
+    ds.margin_m = params_.dynamic_margin_m;
+    ds.min_probability = params_.dynamic_min_probability;
+    ds.rollout_step_s = params_.dynamic_rollout_step_s;
+    ds.interactive_max_speed_mps = params_.dynamic_interactive_max_speed_mps;
+    ds.planning_radius_m = params_.planning_radius_m;
+    ds.horizon_s = params_.dynamic_horizon_s;
+    ds.plane_at_obstacle = params_.plane_at_obstacle;
+    ds.max_window_splits = params_.dynamic_max_window_splits;
+    ds.hold_s = params_.dynamic_hold_s;
+    // The robot stops at the desired trajectory's end; elsewhere the next plans carry it on.
+    ds.goal_hold_s = out.goal_selection.at_end ? params_.dynamic_hold_s : params_.dynamic_goal_hold_s;
+    dynamic_.reset(&evaluator_, in.dynamic_obstacles, in.position, in.half_extents, ds);
+    dynamic_active_ = !dynamic_.pairs().empty();
+    dynamic_.set_goal(out.goal);
+    out.dynamic.obstacles_considered = dynamic_.obstacles_considered();
+    out.dynamic.hypotheses_considered = static_cast<int>(dynamic_.pairs().size());
+    for (const auto& pr : dynamic_.pairs()) out.dynamic.interactive_hypotheses += pr.interactive;
+  }
+
+  // The DSHTs' violation term, composed with the obstacle evaluator. Time enters the state key
+  // only when some held DSHT reaches the planning region.
+  void prepare_dshts(const MediumHorizonInput<T, DIM>& in, MediumHorizonOutput<T, DIM>& out) {
+    dsht_active_ = false;
+    if (in.dshts.empty()) return;
+    dsht_list_.assign(in.dshts.begin(), in.dshts.end());
+    dsht_.reset(dsht_list_, in.plan_start_ns, in.half_extents, planning_region(in.position, in.workspace));
+    dsht_active_ = dsht_.num_relevant() > 0;
+    out.dsht.relevant = static_cast<int>(dsht_.num_relevant());
+  }
+
+  // Edges no longer than a lattice diagonal are checked against the obstacles near their start.
+  void set_local_edges(const SearchRequest<T, DIM>& rq, bool planar, bool axis_vertical) {
+    const T diag = rq.step * std::sqrt(static_cast<T>(planar || axis_vertical ? 2 : DIM));
+    evaluator_.set_local_radius(diag);
+    if (dynamic_active_) dynamic_.set_local_edges(diag, diag / rq.speed);
+    dsht_.set_local_edges(diag, diag / rq.speed);
+  }
+
+  // What partial paths aim at and how their progress is measured: the straight distance to the
+  // goal, or, blocked by DSHTs, to a point to the right of it (right-hand rule); around the
+  // walls instead of straight in horizontal searches with partial_around_walls.
+  void aim_partial_paths(const MediumHorizonInput<T, DIM>& in, const Box& bounds, View<PlanningObstacle<T, DIM>> obstacles,
+                         T distance, const MediumHorizonOutput<T, DIM>& out, SearchRun& run) {
+    SearchRequest<T, DIM>& rq = run.request;
+    run.progress_from = distance;
+    run.min_progress = params_.min_progress_m;
     if (dsht_active_ && params_.dsht_sidestep_m > 0 && rq.partial) {
       Vector dir = out.goal - in.position;
       if constexpr (DIM == 3) dir[2] = T(0);
@@ -501,136 +593,118 @@ class MediumHorizonPlanner {
         rq.use_partial_target = true;
         rq.partial_target = out.goal + right.normalized() * static_cast<T>(params_.dsht_sidestep_m);
         rq.partial_target = rq.partial_target.cwiseMax(bounds.min).cwiseMin(bounds.max);
-        progress_from = (rq.partial_target - in.position).norm();
-        min_progress = params_.dsht_min_progress_m;
+        run.progress_from = (rq.partial_target - in.position).norm();
+        run.min_progress = params_.dsht_min_progress_m;
       }
     }
-    // Partial paths are ranked by the distance round the walls to the point they aim at
-    // (horizontal searches).
     if (rq.partial && params_.partial_around_walls && (DIM == 2 || rq.planar)) {
       wall_.build(in.position, rq.step, bounds, rq.use_partial_target ? rq.partial_target : out.goal, in.half_extents,
                   obstacles);
       rq.partial_distance = &wall_;
-      progress_from = wall_(in.position);
+      run.progress_from = wall_(in.position);
     }
-    rq.time_resolution_s = static_cast<T>(params_.search_time_resolution_s);
-    EdgeEvaluator<T, DIM>* obstacles_part = dynamic_active_ ? static_cast<EdgeEvaluator<T, DIM>*>(&dynamic_) : &evaluator_;
-    EdgeEvaluator<T, DIM>* ev = obstacles_part;
-    if (dsht_active_) {
-      composite_.reset({obstacles_part, &dsht_});
-      ev = &composite_;
+  }
+
+  // What search result r gives: a path to the goal, a partial path that makes progress or
+  // (moving obstacles, dynamic_dodge) one that is safer than hovering where the robot is over
+  // the same time, or nothing to fly.
+  SearchVerdict judge(const SearchResult<T, DIM>& r, const MediumHorizonInput<T, DIM>& in, const SearchRun& run) {
+    SearchVerdict v;
+    if (r.status == Status::Ok) {
+      v.use = SearchUse::Goal;
+      return v;
     }
-    search_.search(rq, *ev, result_);
-    st.expansions = result_.expansions;
-    st.generated = result_.generated;
-    const bool dynamic_shaped = dynamic_active_ && dynamic_.hit_edges() > 0;
-    // What a search result gives: 2 a path to the goal, 1 a partial path that makes progress, or
-    // (moving obstacles, dynamic_dodge) one that is safer than hovering where the robot is over
-    // the same time; 0 nothing to fly.
-    T hover = T(-1);  // lazily computed; hover_probability() restarts the evaluator's search
-    auto usable = [&](const SearchResult<T, DIM>& r, bool& dodge) -> int {
-      dodge = false;
-      if (r.status == Status::Ok) return 2;
-      if (!r.partial || r.waypoints.empty()) return 0;
-      if (static_cast<double>(progress_from) - r.partial_distance_to_goal >= min_progress) return 1;
-      if (!(dynamic_active_ && params_.dynamic_dodge)) return 0;
-      if (hover < T(0)) hover = dynamic_.hover_probability(in.position, r.waypoints.back().time + static_cast<T>(params_.dynamic_hold_s));
-      dodge = r.held_cost.collision_probability() < hover;
-      return dodge ? 1 : 0;
-    };
-    bool dodge = false;
-    int use = usable(result_, dodge);
-    // A second search with request r into alt; alt replaces the result when keep(alt, its use)
-    // holds and it is better. Returns whether it did.
-    auto retry = [&](const SearchRequest<T, DIM>& r, SearchResult<T, DIM>& alt, auto&& keep) -> bool {
-      search_.search(r, *ev, alt);
-      st.expansions += alt.expansions;
-      st.generated += alt.generated;
-      hover = T(-1);  // (its window depends on the path)
-      bool dodge_alt = false;
-      const int use_alt = usable(alt, dodge_alt);
-      if (!keep(alt, use_alt) || !better(alt, use_alt, result_, use)) return false;
-      std::swap(result_, alt);
-      use = use_alt;
-      dodge = dodge_alt;
-      return true;
-    };
-    // Waiting: when moving obstacles shaped the search and its result is threatened (nothing to
-    // fly, or a path with dynamic probability > 0 including the hold), search again with the
-    // WAIT action (hover in a cell so that an obstacle passes) and keep it when it is safer. Only then:
-    // waits would otherwise spend the budget of searches that moving obstacles do not block
-    // (maze traps). The escape search below waits too when this one ran.
-    if (dynamic_shaped && params_.dynamic_wait && (use == 0 || result_.held_cost.dynamic_probability > T(0))) {
-      rq.wait = true;
-      st.wait_searched = true;
-      // Kept only when it is safer (or the first had nothing to fly): waiting is for escaping.
-      st.waited = retry(rq, wait_result_, [&](const SearchResult<T, DIM>& w, int use_w) {
-        return use_w > 0 && (use == 0 || w.held_cost.collision_probability() < result_.held_cost.collision_probability());
-      });
+    if (!r.partial || r.waypoints.empty()) return v;
+    if (static_cast<double>(run.progress_from) - r.partial_distance_to_goal >= run.min_progress) {
+      v.use = SearchUse::Partial;
+      return v;
     }
-    // Vertical escape: the world's static obstacles are extruded, but the moving ones are not.
-    // When they threaten the planar path, search again with vertical moves and keep the better.
-    // (Only when the moving obstacles shaped the planar search: a search that never met one was
-    // stopped by the static obstacles, which vertical moves do not pass.)
-    if (dynamic_shaped && rq.planar && params_.dynamic_vertical_escape &&
-        (use < 2 || result_.held_cost.dynamic_probability > T(0))) {
-      SearchRequest<T, DIM> rq3 = rq;
-      rq3.planar = false;
-      rq3.vertical_axis_only = params_.dynamic_escape_axis_vertical;
-      rq3.max_expansions = std::min(rq.max_expansions, params_.dynamic_escape_max_expansions);
-      local_edges(false, rq3.vertical_axis_only);
-      st.escape_searched = true;
-      if (retry(rq3, escape_result_, [](const SearchResult<T, DIM>&, int) { return true; })) {
-        st.planar = false;
-        st.escaped = true;
-      }
+    if (!(dynamic_active_ && params_.dynamic_dodge)) return v;
+    // (hover_probability() restarts the evaluator's search: only computed when it decides.)
+    const T hover = dynamic_.hover_probability(in.position, r.waypoints.back().time + static_cast<T>(params_.dynamic_hold_s));
+    v.dodge = r.held_cost.collision_probability() < hover;
+    if (v.dodge) v.use = SearchUse::Partial;
+    return v;
+  }
+
+  // Another search with request rq into alt (its counts add to the stats); judged.
+  SearchVerdict search_again(const SearchRequest<T, DIM>& rq, SearchResult<T, DIM>& alt,
+                             const MediumHorizonInput<T, DIM>& in, const SearchRun& run, SearchStats<T, DIM>& st) {
+    search_.search(rq, *run.evaluator, alt);
+    st.expansions += alt.expansions;
+    st.generated += alt.generated;
+    return judge(alt, in, run);
+  }
+
+  // alt (verdict v) replaces result_ when it is better; returns whether it did.
+  bool keep_if_better(SearchResult<T, DIM>& alt, const SearchVerdict& v, SearchRun& run) {
+    if (!better(alt, v.use, result_, run.verdict.use)) return false;
+    std::swap(result_, alt);
+    run.verdict = v;
+    return true;
+  }
+
+  // Waiting: when moving obstacles shaped the search and its result is threatened (nothing to
+  // fly, or a path with dynamic probability > 0 including the hold), search again with the WAIT
+  // action (hover in a cell so that an obstacle passes) and keep it when it is safer. Only then:
+  // waits would otherwise spend the budget of searches that moving obstacles do not block (maze
+  // traps). The vertical escape waits too when this ran (the request keeps `wait`).
+  bool try_waiting(const MediumHorizonInput<T, DIM>& in, SearchRun& run, SearchStats<T, DIM>& st) {
+    if (!(run.dynamic_shaped && params_.dynamic_wait &&
+          (run.verdict.use == SearchUse::Nothing || result_.held_cost.dynamic_probability > T(0))))
+      return false;
+    run.request.wait = true;
+    st.wait_searched = true;
+    const SearchVerdict v = search_again(run.request, wait_result_, in, run, st);
+    // Kept only when it is safer (or the first had nothing to fly): waiting is for escaping.
+    const bool safer = v.use != SearchUse::Nothing &&
+                       (run.verdict.use == SearchUse::Nothing ||
+                        wait_result_.held_cost.collision_probability() < result_.held_cost.collision_probability());
+    return safer && keep_if_better(wait_result_, v, run);
+  }
+
+  // Vertical escape: the world's static obstacles are extruded, but the moving ones are not.
+  // When they threaten the planar path, search again with vertical moves and keep the better.
+  // (Only when the moving obstacles shaped the planar search: a search that never met one was
+  // stopped by the static obstacles, which vertical moves do not pass.)
+  void try_vertical_escape(const MediumHorizonInput<T, DIM>& in, SearchRun& run, SearchStats<T, DIM>& st) {
+    if (!(run.dynamic_shaped && run.request.planar && params_.dynamic_vertical_escape &&
+          (run.verdict.use < SearchUse::Goal || result_.held_cost.dynamic_probability > T(0))))
+      return;
+    SearchRequest<T, DIM> rq = run.request;
+    rq.planar = false;
+    rq.vertical_axis_only = params_.dynamic_escape_axis_vertical;
+    rq.max_expansions = std::min(run.request.max_expansions, params_.dynamic_escape_max_expansions);
+    set_local_edges(rq, false, rq.vertical_axis_only);
+    st.escape_searched = true;
+    const SearchVerdict v = search_again(rq, escape_result_, in, run, st);
+    if (keep_if_better(escape_result_, v, run)) {
+      st.planar = false;
+      st.escaped = true;
     }
-    st.status = st.search_status = result_.status;
-    st.cost = result_.cost;
-    if (dsht_active_) {
-      // The path as searched, with the rest at its end (partial paths too).
-      SearchCost<T> c;
-      const auto& w = result_.waypoints;
-      for (std::size_t i = 1; i < w.size(); ++i)
-        c.dsht_violations += dsht_.violations(SearchSegment<T, DIM>{w[i - 1].position, w[i].position, w[i - 1].time, w[i].time});
-      if (!w.empty()) c.dsht_violations += dsht_.hold_violations(w.back().position, w.back().time);
-      out.dsht.violations = c.dsht_violations;
-    }
-    if (use == 0) return result_.status;
-    if (use == 1) {
-      st.partial = true;
-      st.dodged = dodge;
-      st.status = Status::Ok;
-    }
-    if (result_.cost.collision_probability() > static_cast<T>(params_.max_collision_probability)) {
-      st.status = Status::NoPath;
-      return Status::NoPath;
-    }
+  }
+
+  // The DSHT violations of the path as searched, with the rest at its end (partial paths too).
+  std::int64_t held_dsht_violations(const std::vector<SearchWaypoint<T, DIM>>& w) const {
+    std::int64_t violations = 0;
+    for (std::size_t i = 1; i < w.size(); ++i)
+      violations += dsht_.violations(SearchSegment<T, DIM>{w[i - 1].position, w[i].position, w[i - 1].time, w[i].time});
+    if (!w.empty()) violations += dsht_.hold_violations(w.back().position, w.back().time);
+    return violations;
+  }
+
+  // result_'s path as the optimiser's pieces: merged moves, at most max_pieces (truncated), at
+  // least min_pieces, the moving obstacles' hits at the search's timing, and the durations.
+  Status cut_into_pieces(MediumHorizonOutput<T, DIM>& out) {
+    SearchStats<T, DIM>& st = out.search;
     merge_segments<T, DIM>(result_.waypoints, evaluator_, out.path, scratch_a_, scratch_b_);
     st.raw_segments = static_cast<int>(out.path.size());
     if (out.path.empty()) return st.status = Status::NoPath;
-
-    // Pieces: at most max_pieces (truncate), at least min_pieces (halve the longest).
     if (static_cast<int>(out.path.size()) > params_.max_pieces) {
       out.path.resize(static_cast<std::size_t>(params_.max_pieces));
       st.truncated = true;
     }
-    while (static_cast<int>(out.path.size()) < params_.min_pieces) {
-      std::size_t longest = 0;
-      for (std::size_t i = 1; i < out.path.size(); ++i)
-        if ((out.path[i].to - out.path[i].from).squaredNorm() > (out.path[longest].to - out.path[longest].from).squaredNorm())
-          longest = i;
-      PathSegment<T, DIM> second = out.path[longest];
-      PathSegment<T, DIM>& first = out.path[longest];
-      const Vector mid = (first.from + first.to) / T(2);
-      first.to = mid;
-      first.duration /= T(2);
-      second.from = mid;
-      second.duration = first.duration;
-      evaluator_.hits(first.from, first.to, first.hits);
-      evaluator_.hits(second.from, second.to, second.hits);
-      out.path.insert(out.path.begin() + static_cast<std::ptrdiff_t>(longest) + 1, second);
-    }
+    while (static_cast<int>(out.path.size()) < params_.min_pieces) halve_longest(out.path);
     // Moving obstacles: which (piece, pair)s the path hits at the search's timing (those get no rows).
     if (dynamic_active_) {
       out.dynamic.probability = static_cast<double>(dynamic_.annotate_path(out.path));
@@ -643,6 +717,23 @@ class MediumHorizonPlanner {
     for (auto& s : out.path) s.duration = std::max(s.duration, static_cast<T>(params_.min_piece_duration_s));
     out.path.front().duration = std::max(out.path.front().duration, static_cast<T>(params_.replan_period_s));
     return Status::Ok;
+  }
+
+  // Splits the longest segment (the first of equal ones) in two halves.
+  void halve_longest(std::vector<PathSegment<T, DIM>>& path) const {
+    std::size_t longest = 0;
+    for (std::size_t i = 1; i < path.size(); ++i)
+      if ((path[i].to - path[i].from).squaredNorm() > (path[longest].to - path[longest].from).squaredNorm()) longest = i;
+    PathSegment<T, DIM> second = path[longest];
+    PathSegment<T, DIM>& first = path[longest];
+    const Vector mid = (first.from + first.to) / T(2);
+    first.to = mid;
+    first.duration /= T(2);
+    second.from = mid;
+    second.duration = first.duration;
+    evaluator_.hits(first.from, first.to, first.hits);
+    evaluator_.hits(second.from, second.to, second.hits);
+    path.insert(path.begin() + static_cast<std::ptrdiff_t>(longest) + 1, second);
   }
 
   MediumHorizonParams params_;
