@@ -329,51 +329,14 @@ class SpatioTemporalSearch {
   /// first goal node popped (optimal for the lexicographic cost on this lattice), after
   /// max_expansions expansions (IterationLimit), or when the open list is empty (NoPath).
   Status search(const SearchRequest<T, DIM>& rq, EdgeEvaluator<T, DIM>& evaluator, SearchResult<T, DIM>& out) {
-    out.status = Status::Skipped;
-    out.waypoints.clear();
-    out.expansions = 0;
-    out.generated = 0;
-    out.cost = SearchCost<T>{};
-    out.partial = false;
-    out.partial_distance_to_goal = 0;
-    out.held_cost = SearchCost<T>{};
+    clear(out);
     if (!(rq.step > T(0)) || !(rq.speed > T(0)) || rq.max_expansions < 1 || !rq.start.allFinite() ||
         !rq.goal.allFinite() || rq.bounds.is_empty()) {
       return out.status = Status::InvalidInput;
     }
-    setup_directions(rq.planar, rq.vertical_axis_only);
-    setup_lattice(rq);
-    time_dependent_ = evaluator.time_dependent();
-    time_resolution_ = rq.time_resolution_s > T(0) ? rq.time_resolution_s : T(0.1);
-    const bool waits = rq.wait && time_dependent_;
-    const std::size_t max_nodes = static_cast<std::size_t>(rq.max_expansions) * (dirs_.size() + (waits ? 2 : 1)) + 2;
-    // Distinct keys: at most the lattice's states (cells reachable x directions) unless time is in the key.
-    std::size_t states = dirs_.size() + 1;
-    for (unsigned k = 0; k < DIM; ++k)
-      if (!(rq.planar && DIM == 3 && k == DIM - 1)) states = std::min<std::size_t>(states * span_[k], max_nodes);
-    prepare_table(time_dependent_ ? max_nodes : std::min(max_nodes, states));
-    nodes_.clear();
-    heap_.clear();
-    const T inv_speed = T(1) / rq.speed;
-    const T wait_s = rq.wait_s > T(0) ? rq.wait_s : rq.step * inv_speed;
-    const std::int64_t wait_nm = to_nanometres(static_cast<double>(wait_s * rq.speed));
-    const std::int64_t wait_ns = to_nanoseconds(static_cast<double>(wait_s));
-
-    Node root;
-    root.cell = Cell::Zero();
-    root.dir = -1;
-    root.action = SearchAction::Start;
-    root.time = T(0);
-    root.annotation = evaluator.begin_search();
-    root.key = key_of(root.cell, -1, T(0));
-    nodes_.push_back(root);
-    table_insert(root.key, 0);
-    push(0, rq);
-    std::int32_t best_goal = -1;
-    std::int32_t best_partial = -1;
-    SearchCost<T> best_partial_key;
+    Run run = prepare(rq, evaluator);
+    add_root(rq, evaluator);
     Status status = Status::NoPath;
-
     while (!heap_.empty()) {
       std::pop_heap(heap_.begin(), heap_.end(), HeapGreater{});
       const std::int32_t id = heap_.back().node;
@@ -381,7 +344,7 @@ class SpatioTemporalSearch {
       Node& n = nodes_[static_cast<std::size_t>(id)];
       if (n.closed) continue;
       if (n.action == SearchAction::ReachGoal) {
-        if (id != best_goal) continue;  // superseded by a cheaper goal node
+        if (id != run.best_goal) continue;  // superseded by a cheaper goal node
         status = Status::Ok;
         break;
       }
@@ -392,116 +355,9 @@ class SpatioTemporalSearch {
       }
       n.closed = true;
       ++out.expansions;
-      // Copies: nodes_ may reallocate below.
-      const Cell cell = n.cell;
-      const int dir = n.dir;
-      const T time = n.time;
-      const SearchCost<T> g = n.g;
-      const std::uint32_t annotation = n.annotation;
-      const Vector p = position(cell);
-      if (rq.partial) {
-        // Ranking of partial paths: probability / violation terms, then distance to the goal.
-        SearchCost<T> key = g;
-        const T to_go = rq.partial_distance != nullptr ? (*rq.partial_distance)(p)
-                        : rq.use_partial_target        ? (rq.partial_target - p).norm()
-                                                       : (rq.goal - p).norm();
-        key.distance_nm = to_nanometres(static_cast<double>(to_go));
-        key.duration_ns = g.distance_nm;
-        key.rotations = g.rotations;
-        // The hold after the path's end only adds to the terms (computed when it can matter).
-        if (best_partial < 0 || key < best_partial_key) evaluator.extend_hold(annotation, p, time, key);
-        if (best_partial < 0 || key < best_partial_key) {
-          best_partial = id;
-          best_partial_key = key;
-        }
-      }
-
-      // REACHGOAL
-      {
-        const Vector delta = rq.goal - p;
-        const T len = delta.norm();
-        SearchCost<T> c = g;
-        c.distance_nm += to_nanometres(static_cast<double>(len));
-        c.duration_ns += to_nanoseconds(static_cast<double>(len * inv_speed));
-        if (dir >= 0 && len > T(0) && !(delta.dot(units_[static_cast<std::size_t>(dir)]) >= len * (T(1) - T(1e-12))))
-          c.rotations += 1;
-        if (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) {
-          SearchSegment<T, DIM> s{p, rq.goal, time, time + len * inv_speed};
-          // (Kept only below the best goal node so far and within the probability bound.)
-          const SearchCost<T>* bound = best_goal < 0 ? nullptr : &nodes_[static_cast<std::size_t>(best_goal)].g;
-          const std::uint32_t a = evaluator.extend_within(annotation, s, c, bound, rq.max_collision_probability);
-          const bool rejected = a == EdgeEvaluator<T, DIM>::kRejected;
-          // The reference rests at the goal (the hold only adds: skipped when already beaten).
-          if (!rejected && (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g))
-            evaluator.extend_hold(a, rq.goal, s.t1, c);
-          if (!rejected && (best_goal < 0 || c < nodes_[static_cast<std::size_t>(best_goal)].g) &&
-              !(c.collision_probability() > rq.max_collision_probability)) {
-            Node gn;
-            gn.cell = cell;
-            gn.dir = -1;
-            gn.action = SearchAction::ReachGoal;
-            gn.time = s.t1;
-            gn.g = c;
-            gn.annotation = a;
-            gn.parent = id;
-            best_goal = static_cast<std::int32_t>(nodes_.size());
-            nodes_.push_back(gn);
-            ++out.generated;
-            heap_.push_back({c, best_goal});
-            std::push_heap(heap_.begin(), heap_.end(), HeapGreater{});
-          }
-        }
-      }
-      // WAIT in the cell (same direction, so no rotation; the time advances by wait_s)
-      if (waits) {
-        SearchCost<T> c = g;
-        c.distance_nm += wait_nm;
-        c.duration_ns += wait_ns;
-        try_child(cell, dir, SearchAction::Wait, SearchSegment<T, DIM>{p, p, time, time + wait_s}, c, annotation, id,
-                  max_nodes, rq, evaluator, out);
-      }
-      // FORWARD along every direction (a change of direction is one rotation)
-      for (std::size_t d = 0; d < dirs_.size(); ++d) {
-        const Cell nc = cell + dirs_[d];
-        if (!in_lattice(nc)) continue;
-        const Vector np = position(nc);
-        if (!rq.bounds.contains(np)) continue;
-        SearchCost<T> c = g;
-        c.distance_nm += lengths_nm_[d];
-        const T t1 = time + lengths_[d] * inv_speed;
-        c.duration_ns += to_nanoseconds(static_cast<double>(lengths_[d] * inv_speed));
-        if (dir >= 0 && dir != static_cast<int>(d)) c.rotations += 1;
-        try_child(nc, static_cast<int>(d), SearchAction::Forward, SearchSegment<T, DIM>{p, np, time, t1}, c,
-                  annotation, id, max_nodes, rq, evaluator, out);
-      }
+      expand(id, rq, evaluator, run, out);
     }
-
-    out.status = status;
-    std::int32_t last = best_goal;
-    if (status != Status::Ok) {
-      if (!rq.partial || best_partial <= 0) return status;  // node 0 is the start: no progress
-      out.partial = true;
-      out.partial_distance_to_goal = best_partial_key.distance_m();
-      last = best_partial;
-    }
-    out.cost = nodes_[static_cast<std::size_t>(last)].g;
-    out.held_cost = out.cost;
-    if (out.partial) {
-      out.held_cost.dynamic_probability = best_partial_key.dynamic_probability;
-      out.held_cost.static_probability = best_partial_key.static_probability;
-      out.held_cost.dsht_violations = best_partial_key.dsht_violations;
-    }
-    for (std::int32_t id = last; id >= 0; id = nodes_[static_cast<std::size_t>(id)].parent) {
-      const Node& n = nodes_[static_cast<std::size_t>(id)];
-      SearchWaypoint<T, DIM> w;
-      w.position = n.action == SearchAction::ReachGoal ? rq.goal : position(n.cell);
-      w.time = n.time;
-      w.direction = n.dir;
-      w.action = n.action;
-      out.waypoints.push_back(w);
-    }
-    std::reverse(out.waypoints.begin(), out.waypoints.end());
-    return status;
+    return finish(rq, status, run, out);
   }
 
   /// Number of lattice directions of the last search (3^DIM - 1, or 8 when planar in 3-D).
@@ -541,6 +397,182 @@ class SpatioTemporalSearch {
     std::int32_t node = -1;
     std::uint32_t stamp = 0;
   };
+
+  // The constants of one search and the best goal and partial-path nodes found so far.
+  struct Run {
+    std::size_t max_nodes = 0;  // node budget
+    T inv_speed = T(1);
+    bool waits = false;         // WAIT moves are generated
+    T wait_s = T(0);
+    std::int64_t wait_nm = 0, wait_ns = 0;  // a wait's cost terms
+    std::int32_t best_goal = -1;
+    std::int32_t best_partial = -1;
+    SearchCost<T> best_partial_key;  // its ranking key (SearchRequest::partial)
+  };
+
+  static void clear(SearchResult<T, DIM>& out) {
+    out.status = Status::Skipped;
+    out.waypoints.clear();
+    out.expansions = 0;
+    out.generated = 0;
+    out.cost = SearchCost<T>{};
+    out.partial = false;
+    out.partial_distance_to_goal = 0;
+    out.held_cost = SearchCost<T>{};
+  }
+
+  // Lattice, directions, state table and node budget for request rq; empties the nodes and the
+  // open list.
+  Run prepare(const SearchRequest<T, DIM>& rq, const EdgeEvaluator<T, DIM>& evaluator) {
+    setup_directions(rq.planar, rq.vertical_axis_only);
+    setup_lattice(rq);
+    time_dependent_ = evaluator.time_dependent();
+    time_resolution_ = rq.time_resolution_s > T(0) ? rq.time_resolution_s : T(0.1);
+    Run run;
+    run.waits = rq.wait && time_dependent_;
+    run.max_nodes = static_cast<std::size_t>(rq.max_expansions) * (dirs_.size() + (run.waits ? 2 : 1)) + 2;
+    // Distinct keys: at most the lattice's states (cells reachable x directions) unless time is in the key.
+    std::size_t states = dirs_.size() + 1;
+    for (unsigned k = 0; k < DIM; ++k)
+      if (!(rq.planar && DIM == 3 && k == DIM - 1)) states = std::min<std::size_t>(states * span_[k], run.max_nodes);
+    prepare_table(time_dependent_ ? run.max_nodes : std::min(run.max_nodes, states));
+    nodes_.clear();
+    heap_.clear();
+    run.inv_speed = T(1) / rq.speed;
+    run.wait_s = rq.wait_s > T(0) ? rq.wait_s : rq.step * run.inv_speed;
+    run.wait_nm = to_nanometres(static_cast<double>(run.wait_s * rq.speed));
+    run.wait_ns = to_nanoseconds(static_cast<double>(run.wait_s));
+    return run;
+  }
+
+  void add_root(const SearchRequest<T, DIM>& rq, EdgeEvaluator<T, DIM>& evaluator) {
+    Node root;
+    root.cell = Cell::Zero();
+    root.dir = -1;
+    root.action = SearchAction::Start;
+    root.time = T(0);
+    root.annotation = evaluator.begin_search();
+    root.key = key_of(root.cell, -1, T(0));
+    nodes_.push_back(root);
+    table_insert(root.key, 0);
+    push(0, rq);
+  }
+
+  // The children of node id (just closed): REACHGOAL, WAIT (when on) and FORWARD along every
+  // direction; and, for partial paths, whether it is the best node so far.
+  void expand(std::int32_t id, const SearchRequest<T, DIM>& rq, EdgeEvaluator<T, DIM>& evaluator, Run& run,
+              SearchResult<T, DIM>& out) {
+    const Node n = nodes_[static_cast<std::size_t>(id)];  // a copy: nodes_ may reallocate below
+    const Vector p = position(n.cell);
+    if (rq.partial) note_partial(id, n, p, rq, evaluator, run);
+    reach_goal(id, n, p, rq, evaluator, run, out);
+    // WAIT in the cell (same direction, so no rotation; the time advances by wait_s)
+    if (run.waits) {
+      SearchCost<T> c = n.g;
+      c.distance_nm += run.wait_nm;
+      c.duration_ns += run.wait_ns;
+      try_child(n.cell, n.dir, SearchAction::Wait, SearchSegment<T, DIM>{p, p, n.time, n.time + run.wait_s}, c,
+                n.annotation, id, run.max_nodes, rq, evaluator, out);
+    }
+    // FORWARD along every direction (a change of direction is one rotation)
+    for (std::size_t d = 0; d < dirs_.size(); ++d) {
+      const Cell nc = n.cell + dirs_[d];
+      if (!in_lattice(nc)) continue;
+      const Vector np = position(nc);
+      if (!rq.bounds.contains(np)) continue;
+      SearchCost<T> c = n.g;
+      c.distance_nm += lengths_nm_[d];
+      const T t1 = n.time + lengths_[d] * run.inv_speed;
+      c.duration_ns += to_nanoseconds(static_cast<double>(lengths_[d] * run.inv_speed));
+      if (n.dir >= 0 && n.dir != static_cast<int>(d)) c.rotations += 1;
+      try_child(nc, static_cast<int>(d), SearchAction::Forward, SearchSegment<T, DIM>{p, np, n.time, t1}, c,
+                n.annotation, id, run.max_nodes, rq, evaluator, out);
+    }
+  }
+
+  // Ranking of partial paths: probability / violation terms, then distance to the goal.
+  void note_partial(std::int32_t id, const Node& n, const Vector& p, const SearchRequest<T, DIM>& rq,
+                    EdgeEvaluator<T, DIM>& evaluator, Run& run) const {
+    SearchCost<T> key = n.g;
+    const T to_go = rq.partial_distance != nullptr ? (*rq.partial_distance)(p)
+                    : rq.use_partial_target        ? (rq.partial_target - p).norm()
+                                                   : (rq.goal - p).norm();
+    key.distance_nm = to_nanometres(static_cast<double>(to_go));
+    key.duration_ns = n.g.distance_nm;
+    key.rotations = n.g.rotations;
+    // The hold after the path's end only adds to the terms (computed when it can matter).
+    if (run.best_partial < 0 || key < run.best_partial_key) evaluator.extend_hold(n.annotation, p, n.time, key);
+    if (run.best_partial < 0 || key < run.best_partial_key) {
+      run.best_partial = id;
+      run.best_partial_key = key;
+    }
+  }
+
+  // REACHGOAL from node id: kept as the new best goal node when it beats the one so far.
+  void reach_goal(std::int32_t id, const Node& n, const Vector& p, const SearchRequest<T, DIM>& rq,
+                  EdgeEvaluator<T, DIM>& evaluator, Run& run, SearchResult<T, DIM>& out) {
+    const Vector delta = rq.goal - p;
+    const T len = delta.norm();
+    SearchCost<T> c = n.g;
+    c.distance_nm += to_nanometres(static_cast<double>(len));
+    c.duration_ns += to_nanoseconds(static_cast<double>(len * run.inv_speed));
+    if (n.dir >= 0 && len > T(0) && !(delta.dot(units_[static_cast<std::size_t>(n.dir)]) >= len * (T(1) - T(1e-12))))
+      c.rotations += 1;
+    auto beats_best = [&]() { return run.best_goal < 0 || c < nodes_[static_cast<std::size_t>(run.best_goal)].g; };
+    if (!beats_best()) return;
+    SearchSegment<T, DIM> s{p, rq.goal, n.time, n.time + len * run.inv_speed};
+    // (Kept only below the best goal node so far and within the probability bound.)
+    const SearchCost<T>* bound = run.best_goal < 0 ? nullptr : &nodes_[static_cast<std::size_t>(run.best_goal)].g;
+    const std::uint32_t a = evaluator.extend_within(n.annotation, s, c, bound, rq.max_collision_probability);
+    if (a == EdgeEvaluator<T, DIM>::kRejected) return;
+    // The reference rests at the goal (the hold only adds: skipped when already beaten).
+    if (beats_best()) evaluator.extend_hold(a, rq.goal, s.t1, c);
+    if (!beats_best() || c.collision_probability() > rq.max_collision_probability) return;
+    Node gn;
+    gn.cell = n.cell;
+    gn.dir = -1;
+    gn.action = SearchAction::ReachGoal;
+    gn.time = s.t1;
+    gn.g = c;
+    gn.annotation = a;
+    gn.parent = id;
+    run.best_goal = static_cast<std::int32_t>(nodes_.size());
+    nodes_.push_back(gn);
+    ++out.generated;
+    heap_.push_back({c, run.best_goal});
+    std::push_heap(heap_.begin(), heap_.end(), HeapGreater{});
+  }
+
+  // The result for the search's status: the path to the best goal node, or (partial requests)
+  // to the best partial node, start first.
+  Status finish(const SearchRequest<T, DIM>& rq, Status status, const Run& run, SearchResult<T, DIM>& out) {
+    out.status = status;
+    std::int32_t last = run.best_goal;
+    if (status != Status::Ok) {
+      if (!rq.partial || run.best_partial <= 0) return status;  // node 0 is the start: no progress
+      out.partial = true;
+      out.partial_distance_to_goal = run.best_partial_key.distance_m();
+      last = run.best_partial;
+    }
+    out.cost = nodes_[static_cast<std::size_t>(last)].g;
+    out.held_cost = out.cost;
+    if (out.partial) {
+      out.held_cost.dynamic_probability = run.best_partial_key.dynamic_probability;
+      out.held_cost.static_probability = run.best_partial_key.static_probability;
+      out.held_cost.dsht_violations = run.best_partial_key.dsht_violations;
+    }
+    for (std::int32_t id = last; id >= 0; id = nodes_[static_cast<std::size_t>(id)].parent) {
+      const Node& n = nodes_[static_cast<std::size_t>(id)];
+      SearchWaypoint<T, DIM> w;
+      w.position = n.action == SearchAction::ReachGoal ? rq.goal : position(n.cell);
+      w.time = n.time;
+      w.direction = n.dir;
+      w.action = n.action;
+      out.waypoints.push_back(w);
+    }
+    std::reverse(out.waypoints.begin(), out.waypoints.end());
+    return status;
+  }
 
   void setup_directions(bool planar, bool vertical_axis_only) {
     dirs_.clear();
