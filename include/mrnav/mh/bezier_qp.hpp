@@ -359,30 +359,68 @@ class TrajectoryOptimizer {
     return v;
   }
 
+  // The QP of one attempt: the pieces' durations scaled by `scale`, slack on the obstacle rows
+  // when `soft`. Variables: the free control points, axis by axis (DIM · V_), then the slacks.
   void build(const OptimizationRequest<T, DIM>& rq, T scale, bool soft, OptimizationStats& stats) {
-    const int n = n_;
     durations_.resize(static_cast<std::size_t>(L_));
     for (int i = 0; i < L_; ++i) durations_[static_cast<std::size_t>(i)] = static_cast<double>(rq.segments[static_cast<std::size_t>(i)].duration * scale);
     build_map(rq, durations_);
-    const Vector origin = rq.position;
+    build_corridors(rq, stats);
+    select_planes(rq);
+    const int timed_groups = collect_timed_planes(rq, soft);
+    stats.timed_planes = static_cast<int>(timed_.size());
+    stats.timed_slack_groups = timed_groups;
+    groups_ = soft ? static_cast<int>(planes_.size()) + timed_groups : 0;
+    const int N = static_cast<int>(DIM) * V_ + groups_;
+    build_objective(rq, N);
+    build_equalities();
 
-    // Corridors (local coordinates): the segment's box grown by the margin, within the bounds;
-    // they bound the piece's variable control points. The hull of piece 0 also holds its fixed
-    // control points (the current state may leave the bounds): hulls_ adds them, and obstacles
-    // are selected against the hulls.
+    rows_.clear();
+    problem_.lb.setConstant(N, -std::numeric_limits<double>::infinity());
+    problem_.ub.setConstant(N, std::numeric_limits<double>::infinity());
+    for (int g = 0; g < groups_; ++g) problem_.lb[DIM * V_ + g] = 0.0;
+    const double tol = params_.qp_feasibility_tol;
+    corridor_rows();
+    derivative_limit_rows(stats, tol);
+    const int rows_before_obstacles = rows_.size();
+    obstacle_rows(rq, soft, stats, tol);
+    stats.obstacle_rows = rows_.size() - rows_before_obstacles;
+    stats.obstacle_groups = static_cast<int>(planes_.size());
+    timed_rows(rq, soft, stats, tol);
+
+    to_dense(rows_, N, problem_.A_in, problem_.b_in);
+    to_dense(eq_, N, problem_.A_eq, problem_.b_eq);
+    stats.variables = N;
+    stats.equalities = eq_.size();
+    stats.inequalities = rows_.size();
+    int finite = 0;
+    for (int v = 0; v < N; ++v) finite += std::isfinite(problem_.lb[v]) + std::isfinite(problem_.ub[v]);
+    stats.bounds = finite;
+  }
+
+  // Box c within `bounds`; an empty intersection degenerates to the bounds' nearest face.
+  static Box clip(Box c, const Box& bounds) {
+    c.min = c.min.cwiseMax(bounds.min);
+    c.max = c.max.cwiseMin(bounds.max);
+    for (unsigned k = 0; k < DIM; ++k)
+      if (c.min[k] > c.max[k]) c.min[k] = c.max[k] = std::clamp(c.min[k], bounds.min[k], bounds.max[k]);
+    return c;
+  }
+
+  // Corridors (local coordinates): the segment's box grown by the margin, within the bounds;
+  // they bound the piece's variable control points. The hull of piece 0 also holds its fixed
+  // control points (the current state may leave the bounds): hulls_ adds them, and obstacles
+  // are selected against the hulls.
+  void build_corridors(const OptimizationRequest<T, DIM>& rq, OptimizationStats& stats) {
+    const Vector origin = rq.position;
     corridors_.resize(static_cast<std::size_t>(L_));
     hulls_.resize(static_cast<std::size_t>(L_));
     stats.fixed_row_violations = 0;
     const Box local_bounds(rq.position_bounds.min - origin, rq.position_bounds.max - origin);
     for (int i = 0; i < L_; ++i) {
       const auto& s = rq.segments[static_cast<std::size_t>(i)];
-      Box c(s.from.cwiseMin(s.to) - origin, s.from.cwiseMax(s.to) - origin);
-      c = c.inflated(static_cast<T>(params_.corridor_margin_m));
-      c.min = c.min.cwiseMax(local_bounds.min);
-      c.max = c.max.cwiseMin(local_bounds.max);
-      // An empty intersection (a segment outside the bounds) degenerates to the bounds' nearest face.
-      for (unsigned k = 0; k < DIM; ++k)
-        if (c.min[k] > c.max[k]) c.min[k] = c.max[k] = std::clamp(c.min[k], local_bounds.min[k], local_bounds.max[k]);
+      const Box box(s.from.cwiseMin(s.to) - origin, s.from.cwiseMax(s.to) - origin);
+      Box c = clip(box.inflated(static_cast<T>(params_.corridor_margin_m)), local_bounds);
       Box hull = c;
       if (i == 0) {
         for (int j = 0; j < 3; ++j) {
@@ -393,17 +431,16 @@ class TrajectoryOptimizer {
         }
         // Room for the robot's momentum: piece 0's variable points may go where its fixed ones
         // are (within the bounds).
-        c = hull;
-        c.min = c.min.cwiseMax(local_bounds.min);
-        c.max = c.max.cwiseMin(local_bounds.max);
-        for (unsigned k = 0; k < DIM; ++k)
-          if (c.min[k] > c.max[k]) c.min[k] = c.max[k] = std::clamp(c.min[k], local_bounds.min[k], local_bounds.max[k]);
+        c = clip(hull, local_bounds);
       }
       corridors_[static_cast<std::size_t>(i)] = c;
       hulls_[static_cast<std::size_t>(i)] = hull;
     }
+  }
 
-    // Obstacle planes: each obstacle the piece's segment avoided that can reach its corridor.
+  // Obstacle planes: each obstacle the piece's segment avoided that can reach its corridor.
+  void select_planes(const OptimizationRequest<T, DIM>& rq) {
+    const Vector origin = rq.position;
     planes_.clear();
     const Box shape(-rq.half_extents, rq.half_extents);
     for (int i = 0; i < L_; ++i) {
@@ -430,32 +467,36 @@ class TrajectoryOptimizer {
         planes_.push_back(pp);
       }
     }
-    // Timed planes: the fixed ones and the provider's for this attempt's durations. In the soft
-    // retry every distinct group of softenable ones gets one slack (after the static groups).
+  }
+
+  // Timed planes: the fixed ones and the provider's for this attempt's durations. In the soft
+  // retry every distinct group of softenable ones gets one slack (after the static groups).
+  // Returns the number of those groups.
+  int collect_timed_planes(const OptimizationRequest<T, DIM>& rq, bool soft) {
     timed_.clear();
     for (const auto& tp : rq.timed_planes) timed_.push_back(tp);
     if (rq.timed_plane_provider) rq.timed_plane_provider->timed_planes(durations_, timed_);
     timed_slack_.assign(timed_.size(), -1);
-    int timed_groups = 0;
-    if (soft) {
-      timed_group_ids_.clear();
-      for (const auto& tp : timed_)
-        if (tp.softenable()) timed_group_ids_.push_back(tp.group);
-      std::sort(timed_group_ids_.begin(), timed_group_ids_.end());
-      timed_group_ids_.erase(std::unique(timed_group_ids_.begin(), timed_group_ids_.end()), timed_group_ids_.end());
-      timed_groups = static_cast<int>(timed_group_ids_.size());
-      const int base = static_cast<int>(planes_.size());
-      for (std::size_t q = 0; q < timed_.size(); ++q)
-        if (timed_[q].softenable())
-          timed_slack_[q] = base + static_cast<int>(std::lower_bound(timed_group_ids_.begin(), timed_group_ids_.end(), timed_[q].group) -
-                                                    timed_group_ids_.begin());
-    }
-    stats.timed_planes = static_cast<int>(timed_.size());
-    stats.timed_slack_groups = timed_groups;
-    groups_ = soft ? static_cast<int>(planes_.size()) + timed_groups : 0;
-    const int N = static_cast<int>(DIM) * V_ + groups_;
+    if (!soft) return 0;
+    timed_group_ids_.clear();
+    for (const auto& tp : timed_)
+      if (tp.softenable()) timed_group_ids_.push_back(tp.group);
+    std::sort(timed_group_ids_.begin(), timed_group_ids_.end());
+    timed_group_ids_.erase(std::unique(timed_group_ids_.begin(), timed_group_ids_.end()), timed_group_ids_.end());
+    const int base = static_cast<int>(planes_.size());
+    for (std::size_t q = 0; q < timed_.size(); ++q)
+      if (timed_[q].softenable())
+        timed_slack_[q] = base + static_cast<int>(std::lower_bound(timed_group_ids_.begin(), timed_group_ids_.end(), timed_[q].group) -
+                                                  timed_group_ids_.begin());
+    return static_cast<int>(timed_group_ids_.size());
+  }
 
-    // ---- objective (one axis; identical for all) ----
+  // The objective over the N variables: per piece the weighted derivative energies and the
+  // end-point deviation (one axis; identical for all), the terminal cost on the last piece when
+  // stopping, the slacks' weights.
+  void build_objective(const OptimizationRequest<T, DIM>& rq, int N) {
+    const int n = n_;
+    const Vector origin = rq.position;
     Qcp_.setZero(L_ * C_, L_ * C_);
     qlin_.setZero(L_ * C_, DIM);
     const double w[4] = {0.0, params_.weight_velocity, params_.weight_acceleration, params_.weight_jerk};
@@ -488,53 +529,53 @@ class TrajectoryOptimizer {
       problem_.g.segment(k * V_, V_).noalias() = M_.transpose() * tmp_;
     }
     for (int g = 0; g < groups_; ++g) problem_.H(DIM * V_ + g, DIM * V_ + g) = params_.soft_weight;
+  }
 
-    // ---- equalities (when not substituted) ----
+  // Equality rows (only when not substituted): the initial state on piece 0 and continuity up to
+  // acceleration at every junction, in local coordinates.
+  void build_equalities() {
     eq_.clear();
-    if (!params_.eliminate_equalities) {
-      for (unsigned k = 0; k < DIM; ++k) {
-        const int base = static_cast<int>(k) * V_;
-        // P0 = 0, P1 - P0 = v0 T/n, P2 - 2P1 + P0 = a0 T²/(n(n-1)) (local coordinates)
-        eq_.add(base + cp_index(0, 0), 1.0);
+    if (params_.eliminate_equalities) return;
+    const int n = n_;
+    for (unsigned k = 0; k < DIM; ++k) {
+      const int base = static_cast<int>(k) * V_;
+      // P0 = 0, P1 - P0 = v0 T/n, P2 - 2P1 + P0 = a0 T²/(n(n-1))
+      eq_.add(base + cp_index(0, 0), 1.0);
+      eq_.finish(0.0);
+      eq_.add(base + cp_index(0, 1), 1.0);
+      eq_.add(base + cp_index(0, 0), -1.0);
+      eq_.finish(fixed_values_(1, k) - fixed_values_(0, k));
+      eq_.add(base + cp_index(0, 2), 1.0);
+      eq_.add(base + cp_index(0, 1), -2.0);
+      eq_.add(base + cp_index(0, 0), 1.0);
+      eq_.finish(fixed_values_(2, k) - 2 * fixed_values_(1, k) + fixed_values_(0, k));
+      for (int i = 1; i < L_; ++i) {
+        const double r = durations_[static_cast<std::size_t>(i)] / durations_[static_cast<std::size_t>(i - 1)];
+        const int pn = base + cp_index(i - 1, n), pn1 = base + cp_index(i - 1, n - 1), pn2 = base + cp_index(i - 1, n - 2);
+        const int q0 = base + cp_index(i, 0), q1 = base + cp_index(i, 1), q2 = base + cp_index(i, 2);
+        eq_.add(pn, 1.0);
+        eq_.add(q0, -1.0);
         eq_.finish(0.0);
-        eq_.add(base + cp_index(0, 1), 1.0);
-        eq_.add(base + cp_index(0, 0), -1.0);
-        eq_.finish(fixed_values_(1, k) - fixed_values_(0, k));
-        eq_.add(base + cp_index(0, 2), 1.0);
-        eq_.add(base + cp_index(0, 1), -2.0);
-        eq_.add(base + cp_index(0, 0), 1.0);
-        eq_.finish(fixed_values_(2, k) - 2 * fixed_values_(1, k) + fixed_values_(0, k));
-        for (int i = 1; i < L_; ++i) {
-          const double r = durations_[static_cast<std::size_t>(i)] / durations_[static_cast<std::size_t>(i - 1)];
-          const int pn = base + cp_index(i - 1, n), pn1 = base + cp_index(i - 1, n - 1), pn2 = base + cp_index(i - 1, n - 2);
-          const int q0 = base + cp_index(i, 0), q1 = base + cp_index(i, 1), q2 = base + cp_index(i, 2);
-          eq_.add(pn, 1.0);
-          eq_.add(q0, -1.0);
-          eq_.finish(0.0);
-          eq_.add(pn, r);
-          eq_.add(pn1, -r);
-          eq_.add(q1, -1.0);
-          eq_.add(q0, 1.0);
-          eq_.finish(0.0);
-          eq_.add(pn, r * r);
-          eq_.add(pn1, -2 * r * r);
-          eq_.add(pn2, r * r);
-          eq_.add(q2, -1.0);
-          eq_.add(q1, 2.0);
-          eq_.add(q0, -1.0);
-          eq_.finish(0.0);
-        }
+        eq_.add(pn, r);
+        eq_.add(pn1, -r);
+        eq_.add(q1, -1.0);
+        eq_.add(q0, 1.0);
+        eq_.finish(0.0);
+        eq_.add(pn, r * r);
+        eq_.add(pn1, -2 * r * r);
+        eq_.add(pn2, r * r);
+        eq_.add(q2, -1.0);
+        eq_.add(q1, 2.0);
+        eq_.add(q0, -1.0);
+        eq_.finish(0.0);
       }
     }
+  }
 
-    // ---- inequality rows and bounds ----
-    rows_.clear();
-    problem_.lb.setConstant(N, -std::numeric_limits<double>::infinity());
-    problem_.ub.setConstant(N, std::numeric_limits<double>::infinity());
-    for (int g = 0; g < groups_; ++g) problem_.lb[DIM * V_ + g] = 0.0;
-    const double tol = params_.qp_feasibility_tol;
+  // Corridor / workspace on every control point: a bound when the point is a variable itself,
+  // else two rows per axis.
+  void corridor_rows() {
     Vector unit;
-    // Corridor / workspace on every control point: a bound when the point is a variable itself.
     for (int i = 0; i < L_; ++i) {
       const Box& c = corridors_[static_cast<std::size_t>(i)];
       for (int j = 0; j < C_; ++j) {
@@ -561,8 +602,12 @@ class TrajectoryOptimizer {
         }
       }
     }
-    // Velocity and acceleration limits on the derivative control points, in position units
-    // (the row P_{j+1} - P_j <= v T / n, etc.).
+  }
+
+  // Velocity and acceleration limits on the derivative control points, in position units
+  // (the row P_{j+1} - P_j <= v T / n, etc.).
+  void derivative_limit_rows(OptimizationStats& stats, double tol) {
+    const int n = n_;
     const double root = params_.limit_mode == LimitMode::Norm ? std::sqrt(static_cast<double>(DIM)) : 1.0;
     const double vlim = params_.max_velocity_mps / root, alim = params_.max_acceleration_mps2 / root;
     for (int i = 0; i < L_; ++i) {
@@ -579,8 +624,11 @@ class TrajectoryOptimizer {
         limit_rows(i, functional(i, js, ws), ab, stats, tol);
       }
     }
-    // Obstacle planes on every control point of their piece.
-    const int rows_before_obstacles = rows_.size();
+  }
+
+  // Obstacle planes on every control point of their piece (slack column per plane when soft).
+  void obstacle_rows(const OptimizationRequest<T, DIM>& rq, bool soft, OptimizationStats& stats, double tol) {
+    const Vector origin = rq.position;
     for (std::size_t g = 0; g < planes_.size(); ++g) {
       const auto& pp = planes_[g];
       for (int j = 0; j < C_; ++j) {
@@ -594,18 +642,6 @@ class TrajectoryOptimizer {
         add_row(pp.plane.normal, b, soft ? static_cast<int>(DIM) * V_ + static_cast<int>(g) : -1);
       }
     }
-    stats.obstacle_rows = rows_.size() - rows_before_obstacles;
-    stats.obstacle_groups = static_cast<int>(planes_.size());
-    timed_rows(rq, soft, stats, tol);
-
-    to_dense(rows_, N, problem_.A_in, problem_.b_in);
-    to_dense(eq_, N, problem_.A_eq, problem_.b_eq);
-    stats.variables = N;
-    stats.equalities = eq_.size();
-    stats.inequalities = rows_.size();
-    int finite = 0;
-    for (int v = 0; v < N; ++v) finite += std::isfinite(problem_.lb[v]) + std::isfinite(problem_.ub[v]);
-    stats.bounds = finite;
   }
 
   // Σ_j w_j P_{piece, j} over all control points of the piece (weights `w`, C of them); as
