@@ -230,7 +230,6 @@ void DualActiveSetSolver::solve_into(const Problem& p, const Options& o, Result&
   n_ = p.num_variables();
   p_ = reduction_.reduced_dimension();
   m_in_ = static_cast<int>(p.A_in.rows());
-  const int m_total = m_in_ + 2 * n_;
   const Eigen::MatrixXd& Tt = reduction_.Tt();
 
   const double eq_residual = reduction_.particular_solution(p.A_eq, p.b_eq, xp_);
@@ -243,28 +242,12 @@ void DualActiveSetSolver::solve_into(const Problem& p, const Options& o, Result&
     out.max_violation = max_violation(p, out.x);
     return;
   }
+  start(p);
 
-  grow(gx_, n_);
-  grow(x_, n_);
-  grow(viol_, m_in_);
-  for (Eigen::VectorXd* v : {&c_, &z_, &d_, &np_, &dvec_, &zstep_, &r_, &e_act_, &w_}) grow(*v, p_);
-  grow(u_, p_ + 1);
-  grow(J_, p_, p_);
-  grow(R_, p_, p_);
-  grow(N_act_, p_, p_);
-  if (static_cast<int>(active_.size()) < p_) active_.resize(p_);
-  is_active_.assign(m_total, 0);
-
-  // Unconstrained minimiser of ½|z|² + cᵀz, c = T(g + H x_p).
-  gx_.head(n_).noalias() = p.H * xp_;
-  gx_.head(n_) += p.g;
-  c_.head(p_).noalias() = Tt * gx_.head(n_);
-  auto z = z_.head(p_);
-  z = -c_.head(p_);
-  J_.topLeftCorner(p_, p_).setIdentity();
-
+  // Add the most violated row until none is (Goldfarb–Idnani step 1), each through add_row.
   Status status = Status::Optimal;
   int iterations = 0;
+  auto z = z_.head(p_);
   for (;;) {
     x_.head(n_) = xp_;
     x_.head(n_).noalias() += Tt.transpose() * z;
@@ -272,66 +255,8 @@ void DualActiveSetSolver::solve_into(const Problem& p, const Options& o, Result&
     double v_p = 0;
     const int k = most_violated(p, kAddFraction * thr, v_p);
     if (k < 0) break;
-    auto d = d_.head(p_);
-    constraint_normal(p, k, d);
-    auto np = np_.head(p_);
-    np = -d;  // Goldfarb–Idnani write rows as nᵀz >= b
-    const double e_p = d.dot(z) - v_p;
-    const double np_norm = np.norm();
-    u_[q_] = 0.0;
-    bool added = false;
-    while (!added) {
-      if (iterations >= o.max_iterations) {
-        status = Status::IterationLimit;
-        break;
-      }
-      ++iterations;
-      auto dvec = dvec_.head(p_);
-      dvec.noalias() = J_.topLeftCorner(p_, p_).transpose() * np;
-      const int free_dims = p_ - q_;
-      const double dd = dvec.tail(free_dims).squaredNorm();
-      auto r = r_.head(q_);
-      r = dvec.head(q_);
-      R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r);
-      // Dual step length: the first active multiplier to reach zero.
-      double t2 = kInf;
-      int l = -1;
-      const double r_tol = kRatioTol * (q_ > 0 ? r.lpNorm<Eigen::Infinity>() : 0.0);
-      for (int j = 0; j < q_; ++j)
-        if (r[j] > r_tol) {
-          const double ratio = u_[j] / r[j];
-          if (ratio < t2) {
-            t2 = ratio;
-            l = j;
-          }
-        }
-      const bool primal_step = dd > (kDependentTol * np_norm) * (kDependentTol * np_norm);
-      if (!primal_step) {
-        if (l < 0) {
-          status = certify_infeasible(r, e_p, thr) ? Status::Infeasible : Status::Numerical;
-          break;
-        }
-        u_.head(q_) -= t2 * r;  // dual step only, then drop the blocking constraint
-        u_[q_] += t2;
-        drop_active(l);
-        continue;
-      }
-      const double t1 = v_p / dd;
-      auto zstep = zstep_.head(p_);
-      zstep.noalias() = J_.block(0, q_, p_, free_dims) * dvec.tail(free_dims);
-      const double t = std::min(t1, t2);
-      z += t * zstep;
-      u_.head(q_) -= t * r;
-      u_[q_] += t;
-      if (t1 <= t2) {
-        add_active(k, e_p);
-        added = true;
-      } else {
-        drop_active(l);
-        v_p = d.dot(z) - e_p;
-      }
-    }
-    if (!added) break;
+    status = add_row(p, k, v_p, thr, o.max_iterations, iterations);
+    if (status != Status::Optimal) break;
   }
 
   out.x = xp_;
@@ -344,6 +269,93 @@ void DualActiveSetSolver::solve_into(const Problem& p, const Options& o, Result&
   if (status == Status::Numerical && out.max_violation <= thr) status = Status::Optimal;
   if (status == Status::Optimal && !(out.max_violation <= thr)) status = Status::Numerical;
   out.status = status;
+}
+
+void DualActiveSetSolver::start(const Problem& p) {
+  grow(gx_, n_);
+  grow(x_, n_);
+  grow(viol_, m_in_);
+  for (Eigen::VectorXd* v : {&c_, &z_, &d_, &np_, &dvec_, &zstep_, &r_, &e_act_, &w_}) grow(*v, p_);
+  grow(u_, p_ + 1);
+  grow(J_, p_, p_);
+  grow(R_, p_, p_);
+  grow(N_act_, p_, p_);
+  if (static_cast<int>(active_.size()) < p_) active_.resize(p_);
+  is_active_.assign(m_in_ + 2 * n_, 0);
+
+  // Unconstrained minimiser of ½|z|² + cᵀz, c = T(g + H x_p).
+  gx_.head(n_).noalias() = p.H * xp_;
+  gx_.head(n_) += p.g;
+  c_.head(p_).noalias() = reduction_.Tt() * gx_.head(n_);
+  z_.head(p_) = -c_.head(p_);
+  J_.topLeftCorner(p_, p_).setIdentity();
+}
+
+Status DualActiveSetSolver::add_row(const Problem& p, int k, double v_p, double thr, int max_iterations,
+                                    int& iterations) {
+  // Goldfarb–Idnani steps 2–3 for row k (violated by v_p): primal and dual steps, dropping the
+  // rows that block them, until k is active (Optimal), or the iterations run out, or the
+  // problem is infeasible (certified) or the method breaks down (Numerical).
+  auto z = z_.head(p_);
+  auto d = d_.head(p_);
+  constraint_normal(p, k, d);
+  auto np = np_.head(p_);
+  np = -d;  // Goldfarb–Idnani write rows as nᵀz >= b
+  const double e_p = d.dot(z) - v_p;
+  const double np_norm = np.norm();
+  u_[q_] = 0.0;
+  for (;;) {
+    if (iterations >= max_iterations) return Status::IterationLimit;
+    ++iterations;
+    auto dvec = dvec_.head(p_);
+    dvec.noalias() = J_.topLeftCorner(p_, p_).transpose() * np;
+    const int free_dims = p_ - q_;
+    const double dd = dvec.tail(free_dims).squaredNorm();
+    auto r = r_.head(q_);
+    r = dvec.head(q_);
+    R_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(r);
+    int l = -1;
+    const double t2 = dual_step_length(l);
+    const bool primal_step = dd > (kDependentTol * np_norm) * (kDependentTol * np_norm);
+    if (!primal_step) {
+      if (l < 0) return certify_infeasible(r, e_p, thr) ? Status::Infeasible : Status::Numerical;
+      u_.head(q_) -= t2 * r;  // dual step only, then drop the blocking constraint
+      u_[q_] += t2;
+      drop_active(l);
+      continue;
+    }
+    const double t1 = v_p / dd;
+    auto zstep = zstep_.head(p_);
+    zstep.noalias() = J_.block(0, q_, p_, free_dims) * dvec.tail(free_dims);
+    const double t = std::min(t1, t2);
+    z += t * zstep;
+    u_.head(q_) -= t * r;
+    u_[q_] += t;
+    if (t1 <= t2) {
+      add_active(k, e_p);
+      return Status::Optimal;
+    }
+    drop_active(l);
+    v_p = d.dot(z) - e_p;
+  }
+}
+
+double DualActiveSetSolver::dual_step_length(int& l) const {
+  // The first active multiplier to reach zero along r (r_ = R⁻¹ J1ᵀn): its slot l (-1: none) and
+  // the step length (inf: none).
+  auto r = r_.head(q_);
+  double t2 = kInf;
+  l = -1;
+  const double r_tol = kRatioTol * (q_ > 0 ? r.lpNorm<Eigen::Infinity>() : 0.0);
+  for (int j = 0; j < q_; ++j)
+    if (r[j] > r_tol) {
+      const double ratio = u_[j] / r[j];
+      if (ratio < t2) {
+        t2 = ratio;
+        l = j;
+      }
+    }
+  return t2;
 }
 
 }  // namespace mrnav::qp

@@ -218,19 +218,39 @@ void NloptSlsqpSolver::solve_into(const Problem& p, const Options& o, Result& ou
   p_ = reduction_.reduced_dimension();
   const Eigen::MatrixXd& Tt = reduction_.Tt();
   const double eq_residual = reduction_.particular_solution(p.A_eq, p.b_eq, xp_);
-  auto finish = [&](Status status) {
-    out.status = status;
-    out.iterations = evaluations_;
-    out.objective = objective(p, out.x);
-    out.max_violation = max_violation(p, out.x);
-  };
   if (eq_residual > violation_threshold(o, xp_)) {
     out.x = xp_;
-    finish(Status::Infeasible);
+    finish(p, Status::Infeasible, out);
     return;
   }
+  const int rows = build_rows(p);
+  gx_.noalias() = p.H * xp_;
+  gx_ += p.g;
+  c_.resize(p_);
+  c_.noalias() = Tt * gx_;
+  z_.resize(p_);
+  for (int i = 0; i < p_; ++i) z_[i] = -c_[i];  // the unconstrained minimiser
+  out.x.resize(n);
 
+  if (p_ == 0 || rows == 0) {  // nothing for SLSQP to do
+    to_x(xp_, out.x);
+    const bool ok = max_violation(p, out.x) <= violation_threshold(o, out.x);
+    finish(p, ok ? Status::Optimal : (p_ == 0 ? Status::Infeasible : Status::Numerical), out);
+    return;
+  }
+  finish(p, run_slsqp(p, o, out.x), out);
+}
+
+void NloptSlsqpSolver::finish(const Problem& p, Status status, Result& out) const {
+  out.status = status;
+  out.iterations = evaluations_;
+  out.objective = objective(p, out.x);
+  out.max_violation = max_violation(p, out.x);
+}
+
+int NloptSlsqpSolver::build_rows(const Problem& p) {
   // Rows in z: D z <= e, from the A_in rows with finite b_in and the finite bounds.
+  const Eigen::MatrixXd& Tt = reduction_.Tt();
   int rows = 0;
   for (int i = 0; i < p.A_in.rows(); ++i) rows += std::isfinite(p.b_in[i]) ? 1 : 0;
   for (int j = 0; j < p.ub.size(); ++j) rows += std::isfinite(p.ub[j]) ? 1 : 0;
@@ -254,72 +274,51 @@ void NloptSlsqpSolver::solve_into(const Problem& p, const Options& o, Result& ou
     D_.row(row) = -Tt.col(j).transpose();
     e_[row++] = xp_[j] - p.lb[j];
   }
+  return rows;
+}
 
-  gx_.noalias() = p.H * xp_;
-  gx_ += p.g;
-  c_.resize(p_);
-  c_.noalias() = Tt * gx_;
-  z_.resize(p_);
-  for (int i = 0; i < p_; ++i) z_[i] = -c_[i];  // the unconstrained minimiser
-  out.x.resize(n);
-
-  if (p_ == 0 || rows == 0) {  // nothing for SLSQP to do
-    to_x(xp_, out.x);
-    const bool ok = max_violation(p, out.x) <= violation_threshold(o, out.x);
-    finish(ok ? Status::Optimal : (p_ == 0 ? Status::Infeasible : Status::Numerical));
-    return;
-  }
-
-  int code = run_main(o);
+Status NloptSlsqpSolver::run_slsqp(const Problem& p, const Options& o, Eigen::VectorXd& x) {
+  const int code = run_main(o);
   last_nlopt_result_ = code;
-  to_x(xp_, out.x);
-  double viol = max_violation(p, out.x);
+  to_x(xp_, x);
+  const double viol = max_violation(p, x);
   const bool hit_limit = code == NLOPT_MAXEVAL_REACHED || code == NLOPT_MAXTIME_REACHED;
-  if (viol <= violation_threshold(o, out.x)) {
+  if (viol <= violation_threshold(o, x)) {
     if (is_success(code)) {
-      polish(p, o, out.x);
-      finish(Status::Optimal);
-      return;
+      polish(p, o, x);
+      return Status::Optimal;
     }
-    if (hit_limit) {
-      finish(Status::IterationLimit);
-      return;
-    }
+    if (hit_limit) return Status::IterationLimit;
   }
+  return run_phase1_and_restart(p, o, x, hit_limit);
+}
 
+Status NloptSlsqpSolver::run_phase1_and_restart(const Problem& p, const Options& o, Eigen::VectorXd& x,
+                                                bool hit_limit) {
   // Too large a violation (or an NLopt failure): is the problem infeasible? SLSQP's own codes
   // say nothing here (it reports XTOL_REACHED on most infeasible problems).
   last_used_phase1_ = true;
   const int phase1_code = run_phase1(o);
   std::copy(zs_.begin(), zs_.begin() + p_, z_.begin());
-  to_x(xp_, out.x);
-  viol = max_violation(p, out.x);
-  if (viol > violation_threshold(o, out.x)) {
+  to_x(xp_, x);
+  double viol = max_violation(p, x);
+  if (viol > violation_threshold(o, x)) {
     // The phase-1 point is the least-violating point SLSQP found; trust it only if phase 1
     // converged (SLSQP's ROUNDOFF_LIMITED at a minimum of the slack counts as converged).
-    if (is_success(phase1_code) || phase1_code == NLOPT_ROUNDOFF_LIMITED) {
-      finish(Status::Infeasible);
-    } else {
-      finish(phase1_code == NLOPT_MAXEVAL_REACHED || hit_limit ? Status::IterationLimit
-                                                               : Status::Numerical);
-    }
-    return;
+    if (is_success(phase1_code) || phase1_code == NLOPT_ROUNDOFF_LIMITED) return Status::Infeasible;
+    return phase1_code == NLOPT_MAXEVAL_REACHED || hit_limit ? Status::IterationLimit : Status::Numerical;
   }
-  if (hit_limit) {  // feasible, but the main run was cut short
-    finish(Status::IterationLimit);
-    return;
-  }
+  if (hit_limit) return Status::IterationLimit;  // feasible, but the main run was cut short
   // Feasible: restart SLSQP from the feasible phase-1 point.
-  code = run_main(o);
+  const int code = run_main(o);
   last_nlopt_result_ = code;
-  to_x(xp_, out.x);
-  viol = max_violation(p, out.x);
-  if (is_success(code) && viol <= violation_threshold(o, out.x)) {
-    polish(p, o, out.x);
-    finish(Status::Optimal);
-  } else {
-    finish(code == NLOPT_MAXEVAL_REACHED ? Status::IterationLimit : Status::Numerical);
+  to_x(xp_, x);
+  viol = max_violation(p, x);
+  if (is_success(code) && viol <= violation_threshold(o, x)) {
+    polish(p, o, x);
+    return Status::Optimal;
   }
+  return code == NLOPT_MAXEVAL_REACHED ? Status::IterationLimit : Status::Numerical;
 }
 
 }  // namespace mrnav::qp

@@ -58,50 +58,7 @@ bool SmallQpSolver::load(const qp::Problem& p) {
   n_ = n;
   const int max_rows = static_cast<int>(m_in) + 2 * n;
   reserve(n, max_rows);
-
-  // Factor H (lower triangle read), detecting the diagonal case.
-  diagonal_ = true;
-  for (int j = 0; j < n && diagonal_; ++j)
-    for (int i = j + 1; i < n; ++i)
-      if (p.H(i, j) != 0.0) {
-        diagonal_ = false;
-        break;
-      }
-  identity_ = diagonal_;
-  if (diagonal_) {
-    for (int k = 0; k < n; ++k) {
-      const double d = p.H(k, k);
-      if (!(d > 0.0) || !std::isfinite(d)) return false;
-      sqrt_d_[k] = std::sqrt(d);
-      identity_ = identity_ && d == 1.0;
-    }
-  } else {
-    for (int j = 0; j < n; ++j) {
-      double d = p.H(j, j);
-      for (int k = 0; k < j; ++k) d -= L_(j, k) * L_(j, k);
-      if (!(d > 0.0) || !std::isfinite(d)) return false;
-      L_(j, j) = std::sqrt(d);
-      for (int i = j + 1; i < n; ++i) {
-        double s = p.H(i, j);
-        for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k);
-        L_(i, j) = s / L_(j, j);
-      }
-    }
-  }
-  // ñ = L⁻¹ a (forward substitution) into column `col` of N_, a given in tmp_.
-  auto transform = [&](int col) {
-    if (identity_) {
-      for (int k = 0; k < n; ++k) N_(k, col) = tmp_[k];
-    } else if (diagonal_) {
-      for (int k = 0; k < n; ++k) N_(k, col) = tmp_[k] / sqrt_d_[k];
-    } else {
-      for (int i = 0; i < n; ++i) {
-        double s = tmp_[i];
-        for (int k = 0; k < i; ++k) s -= L_(i, k) * N_(k, col);
-        N_(i, col) = s / L_(i, i);
-      }
-    }
-  };
+  if (!factor(p.H)) return false;
   // z0 = -L⁻¹ g.
   for (int k = 0; k < n; ++k) {
     if (!std::isfinite(p.g[k])) return false;
@@ -109,9 +66,62 @@ bool SmallQpSolver::load(const qp::Problem& p) {
   }
   transform(0);  // borrow column 0 for the result
   for (int k = 0; k < n; ++k) z0_[k] = N_(k, 0);
-
   rows_ = 0;
-  for (Eigen::Index i = 0; i < m_in; ++i) {
+  return load_rows(p) && load_bounds(p);
+}
+
+bool SmallQpSolver::factor(const Eigen::MatrixXd& H) {
+  // H = L Lᵀ (lower triangle read), detecting the diagonal case.
+  const int n = n_;
+  diagonal_ = true;
+  for (int j = 0; j < n && diagonal_; ++j)
+    for (int i = j + 1; i < n; ++i)
+      if (H(i, j) != 0.0) {
+        diagonal_ = false;
+        break;
+      }
+  identity_ = diagonal_;
+  if (diagonal_) {
+    for (int k = 0; k < n; ++k) {
+      const double d = H(k, k);
+      if (!(d > 0.0) || !std::isfinite(d)) return false;
+      sqrt_d_[k] = std::sqrt(d);
+      identity_ = identity_ && d == 1.0;
+    }
+    return true;
+  }
+  for (int j = 0; j < n; ++j) {
+    double d = H(j, j);
+    for (int k = 0; k < j; ++k) d -= L_(j, k) * L_(j, k);
+    if (!(d > 0.0) || !std::isfinite(d)) return false;
+    L_(j, j) = std::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      double s = H(i, j);
+      for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k);
+      L_(i, j) = s / L_(j, j);
+    }
+  }
+  return true;
+}
+
+void SmallQpSolver::transform(int col) {
+  const int n = n_;
+  if (identity_) {
+    for (int k = 0; k < n; ++k) N_(k, col) = tmp_[k];
+  } else if (diagonal_) {
+    for (int k = 0; k < n; ++k) N_(k, col) = tmp_[k] / sqrt_d_[k];
+  } else {
+    for (int i = 0; i < n; ++i) {
+      double s = tmp_[i];
+      for (int k = 0; k < i; ++k) s -= L_(i, k) * N_(k, col);
+      N_(i, col) = s / L_(i, i);
+    }
+  }
+}
+
+bool SmallQpSolver::load_rows(const qp::Problem& p) {
+  const int n = n_;
+  for (Eigen::Index i = 0; i < p.A_in.rows(); ++i) {
     const double b = p.b_in[i];
     if (std::isnan(b) || b == -kInf) return false;
     if (b == kInf) continue;
@@ -135,6 +145,11 @@ bool SmallQpSolver::load(const qp::Problem& p) {
     }
     ++rows_;
   }
+  return true;
+}
+
+bool SmallQpSolver::load_bounds(const qp::Problem& p) {
+  const int n = n_;
   for (int side = 0; side < 2; ++side) {
     const Eigen::VectorXd& bound = side == 0 ? p.ub : p.lb;
     if (bound.size() != n) continue;
@@ -232,88 +247,14 @@ void SmallQpSolver::solve_into(const qp::Problem& p, const qp::Options& o, qp::R
 
   qp::Status status = qp::Status::Optimal;
   int iterations = 0;
-  bool done = false;
-  while (!done) {
-    // Step 1: the most violated row (violation over normal length), at a tolerance a little
-    // tighter than the one the result is judged by.
+  for (;;) {
+    // Step 1: the most violated row, at a tolerance a little tighter than the one the result is
+    // judged by. Step 2: make it active.
     to_x(out.x);
-    const double tol = 0.1 * qp::violation_threshold(o, out.x);
-    int p_row = -1;
-    double best = 0.0;
-    for (int i = 0; i < rows_; ++i) {
-      if (is_active_[i]) continue;
-      double s = -b_[i];
-      for (int k = 0; k < n; ++k) s += N_(k, i) * z_[k];
-      if (s > tol) {
-        const double score = s * s / norm_[i];  // (violation / |ñ|)²
-        if (score > best) {
-          best = score;
-          p_row = i;
-        }
-      }
-    }
+    const int p_row = entering_row(0.1 * qp::violation_threshold(o, out.x));
     if (p_row < 0) break;
-
-    // Step 2: move primal and dual until p_row is active, dropping blocking rows.
-    double u_p = 0.0;
-    for (;;) {
-      if (++iterations > o.max_iterations) {
-        status = qp::Status::IterationLimit;
-        done = true;
-        break;
-      }
-      const int q = static_cast<int>(active_.size());
-      project(p_row);  // c_ = Qᵀñ_p, res_ = (I - QQᵀ) ñ_p; primal direction dz = -res_
-      for (int j = q - 1; j >= 0; --j) {  // r = R⁻¹ c
-        double s = c_[j];
-        for (int i = j + 1; i < q; ++i) s -= R_(j, i) * r_[i];
-        r_[j] = s / R_(j, j);
-      }
-      double t1 = kInf;
-      int l = -1;
-      for (int j = 0; j < q; ++j)
-        if (r_[j] > 0.0) {
-          const double ratio = u_[j] / r_[j];
-          if (ratio < t1) {
-            t1 = ratio;
-            l = j;
-          }
-        }
-      double res2 = 0.0;
-      for (int k = 0; k < n; ++k) res2 += res_[k] * res_[k];
-      const bool dependent = q == n || res2 <= kDependentFraction * kDependentFraction * norm_[p_row];
-      double s_p = -b_[p_row];
-      for (int k = 0; k < n; ++k) s_p += N_(k, p_row) * z_[k];
-      const double t2 = dependent ? kInf : std::max(0.0, s_p) / res2;
-
-      if (t1 == kInf && t2 == kInf) {
-        status = qp::Status::Infeasible;
-        done = true;
-        break;
-      }
-      if (t2 == kInf) {  // dual step only, then drop the blocking row
-        for (int j = 0; j < q; ++j) u_[j] -= t1 * r_[j];
-        u_p += t1;
-        drop(l);
-        continue;
-      }
-      const double t = std::min(t1, t2);
-      for (int k = 0; k < n; ++k) z_[k] -= t * res_[k];
-      for (int j = 0; j < q; ++j) u_[j] -= t * r_[j];
-      u_p += t;
-      if (t2 <= t1) {  // full step: p_row becomes active (res_ and c_ are its QR column)
-        const double rn = std::sqrt(res2);
-        for (int i = 0; i < q; ++i) R_(i, q) = c_[i];
-        for (int i = q + 1; i < n; ++i) R_(i, q) = 0.0;
-        R_(q, q) = rn;
-        for (int k = 0; k < n; ++k) Q_(k, q) = res_[k] / rn;
-        active_.push_back(p_row);
-        u_[q] = u_p;
-        is_active_[p_row] = 1;
-        break;
-      }
-      drop(l);  // partial step: the blocking row leaves, p_row is tried again
-    }
+    status = activate(p_row, o.max_iterations, iterations);
+    if (status != qp::Status::Optimal) break;
   }
 
   to_x(out.x);
@@ -323,6 +264,91 @@ void SmallQpSolver::solve_into(const qp::Problem& p, const qp::Options& o, qp::R
   if (status == qp::Status::Optimal && !(out.max_violation <= qp::violation_threshold(o, out.x)))
     status = qp::Status::Numerical;
   out.status = status;
+}
+
+int SmallQpSolver::entering_row(double tol) const {
+  // The inactive row of largest violation over normal length (ties: the lowest index), among
+  // those violated by more than tol; -1 when none is.
+  const int n = n_;
+  int p_row = -1;
+  double best = 0.0;
+  for (int i = 0; i < rows_; ++i) {
+    if (is_active_[i]) continue;
+    double s = -b_[i];
+    for (int k = 0; k < n; ++k) s += N_(k, i) * z_[k];
+    if (s > tol) {
+      const double score = s * s / norm_[i];  // (violation / |ñ|)²
+      if (score > best) {
+        best = score;
+        p_row = i;
+      }
+    }
+  }
+  return p_row;
+}
+
+qp::Status SmallQpSolver::activate(int p_row, int max_iterations, int& iterations) {
+  // Move primal and dual until p_row is active, dropping blocking rows. Optimal: it is active.
+  const int n = n_;
+  double u_p = 0.0;
+  for (;;) {
+    if (++iterations > max_iterations) return qp::Status::IterationLimit;
+    const int q = static_cast<int>(active_.size());
+    project(p_row);  // c_ = Qᵀñ_p, res_ = (I - QQᵀ) ñ_p; primal direction dz = -res_
+    int l = -1;
+    const double t1 = dual_step(q, l);
+    double res2 = 0.0;
+    for (int k = 0; k < n; ++k) res2 += res_[k] * res_[k];
+    const bool dependent = q == n || res2 <= kDependentFraction * kDependentFraction * norm_[p_row];
+    double s_p = -b_[p_row];
+    for (int k = 0; k < n; ++k) s_p += N_(k, p_row) * z_[k];
+    const double t2 = dependent ? kInf : std::max(0.0, s_p) / res2;
+
+    if (t1 == kInf && t2 == kInf) return qp::Status::Infeasible;
+    if (t2 == kInf) {  // dual step only, then drop the blocking row
+      for (int j = 0; j < q; ++j) u_[j] -= t1 * r_[j];
+      u_p += t1;
+      drop(l);
+      continue;
+    }
+    const double t = std::min(t1, t2);
+    for (int k = 0; k < n; ++k) z_[k] -= t * res_[k];
+    for (int j = 0; j < q; ++j) u_[j] -= t * r_[j];
+    u_p += t;
+    if (t2 <= t1) {  // full step: p_row becomes active (res_ and c_ are its QR column)
+      const double rn = std::sqrt(res2);
+      for (int i = 0; i < q; ++i) R_(i, q) = c_[i];
+      for (int i = q + 1; i < n; ++i) R_(i, q) = 0.0;
+      R_(q, q) = rn;
+      for (int k = 0; k < n; ++k) Q_(k, q) = res_[k] / rn;
+      active_.push_back(p_row);
+      u_[q] = u_p;
+      is_active_[p_row] = 1;
+      return qp::Status::Optimal;
+    }
+    drop(l);  // partial step: the blocking row leaves, p_row is tried again
+  }
+}
+
+double SmallQpSolver::dual_step(int q, int& blocking) {
+  // r = R⁻¹ c; the largest dual step before an active multiplier reaches zero (inf: none
+  // blocks), and that row's position.
+  for (int j = q - 1; j >= 0; --j) {
+    double s = c_[j];
+    for (int i = j + 1; i < q; ++i) s -= R_(j, i) * r_[i];
+    r_[j] = s / R_(j, j);
+  }
+  double t1 = kInf;
+  blocking = -1;
+  for (int j = 0; j < q; ++j)
+    if (r_[j] > 0.0) {
+      const double ratio = u_[j] / r_[j];
+      if (ratio < t1) {
+        t1 = ratio;
+        blocking = j;
+      }
+    }
+  return t1;
 }
 
 }  // namespace mrnav::sh

@@ -60,6 +60,9 @@ class DualActiveSetSolver final : public Solver {
   void drop_active(int l);            // removes active slot l, restores R, rotates J
   void build_sparse_rows(const Problem& p);
   bool certify_infeasible(const Eigen::Ref<const Eigen::VectorXd>& r, double e_p, double thr);
+  void start(const Problem& p);  // sizes the workspace; z at the unconstrained minimiser, J = I
+  Status add_row(const Problem& p, int k, double v_p, double thr, int max_iterations, int& iterations);
+  double dual_step_length(int& l) const;  // along r_: the first active multiplier to reach zero
 
   EqualityReduction reduction_;
   int n_ = 0, p_ = 0, q_ = 0, m_in_ = 0;

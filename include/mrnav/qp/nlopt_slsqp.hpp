@@ -73,6 +73,10 @@ class NloptSlsqpSolver final : public Solver {
   int run_phase1(const Options& o);  // SLSQP on (z_, s) from z_; returns the nlopt_result code
   void to_x(const Eigen::VectorXd& x_p, Eigen::VectorXd& x) const;
   void polish(const Problem& p, const Options& o, Eigen::VectorXd& x);
+  int build_rows(const Problem& p);  // D_ z <= e_ from the finite rows and bounds; their count
+  Status run_slsqp(const Problem& p, const Options& o, Eigen::VectorXd& x);  // from z_, into x
+  Status run_phase1_and_restart(const Problem& p, const Options& o, Eigen::VectorXd& x, bool hit_limit);
+  void finish(const Problem& p, Status status, Result& out) const;
 
   NloptSlsqpSettings settings_;
   EqualityReduction reduction_;

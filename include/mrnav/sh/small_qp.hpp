@@ -36,6 +36,13 @@ class SmallQpSolver final : public qp::Solver {
 
  private:
   bool load(const qp::Problem& p);  // factor H, transform rows; false on invalid input
+  bool factor(const Eigen::MatrixXd& H);  // L_ (or sqrt_d_), diagonal_, identity_; false unless H is PD
+  void transform(int col);                // column col of N_ = L⁻¹ tmp_
+  bool load_rows(const qp::Problem& p);   // the finite rows of A_in into N_, b_, norm_
+  bool load_bounds(const qp::Problem& p); // the finite bounds, after the rows
+  int entering_row(double tol) const;     // the most violated inactive row, or -1
+  qp::Status activate(int p_row, int max_iterations, int& iterations);  // Optimal once p_row is active
+  double dual_step(int q, int& blocking);  // r_ = R⁻¹ c_; the step at which a multiplier reaches 0
   void to_x(Eigen::VectorXd& x) const;  // x = L^-T z
   void refactor();                      // Q, R of the active normals from scratch
   void project(int row);                // c_ = Qᵀ ñ, res_ = ñ − Q c_ (twice, for stability)
