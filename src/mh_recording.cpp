@@ -663,6 +663,141 @@ void write_plan(std::ostream& out, const MediumHorizonInput<double, 3>& in, std:
   out << "end\n";
 }
 
+// ---- the sections of a plan record, in their order ----
+
+void read_desired(Reader& in, RecordedPlanInput& r) {
+  in.expect("desired");
+  const long pieces = static_cast<long>(in.integer("the number of desired pieces", 1, 1'000'000));
+  for (long i = 0; i < pieces; ++i) {
+    const double dur = in.number("a piece duration");
+    if (!(dur >= 0)) in.expected("a piece duration >= 0", std::to_string(dur));
+    const long cps = static_cast<long>(in.integer("the number of control points", 1, kMaxBezierControlPoints));
+    BezierCurve<double, 3>::ControlPoints P(3, cps);
+    for (long j = 0; j < cps; ++j) P.col(j) = in.vec("a control point coordinate");
+    r.desired.append(BezierCurve<double, 3>(dur, P));
+  }
+  in.expect("desired_time");
+  r.desired_time = in.number("desired_time");
+}
+
+void read_state(Reader& in, RecordedPlanInput& r) {
+  in.expect("position");
+  r.position = in.vec("a position coordinate");
+  in.expect("velocity");
+  r.velocity = in.vec("a velocity coordinate");
+  in.expect("acceleration");
+  r.acceleration = in.vec("an acceleration coordinate");
+  in.expect("half_extents");
+  r.half_extents = in.vec("a half extent");
+  in.expect("workspace");
+  r.workspace.min = in.vec("a workspace coordinate");
+  r.workspace.max = in.vec("a workspace coordinate");
+}
+
+void read_static_boxes(Reader& in, RecordedPlanInput& r) {
+  in.expect("static_boxes");
+  const long nb = static_cast<long>(in.integer("the number of static boxes", 0, 10'000'000));
+  r.static_boxes.resize(static_cast<std::size_t>(nb));
+  for (auto& b : r.static_boxes) {
+    b.min = in.vec("a box coordinate");
+    b.max = in.vec("a box coordinate");
+  }
+  in.expect("probabilities");
+  const long np = static_cast<long>(in.integer("the number of probabilities (0 or the box count)", 0, nb));
+  if (np != 0 && np != nb) in.expected("0 or " + std::to_string(nb) + " probabilities", std::to_string(np));
+  r.static_probabilities.resize(static_cast<std::size_t>(np));
+  for (auto& p : r.static_probabilities) p = in.number("a probability");
+}
+
+void read_teammates(Reader& in, RecordedPlanInput& r) {
+  in.expect("teammates");
+  const long nt = static_cast<long>(in.integer("the number of teammates", 0, 1'000'000));
+  r.teammates.resize(static_cast<std::size_t>(nt));
+  for (auto& t : r.teammates) {
+    t.position = in.vec("a teammate position coordinate");
+    t.velocity = in.vec("a teammate velocity coordinate");
+    t.half_extents = in.vec("a teammate half extent");
+  }
+}
+
+void read_dynamic_obstacles(Reader& in, RecordedPlanInput& r) {
+  in.expect("dynamic_obstacles");
+  const long no = static_cast<long>(in.integer("the number of dynamic obstacles", 0, 1'000'000));
+  r.dynamic_obstacles.resize(static_cast<std::size_t>(no));
+  for (auto& o : r.dynamic_obstacles) {
+    o.id = static_cast<std::uint32_t>(in.integer("an obstacle id", 0, std::numeric_limits<std::uint32_t>::max()));
+    o.position = in.vec("an obstacle position coordinate");
+    o.velocity = in.vec("an obstacle velocity coordinate");
+    o.half_extents = in.vec("an obstacle half extent");
+    o.num_hypotheses = static_cast<int>(in.integer("the number of hypotheses", 0, kMaxHypotheses));
+    for (int h = 0; h < o.num_hypotheses; ++h) read_hypothesis(in, o.hypotheses[static_cast<std::size_t>(h)]);
+  }
+}
+
+void read_timed_planes(Reader& in, RecordedPlanInput& r) {
+  in.expect("timed_planes");
+  const long ntp = static_cast<long>(in.integer("the number of timed planes", 0, 100'000'000));
+  r.timed_planes.resize(static_cast<std::size_t>(ntp));
+  for (auto& tp : r.timed_planes) {
+    tp.plane.normal = in.vec("a plane normal coordinate");
+    tp.plane.offset = in.number("a plane offset");
+    tp.t0 = in.number("a window start t0");
+    tp.t1 = in.number("a window end t1");
+    const std::string src = in.word("a timed plane source (dynamic_obstacle or dsht)");
+    if (src == "dsht") tp.source = TimedPlaneSource::Dsht;
+    else if (src == "dynamic_obstacle") tp.source = TimedPlaneSource::DynamicObstacle;
+    else in.expected("a timed plane source (dynamic_obstacle or dsht)", src);
+    tp.group = static_cast<std::uint32_t>(in.integer("a timed plane group", 0, std::numeric_limits<std::uint32_t>::max()));
+  }
+}
+
+// A DSHT's planes are stored as runs of bit-identical planes.
+void read_dshts(Reader& in, RecordedPlanInput& r) {
+  in.expect("dshts");
+  const long nd = static_cast<long>(in.integer("the number of DSHTs", 0, 1'000'000));
+  r.dshts.resize(static_cast<std::size_t>(nd));
+  for (auto& ds : r.dshts) {
+    ds.own_plan = in.unsigned_integer("a DSHT's own plan id");
+    ds.other_plan = in.unsigned_integer("a DSHT's other plan id");
+    ds.first_ns = in.integer("a DSHT's first_ns", std::numeric_limits<TimeNs>::min(), std::numeric_limits<TimeNs>::max());
+    ds.window_ns = in.integer("a DSHT's window_ns (> 0)", 1, std::numeric_limits<TimeNs>::max());
+    const long planes = static_cast<long>(in.integer("a DSHT's plane count", 0, 10'000'000));
+    const long runs = static_cast<long>(in.integer("a DSHT's run count", planes > 0 ? 1 : 0, planes));
+    ds.planes.reserve(static_cast<std::size_t>(planes));
+    for (long q = 0; q < runs; ++q) {
+      const long count = static_cast<long>(in.integer("a run length", 1, planes - static_cast<long>(ds.planes.size())));
+      Hyperplane<double, 3> pl;
+      pl.normal = in.vec("a DSHT plane normal coordinate");
+      pl.offset = in.number("a DSHT plane offset");
+      ds.planes.insert(ds.planes.end(), static_cast<std::size_t>(count), pl);
+    }
+    if (static_cast<long>(ds.planes.size()) != planes)
+      in.expected("run lengths summing to " + std::to_string(planes), std::to_string(ds.planes.size()));
+  }
+}
+
+// The planner's parameters, "key value" lines, checked as a scenario's are.
+void read_params(Reader& in, RecordedPlanInput& r) {
+  in.expect("params");
+  const MediumHorizonParams defaults;
+  const long npar = static_cast<long>(in.integer("the number of params lines", 0, static_cast<long long>(params_count(defaults))));
+  if (npar == 0) return;
+  MediumHorizonParams p;
+  for (long q = 0; q < npar; ++q) {
+    ParamsReader pr{&in, in.word("a params key"), {}, false};
+    pr.value = in.word("a value of params." + pr.key);
+    p.visit_fields(pr);
+    if (!pr.found) in.expected("a MediumHorizonParams key", pr.key);
+  }
+  try {
+    check_fields(p, "mh");
+    p.validate();
+  } catch (const std::exception& e) {
+    in.fail(std::string("invalid params: ") + e.what());
+  }
+  r.params = p;
+}
+
 }  // namespace
 
 void write_plan_input(std::ostream& out, const MediumHorizonInput<double, 3>& in, std::string_view name,
@@ -692,117 +827,17 @@ std::vector<RecordedPlanInput> read_plan_inputs(std::istream& stream, std::strin
     r.version = static_cast<int>(in.integer("the plan record version", 1, 2));
     r.name = in.word("a record name");
     in.set_name(r.name);
-    in.expect("desired");
-    const long pieces = static_cast<long>(in.integer("the number of desired pieces", 1, 1'000'000));
-    for (long i = 0; i < pieces; ++i) {
-      const double dur = in.number("a piece duration");
-      if (!(dur >= 0)) in.expected("a piece duration >= 0", std::to_string(dur));
-      const long cps = static_cast<long>(in.integer("the number of control points", 1, kMaxBezierControlPoints));
-      BezierCurve<double, 3>::ControlPoints P(3, cps);
-      for (long j = 0; j < cps; ++j) P.col(j) = in.vec("a control point coordinate");
-      r.desired.append(BezierCurve<double, 3>(dur, P));
-    }
-    in.expect("desired_time");
-    r.desired_time = in.number("desired_time");
-    in.expect("position");
-    r.position = in.vec("a position coordinate");
-    in.expect("velocity");
-    r.velocity = in.vec("a velocity coordinate");
-    in.expect("acceleration");
-    r.acceleration = in.vec("an acceleration coordinate");
-    in.expect("half_extents");
-    r.half_extents = in.vec("a half extent");
-    in.expect("workspace");
-    r.workspace.min = in.vec("a workspace coordinate");
-    r.workspace.max = in.vec("a workspace coordinate");
-    in.expect("static_boxes");
-    const long nb = static_cast<long>(in.integer("the number of static boxes", 0, 10'000'000));
-    r.static_boxes.resize(static_cast<std::size_t>(nb));
-    for (auto& b : r.static_boxes) {
-      b.min = in.vec("a box coordinate");
-      b.max = in.vec("a box coordinate");
-    }
-    in.expect("probabilities");
-    const long np = static_cast<long>(in.integer("the number of probabilities (0 or the box count)", 0, nb));
-    if (np != 0 && np != nb) in.expected("0 or " + std::to_string(nb) + " probabilities", std::to_string(np));
-    r.static_probabilities.resize(static_cast<std::size_t>(np));
-    for (auto& p : r.static_probabilities) p = in.number("a probability");
-    in.expect("teammates");
-    const long nt = static_cast<long>(in.integer("the number of teammates", 0, 1'000'000));
-    r.teammates.resize(static_cast<std::size_t>(nt));
-    for (auto& t : r.teammates) {
-      t.position = in.vec("a teammate position coordinate");
-      t.velocity = in.vec("a teammate velocity coordinate");
-      t.half_extents = in.vec("a teammate half extent");
-    }
+    read_desired(in, r);
+    read_state(in, r);
+    read_static_boxes(in, r);
+    read_teammates(in, r);
     if (r.version >= 2) {
-      in.expect("dynamic_obstacles");
-      const long no = static_cast<long>(in.integer("the number of dynamic obstacles", 0, 1'000'000));
-      r.dynamic_obstacles.resize(static_cast<std::size_t>(no));
-      for (auto& o : r.dynamic_obstacles) {
-        o.id = static_cast<std::uint32_t>(in.integer("an obstacle id", 0, std::numeric_limits<std::uint32_t>::max()));
-        o.position = in.vec("an obstacle position coordinate");
-        o.velocity = in.vec("an obstacle velocity coordinate");
-        o.half_extents = in.vec("an obstacle half extent");
-        o.num_hypotheses = static_cast<int>(in.integer("the number of hypotheses", 0, kMaxHypotheses));
-        for (int h = 0; h < o.num_hypotheses; ++h) read_hypothesis(in, o.hypotheses[static_cast<std::size_t>(h)]);
-      }
-      in.expect("timed_planes");
-      const long ntp = static_cast<long>(in.integer("the number of timed planes", 0, 100'000'000));
-      r.timed_planes.resize(static_cast<std::size_t>(ntp));
-      for (auto& tp : r.timed_planes) {
-        tp.plane.normal = in.vec("a plane normal coordinate");
-        tp.plane.offset = in.number("a plane offset");
-        tp.t0 = in.number("a window start t0");
-        tp.t1 = in.number("a window end t1");
-        const std::string src = in.word("a timed plane source (dynamic_obstacle or dsht)");
-        if (src == "dsht") tp.source = TimedPlaneSource::Dsht;
-        else if (src == "dynamic_obstacle") tp.source = TimedPlaneSource::DynamicObstacle;
-        else in.expected("a timed plane source (dynamic_obstacle or dsht)", src);
-        tp.group = static_cast<std::uint32_t>(in.integer("a timed plane group", 0, std::numeric_limits<std::uint32_t>::max()));
-      }
+      read_dynamic_obstacles(in, r);
+      read_timed_planes(in, r);
       in.expect("plan_start_ns");
       r.plan_start_ns = in.integer("plan_start_ns", std::numeric_limits<TimeNs>::min(), std::numeric_limits<TimeNs>::max());
-      in.expect("dshts");
-      const long nd = static_cast<long>(in.integer("the number of DSHTs", 0, 1'000'000));
-      r.dshts.resize(static_cast<std::size_t>(nd));
-      for (auto& ds : r.dshts) {
-        ds.own_plan = in.unsigned_integer("a DSHT's own plan id");
-        ds.other_plan = in.unsigned_integer("a DSHT's other plan id");
-        ds.first_ns = in.integer("a DSHT's first_ns", std::numeric_limits<TimeNs>::min(), std::numeric_limits<TimeNs>::max());
-        ds.window_ns = in.integer("a DSHT's window_ns (> 0)", 1, std::numeric_limits<TimeNs>::max());
-        const long planes = static_cast<long>(in.integer("a DSHT's plane count", 0, 10'000'000));
-        const long runs = static_cast<long>(in.integer("a DSHT's run count", planes > 0 ? 1 : 0, planes));
-        ds.planes.reserve(static_cast<std::size_t>(planes));
-        for (long q = 0; q < runs; ++q) {
-          const long count = static_cast<long>(in.integer("a run length", 1, planes - static_cast<long>(ds.planes.size())));
-          Hyperplane<double, 3> pl;
-          pl.normal = in.vec("a DSHT plane normal coordinate");
-          pl.offset = in.number("a DSHT plane offset");
-          ds.planes.insert(ds.planes.end(), static_cast<std::size_t>(count), pl);
-        }
-        if (static_cast<long>(ds.planes.size()) != planes)
-          in.expected("run lengths summing to " + std::to_string(planes), std::to_string(ds.planes.size()));
-      }
-      in.expect("params");
-      const MediumHorizonParams defaults;
-      const long npar = static_cast<long>(in.integer("the number of params lines", 0, static_cast<long long>(params_count(defaults))));
-      if (npar > 0) {
-        MediumHorizonParams p;
-        for (long q = 0; q < npar; ++q) {
-          ParamsReader pr{&in, in.word("a params key"), {}, false};
-          pr.value = in.word("a value of params." + pr.key);
-          p.visit_fields(pr);
-          if (!pr.found) in.expected("a MediumHorizonParams key", pr.key);
-        }
-        try {
-          check_fields(p, "mh");
-          p.validate();
-        } catch (const std::exception& e) {
-          in.fail(std::string("invalid params: ") + e.what());
-        }
-        r.params = p;
-      }
+      read_dshts(in, r);
+      read_params(in, r);
     }
     in.expect("end");
     out.push_back(std::move(r));
