@@ -442,8 +442,8 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
   mh_teammates.clear();
   for (const auto& t : scene.teammates) mh_teammates.push_back({t.position, t.velocity, t.box.half_extents()});
   robot::MhPerception mp;
-  mp.static_boxes = mh::View<AlignedBox<double, 3>>(mh_boxes);
-  mp.teammates = mh::View<mh::Teammate<double, 3>>(mh_teammates);
+  mp.static_boxes = View<AlignedBox<double, 3>>(mh_boxes);
+  mp.teammates = View<mh::Teammate<double, 3>>(mh_teammates);
   mp.workspace = world.workspace;
   const std::uint64_t plan_number = stack.mh_counters().plans;
   const std::uint64_t record_first = static_cast<std::uint64_t>(std::max(0, options.mh_record_first));

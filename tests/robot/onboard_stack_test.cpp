@@ -103,7 +103,7 @@ TEST(OnboardStack, FilterParametersComeFromTheVehicleAndTheControlPeriod) {
 
 MhPerception open_space(const std::vector<AlignedBox<double, 3>>& boxes) {
   MhPerception p;
-  p.static_boxes = mh::View<AlignedBox<double, 3>>(boxes);
+  p.static_boxes = View<AlignedBox<double, 3>>(boxes);
   p.workspace = AlignedBox<double, 3>(V(-10, -10, 0), V(10, 10, 4));
   return p;
 }

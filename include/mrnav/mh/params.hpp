@@ -2,31 +2,15 @@
 // goal selection -> spatio-temporal discrete search -> Bézier QP; DESIGN §6.2, docs/mh-planner.md).
 #pragma once
 
-#include <cstddef>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
 #include "mrnav/core/box.hpp"
 #include "mrnav/core/fields.hpp"
 #include "mrnav/core/types.hpp"
 
 namespace mrnav::mh {
-
-/// Read-only view of a contiguous array (the caller owns the storage; nothing is copied).
-template <typename E>
-struct View {
-  const E* data = nullptr;
-  std::size_t size = 0;
-  View() = default;
-  View(const E* d, std::size_t n) : data(d), size(n) {}
-  View(const std::vector<E>& v) : data(v.data()), size(v.size()) {}  // NOLINT: implicit on purpose
-  const E& operator[](std::size_t i) const { return data[i]; }
-  const E* begin() const { return data; }
-  const E* end() const { return data + size; }
-  bool empty() const { return size == 0; }
-};
 
 /// How the velocity and acceleration limits bound the derivative control points.
 enum class LimitMode {

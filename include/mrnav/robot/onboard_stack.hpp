@@ -128,8 +128,8 @@ struct Perception {
 /// What the medium-horizon planner sees at a planning instant besides the robot's own state (views
 /// of the caller's storage, valid during OnboardStack::replan()).
 struct MhPerception {
-  mh::View<AlignedBox<double, 3>> static_boxes;  ///< the static boxes covering mh_region() (local map)
-  mh::View<mh::Teammate<double, 3>> teammates;   ///< sensed teammates
+  View<AlignedBox<double, 3>> static_boxes;  ///< the static boxes covering mh_region() (local map)
+  View<mh::Teammate<double, 3>> teammates;   ///< sensed teammates
   AlignedBox<double, 3> workspace;               ///< the robot's box stays inside
 };
 
@@ -325,7 +325,7 @@ class OnboardStack {
     in.workspace = perception.workspace;
     in.static_boxes = perception.static_boxes;
     in.teammates = perception.teammates;
-    in.dynamic_obstacles = mh::View<mh::PredictedObstacle<double, 3>>(predicted_);
+    in.dynamic_obstacles = View<mh::PredictedObstacle<double, 3>>(predicted_);
     if (dsht_) {
       // The held DSHTs as hard rows (the filter leaves out planes the plan cannot reach).
       dsht_rows_.clear();
@@ -337,7 +337,7 @@ class OnboardStack {
       filter.max_duration_s = dsht_max_plan_duration();
       dsht_->constraints_for_new_plan(now, dsht_rows_, &filter);
       dsht_->held_dshts(dsht_held_);
-      in.timed_planes = mh::View<mh::TimedPlane<double, 3>>(dsht_rows_);
+      in.timed_planes = View<mh::TimedPlane<double, 3>>(dsht_rows_);
       in.dshts = dsht_held_;
       in.plan_start_ns = now;
     }

@@ -110,19 +110,6 @@ double static_query_radius(const SafetyFilterParams& p, double speed_mps, const 
 
 // ---- input and output -------------------------------------------------------------------------
 
-/// Read-only view of a contiguous sequence (a std::span stand-in for C++17).
-template <typename E>
-struct ConstSpan {
-  const E* data = nullptr;
-  std::size_t size = 0;
-  ConstSpan() = default;
-  ConstSpan(const E* d, std::size_t n) : data(d), size(n) {}
-  ConstSpan(const std::vector<E>& v) : data(v.data()), size(v.size()) {}  // NOLINT: implicit on purpose
-  const E& operator[](std::size_t i) const { return data[i]; }
-  const E* begin() const { return data; }
-  const E* end() const { return data + size; }
-};
-
 /// A sensed teammate or dynamic obstacle: centre, velocity, box half extents.
 template <typename T, unsigned DIM>
 struct Agent {
@@ -141,9 +128,9 @@ struct SafetyFilterInput {
   VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();      ///< ego box centre [m]
   VectorDIM<T, DIM> velocity = VectorDIM<T, DIM>::Zero();      ///< ego velocity [m/s]
   VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Zero();  ///< ego box half extents [m]
-  ConstSpan<Agent<T, DIM>> teammates;          ///< sensed teammates (cooperative)
-  ConstSpan<Agent<T, DIM>> dynamic_obstacles;  ///< sensed dynamic obstacles (full responsibility)
-  ConstSpan<AlignedBox<T, DIM>> static_boxes;  ///< nearby static boxes (see static_query_radius)
+  View<Agent<T, DIM>> teammates;          ///< sensed teammates (cooperative)
+  View<Agent<T, DIM>> dynamic_obstacles;  ///< sensed dynamic obstacles (full responsibility)
+  View<AlignedBox<T, DIM>> static_boxes;  ///< nearby static boxes (see static_query_radius)
 };
 
 /// What the filter did with the desired acceleration.
