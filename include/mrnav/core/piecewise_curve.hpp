@@ -1,14 +1,17 @@
 // Piecewise Bézier curves: consecutive pieces, each with its own duration, evaluated at a time
 // since the curve's start. Desired trajectories (LH, piecewise linear) and reference trajectories
-// (MH, piecewise Bézier of degree 7-8) are both PiecewiseCurves.
+// (MH, piecewise Bézier of degree 7-8) are both PiecewiseCurves; a TimedTrajectory is one with
+// the absolute time of its start.
 #pragma once
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <stdexcept>
 #include <vector>
 
 #include "mrnav/core/bezier.hpp"
+#include "mrnav/core/time.hpp"
 
 namespace mrnav {
 
@@ -111,6 +114,26 @@ class PiecewiseCurve {
 
   std::vector<Piece> pieces_;
   std::vector<T> ends_;  ///< cumulative end time of each piece
+};
+
+/// A trajectory with an absolute start: the robot is at curve.eval(t - start) at time t, at the
+/// first point before the start and at the last point after the end.
+template <typename T, unsigned DIM>
+struct TimedTrajectory {
+  using Vector = VectorDIM<T, DIM>;
+  PiecewiseCurve<T, DIM> curve;
+  TimeNs start_ns = 0;  ///< absolute time of the curve's t = 0 [ns]
+
+  bool empty() const { return curve.empty(); }
+  /// Curve time of absolute time t [s] (computed from the integer difference, so both robots
+  /// get the same value).
+  T local_time(TimeNs t) const { return static_cast<T>(ns_to_seconds(t - start_ns)); }
+  Vector position(TimeNs t) const { return curve.eval(local_time(t)); }
+  /// A time from which the robot surely holds its last point: the curve's end rounded up, plus
+  /// 1 µs against rounding in the conversion back to seconds [ns].
+  TimeNs end_ns() const {
+    return start_ns + static_cast<TimeNs>(std::ceil(static_cast<double>(curve.duration()) * 1e9)) + 1000;
+  }
 };
 
 extern template class PiecewiseCurve<double, 3>;

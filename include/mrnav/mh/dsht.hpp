@@ -57,25 +57,6 @@ struct DshtParams {
   }
 };
 
-/// A trajectory with an absolute start: the robot is at curve.eval(t - start) at time t, at the
-/// first point before the start and at the last point after the end.
-template <typename T, unsigned DIM>
-struct TimedTrajectory {
-  using Vector = VectorDIM<T, DIM>;
-  PiecewiseCurve<T, DIM> curve;
-  TimeNs start_ns = 0;  ///< absolute time of the curve's t = 0 [ns]
-
-  /// Curve time of absolute time t [s] (computed from the integer difference, so both robots
-  /// get the same value).
-  T local_time(TimeNs t) const { return static_cast<T>(ns_to_seconds(t - start_ns)); }
-  Vector position(TimeNs t) const { return curve.eval(local_time(t)); }
-  /// A time from which the robot surely holds its last point: the curve's end rounded up, plus
-  /// 1 µs against rounding in the conversion back to seconds [ns].
-  TimeNs end_ns() const {
-    return start_ns + static_cast<TimeNs>(std::ceil(static_cast<double>(curve.duration()) * 1e9)) + 1000;
-  }
-};
-
 /// floor(a / b) for b > 0, also for negative a.
 constexpr TimeNs floor_div(TimeNs a, TimeNs b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
 

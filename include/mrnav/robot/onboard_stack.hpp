@@ -28,14 +28,7 @@
 namespace mrnav::robot {
 
 using Trajectory3 = PiecewiseCurve<double, 3>;
-
-/// A trajectory and the simulated time of its t = 0.
-struct TimedTrajectory {
-  Trajectory3 curve;
-  TimeNs start_ns = 0;
-  bool empty() const { return curve.empty(); }
-  double local_time(TimeNs now) const { return ns_to_seconds(now - start_ns); }
-};
+using TimedTrajectory3 = TimedTrajectory<double, 3>;
 
 /// How MH keeps clear of teammates.
 enum class TeammateMode {
@@ -433,8 +426,8 @@ class OnboardStack {
   comm::PlanId plan_id() const { return plan_id_; }
   bool reached() const { return reached_; }
   const Eigen::Vector3d& goal() const { return goal_; }
-  const TimedTrajectory& desired() const { return desired_; }
-  const TimedTrajectory& reference() const { return reference_; }
+  const TimedTrajectory3& desired() const { return desired_; }
+  const TimedTrajectory3& reference() const { return reference_; }
   const sh::SafetyFilter<double, 3>& filter() const { return filter_; }
   const control::LeeController& controller() const { return controller_; }
   /// The SH parameters in force (after completion from the vehicle).
@@ -458,9 +451,9 @@ class OnboardStack {
   sh::SafetyFilter<double, 3> filter_;
   lh::DeadlockDetector deadlock_;
   Eigen::Vector3d half_extents_;
-  TimedTrajectory desired_;
+  TimedTrajectory3 desired_;
   std::size_t schedule_piece_ = 0;  ///< the robot's piece of desired_ for lh::schedule_time
-  TimedTrajectory reference_;
+  TimedTrajectory3 reference_;
   comm::TaskId task_id_ = 0;
   comm::PlanId plan_id_ = 0;
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
