@@ -74,7 +74,6 @@ RunResult run(const map::StaticMap& map, const Box3& workspace, const PiecewiseC
     in.workspace = workspace;
     map.boxes_in(planner.planning_region(p, workspace), boxes);
     in.static_boxes = boxes;
-    in.previous = &reference;
     if (!plan_path.empty() && plans_written < max_plans_written && r.plans % plan_every == 0) {
       write_plan_input(plan_path, in, "plan_" + std::to_string(plans_written));
       ++plans_written;

@@ -92,7 +92,6 @@ struct MediumHorizonInput {
   View<AlignedBox<T, DIM>> static_boxes;   ///< static obstacles covering planning_region() (StaticMap::boxes_in)
   View<T> static_probabilities;            ///< existence probability per box (empty: all 1)
   View<Teammate<T, DIM>> teammates;        ///< sensed teammates
-  const PiecewiseCurve<T, DIM>* previous = nullptr;  ///< previous reference (may be null; unused in part 1)
   /// Moving obstacles with their behaviour hypotheses (BehaviorEstimator::predictions); the
   /// positions are at the plan's t = 0. Empty: static planning only.
   View<PredictedObstacle<T, DIM>> dynamic_obstacles;

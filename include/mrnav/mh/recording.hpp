@@ -86,8 +86,8 @@ struct RecordedPlanInput {
   mutable std::vector<const Dsht<double, 3>*> dsht_views_;
 };
 
-/// Appends one plan record (the input's views are copied; `previous` is not recorded), with the
-/// planner's parameters when `params` is given.
+/// Appends one plan record (the input's views are copied), with the planner's parameters when
+/// `params` is given.
 void write_plan_input(std::ostream& out, const MediumHorizonInput<double, 3>& in, std::string_view name = "plan",
                       const MediumHorizonParams* params = nullptr);
 void write_plan_input(const std::string& path, const MediumHorizonInput<double, 3>& in, std::string_view name = "plan",

@@ -334,7 +334,6 @@ class OnboardStack {
       in.dshts = dsht_held_;
       in.plan_start_ns = now;
     }
-    in.previous = nullptr;  // (the held reference starts at reference_.start_ns, not now; part 1 does not use it)
   }
   /// One MH plan at `now` (call when replan_due()). On success the reference becomes the new plan
   /// (t = 0 at `now`); on failure the previous reference stays and the failure is counted.
