@@ -283,6 +283,7 @@ class SafetyFilter {
   void add_teammate_rows(const Input& in, Output& out);
   void add_dynamic_obstacle_rows(const Input& in, Output& out);
   void add_static_rows(const Input& in, Output& out);
+  BarrierState<T, DIM> agent_barrier(const Input& in, const Agent<T, DIM>& other, T pair_alpha) const;
   bool admits_row(const BarrierState<T, DIM>& s, Output& out) const;
   T pair_rhs(const BarrierState<T, DIM>& s, T pair_alpha) const;
   T recovery_rhs(const BarrierState<T, DIM>& s) const;
@@ -365,14 +366,11 @@ void SafetyFilter<T, DIM>::add_rows(const Input& in, Output& out) {
 template <typename T, unsigned DIM>
 void SafetyFilter<T, DIM>::add_teammate_rows(const Input& in, Output& out) {
   // Cooperative share α/(α + α_j) of the pair row (the full row if α_j is unknown).
-  const Vector ego = in.half_extents.cwiseAbs();
   for (int j = 0; j < static_cast<int>(in.teammates.size); ++j) {
     const Agent<T, DIM>& other = in.teammates[j];
-    const Vector e = ego + other.half_extents.cwiseAbs();
     const bool cooperative = other.max_accel > T(0);
     const T a_pair = cooperative ? alpha_ + other.max_accel : alpha_;
-    const BarrierState<T, DIM> s =
-        evaluate_barrier_centred<T, DIM>(in.position - other.position, e, in.velocity - other.velocity, a_pair, margin_);
+    const BarrierState<T, DIM> s = agent_barrier(in, other, a_pair);
     if (!admits_row(s, out)) continue;
     T rhs = pair_rhs(s, a_pair);
     if (cooperative) rhs *= alpha_ / a_pair;
@@ -383,14 +381,11 @@ void SafetyFilter<T, DIM>::add_teammate_rows(const Input& in, Output& out) {
 template <typename T, unsigned DIM>
 void SafetyFilter<T, DIM>::add_dynamic_obstacle_rows(const Input& in, Output& out) {
   // Full responsibility, worst case over |a_o,k| <= ā_o.
-  const Vector ego = in.half_extents.cwiseAbs();
   for (int j = 0; j < static_cast<int>(in.dynamic_obstacles.size); ++j) {
     const Agent<T, DIM>& other = in.dynamic_obstacles[j];
-    const Vector e = ego + other.half_extents.cwiseAbs();
     const T a_bar = std::max(T(0), other.max_accel);
     const T a_eff = std::max(alpha_ - a_bar, static_cast<T>(params_.min_obstacle_alpha_fraction) * alpha_);
-    const BarrierState<T, DIM> s =
-        evaluate_barrier_centred<T, DIM>(in.position - other.position, e, in.velocity - other.velocity, a_eff, margin_);
+    const BarrierState<T, DIM> s = agent_barrier(in, other, a_eff);
     if (!admits_row(s, out)) continue;
     const T rhs = pair_rhs(s, a_eff) - a_bar * s.normal.template lpNorm<1>();
     add_row(s, rhs, RowKind::DynamicObstacle, j);
@@ -423,6 +418,14 @@ void SafetyFilter<T, DIM>::add_static_rows(const Input& in, Output& out) {
     if (!admits_row(s, out)) continue;
     add_row(s, pair_rhs(s, alpha_), RowKind::StaticObstacle, statics_[c].index);
   }
+}
+
+template <typename T, unsigned DIM>
+BarrierState<T, DIM> SafetyFilter<T, DIM>::agent_barrier(const Input& in, const Agent<T, DIM>& other, T pair_alpha) const {
+  // The pair's relative state, their boxes folded into one (Minkowski sum) around the ego.
+  const Vector e = in.half_extents.cwiseAbs() + other.half_extents.cwiseAbs();
+  return evaluate_barrier_centred<T, DIM>(in.position - other.position, e, in.velocity - other.velocity, pair_alpha,
+                                          margin_);
 }
 
 template <typename T, unsigned DIM>
