@@ -16,7 +16,7 @@ namespace mrnav::qp {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // NLopt only keeps points whose rows are within its tolerance as "best": with 0, an optimum with
-// active rows at round-off level is discarded and the start point returned (seen in testing).
+// active rows at round-off level would be discarded and the start point returned.
 constexpr double kRowTolFraction = 0.1;
 // Slack tolerances (relative to max(1, |z|)) tried to guess the active rows when polishing.
 constexpr double kActiveTols[] = {1e-9, 1e-7, 1e-5, 1e-3};

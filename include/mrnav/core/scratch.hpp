@@ -3,12 +3,11 @@
 // The planners reuse their working vectors and matrices from one call to the next, so that a call
 // allocates nothing once the buffers are large enough. A buffer then keeps the capacity of the
 // largest call it ever served: over hours each robot holds the buffers of its worst plan, and the
-// heap grows in ever smaller steps (the six-hour run: 68 MB at 10 min, 107 MB at 6 h). A
-// ScratchRelease pass, made between calls (the MH planner: its output's lists before a plan, its
-// own buffers after it), frees every buffer whose capacity is above a cap; the next call that
-// needs it allocates again. Memory then follows the current
-// plans, not the largest one so far, at the price of an allocation in the calls that exceed the
-// cap. Only buffers a call rebuilds from empty before reading them may be passed: releasing one
+// heap keeps growing, in ever smaller steps. A ScratchRelease pass, made between calls (the MH
+// planner: its output's lists before a plan, its own buffers after it), frees every buffer whose
+// capacity is above a cap; the next call that needs it allocates again. Memory then follows the
+// current plans, not the largest one so far, at the price of an allocation in the calls that
+// exceed the cap. Only buffers a call rebuilds from empty before reading them may be passed: releasing one
 // never changes a result.
 #pragma once
 

@@ -168,7 +168,7 @@ struct DeadlockDetectorParams {
   double timeout_s = 15.0;           ///< no progress for this long means deadlock [s], > 0
   /// While still without progress, report again after this [s], > 0. A re-plan from LH resets
   /// the detector, so this is the re-send period of a report that got no answer: short, since the
-  /// report or the answer may be lost (issue 8: 10 s left robots waiting through runs of drops).
+  /// report or the answer may be lost, and every lost one leaves the robot waiting a whole period.
   double repeat_s = 2.0;
 
   template <class V>

@@ -25,9 +25,9 @@ constexpr T combine_probability(T p, T q) {
 /// of additions and ties between equally long paths are exact (rotations then decide).
 template <typename T>
 struct SearchCost {
-  T dynamic_probability = T(0);      ///< P(collision with dynamic obstacles) — part 2 (0 here)
+  T dynamic_probability = T(0);      ///< P(collision with moving obstacles) (DynamicObstacleEvaluator; 0 without)
   T static_probability = T(0);       ///< P(collision with static obstacles), 1 - Π(1 - p_o) over hit obstacles
-  std::int64_t dsht_violations = 0;  ///< number of violated DSHT hyperplanes — part 3 (0 here)
+  std::int64_t dsht_violations = 0;  ///< number of violated DSHT hyperplanes (DshtSearchEvaluator; 0 without)
   std::int64_t distance_nm = 0;      ///< path length [nm]
   std::int64_t duration_ns = 0;      ///< path duration [ns]
   std::int64_t rotations = 0;        ///< direction changes

@@ -1,4 +1,4 @@
-// Moving obstacles in the MH planner (DREAM, DESIGN §6.2 items 2-3; docs/mh-planner.md, part 2):
+// Moving obstacles in the MH planner (DREAM, DESIGN §6.2 items 2-3; docs/mh-planner.md):
 // an EdgeEvaluator that rolls every (obstacle, behaviour hypothesis) pair forward over each
 // candidate edge's time window — the interaction model sees the robot moving along the edge —
 // and fills SearchCost::dynamic_probability as 1 - Π_o (1 - Σ_{h hit} p_{o,h}) (the hypotheses

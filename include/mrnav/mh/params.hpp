@@ -49,25 +49,24 @@ struct MediumHorizonParams {
   // ---- obstacles ----
   double obstacle_margin_m = 0.1;  ///< clearance kept from static obstacles (boxes grown by this) [m], >= 0
   double teammate_margin_m = 0.2;  ///< clearance kept from teammates' current boxes [m], >= 0
-  /// Part 1's teammate handling: sensed teammates become obstacle boxes at their current
-  /// positions. Set false when the teammates come in as DSHTs (part 3): the input's teammates
-  /// are then ignored.
+  /// Sensed teammates become obstacle boxes at their current positions. Set false when the
+  /// teammates come in as DSHTs: the input's teammates are then ignored.
   bool teammates_as_obstacles = true;
-  /// Part 3: a DSHT row (TimedPlane of source Dsht) on a control point fixed by the initial state
+  /// A DSHT row (TimedPlane of source Dsht) on a control point fixed by the initial state
   /// cannot be enforced; a violation larger than this makes the attempt infeasible. DSHT rows
   /// carry DshtParams::plane_margin_m (1 mm) beyond the DSHT itself, so a violation below that
   /// margin (minus the agent's check tolerance) still satisfies the DSHT [m], >= 0.
   double dsht_fixed_row_tolerance_m = 0.5e-3;
-  /// Part 3: with relevant DSHTs, partial paths are ranked (and their progress measured) by the
+  /// With relevant DSHTs, partial paths are ranked (and their progress measured) by the
   /// distance to a point this far to the right of the goal, horizontally, as seen from the robot.
   /// Two robots blocked head-on by a DSHT then both step to their right, the next DSHTs tilt and
   /// they pass (the right-hand rule). 0: off [m], >= 0
   double dsht_sidestep_m = 3.0;
-  /// Part 3: the progress towards that point a partial path must make (min_progress_m otherwise):
+  /// The progress towards that point a partial path must make (min_progress_m otherwise):
   /// small, so that a robot boxed in by DSHTs keeps creeping and its new plans tilt the planes [m], >= 0
   double dsht_min_progress_m = 0.1;
 
-  // ---- moving obstacles (part 2) ----
+  // ---- moving obstacles ----
   double dynamic_margin_m = 0.1;               ///< clearance kept from moving obstacles (boxes grown by this) [m], >= 0
   double dynamic_min_probability = 0.02;       ///< behaviour hypotheses below this probability are ignored, in [0, 1]
   double dynamic_rollout_step_s = 0.05;        ///< Euler step of the obstacle predictions and time resolution of their checks [s], > 0
@@ -103,9 +102,9 @@ struct MediumHorizonParams {
   /// a dynamic collision probability above 0), it is repeated with the WAIT action — hover in
   /// the cell for one axis move's time (grid_step_m over the nominal speed), at the cost of the
   /// distance flown in that time — and it is kept when it is safer. A robot boxed in by moving
-  /// obstacles can then let one pass or slow down instead of planning through it
-  /// (docs/mh-planner.md, "Waiting"). Off by default: in the 300 s runs it removed the
-  /// forest_400 seed 3 contact but maze_200 seed 1 then had contacts and a deadlocked robot
+  /// obstacles can then let one pass or slow down instead of planning through it. Off by
+  /// default: a robot that waits can also be caught where it waits (the measurements are in
+  /// docs/mh-planner.md, "Waiting")
   bool dynamic_wait = false;
 
   // ---- discrete search ----
@@ -120,7 +119,7 @@ struct MediumHorizonParams {
   /// obstacles (wall_distance.hpp) to the point they aim at (the goal, or the DSHT sidestep
   /// point) instead of the straight-line one, where the search is horizontal (2-D, or
   /// planar_if_extruded). A robot whose goal is behind a wall then waits at the gap that leads
-  /// round it instead of in the dead end nearest the goal (issue 8).
+  /// round it instead of in the dead end nearest the goal.
   bool partial_around_walls = false;
   double min_progress_m = 0.5;               ///< a partial path must end this much closer to the goal than the start [m], >= 0
 

@@ -1,7 +1,7 @@
 // The medium-horizon planner MH-NDM (DREAM's pipeline, DESIGN §6.2; docs/mh-planner.md): goal
 // selection on the desired trajectory -> spatio-temporal A* over the static obstacles, the sensed
-// teammates (part 1: boxes at their current positions; part 3: the DSHTs held with them) and the
-// moving obstacles under their behaviour hypotheses (part 2) -> piecewise Bézier QP with
+// teammates (boxes at their current positions, or the DSHTs held with them) and the moving
+// obstacles under their behaviour hypotheses -> piecewise Bézier QP with
 // per-piece and time-windowed planes (moving obstacles, DSHT rows).
 // The output is the reference trajectory; on any failure the caller keeps its previous one.
 #pragma once
@@ -29,15 +29,15 @@
 
 namespace mrnav::mh {
 
-/// A sensed teammate (part 1 treats it as an obstacle box at its current position).
+/// A sensed teammate (with teammates_as_obstacles, an obstacle box at its current position).
 template <typename T, unsigned DIM>
 struct Teammate {
   VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();      ///< box centre [m]
-  VectorDIM<T, DIM> velocity = VectorDIM<T, DIM>::Zero();      ///< [m/s] (unused in part 1)
+  VectorDIM<T, DIM> velocity = VectorDIM<T, DIM>::Zero();      ///< [m/s]; recorded with the plan input, not read by the planner
   VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Zero();  ///< [m]
 };
 
-/// The search's DSHT term (part 3): DshtEvaluator's count of the held hyperplanes that each
+/// The search's DSHT term: DshtEvaluator's count of the held hyperplanes that each
 /// edge crosses in its windows, plus, at the path's end, those that the resting box crosses in
 /// the windows after it (up to each DSHT's persistent last window): the reference holds its last
 /// point, and the optimiser's rows cover those windows too.
@@ -95,15 +95,15 @@ struct MediumHorizonInput {
   /// Moving obstacles with their behaviour hypotheses (BehaviorEstimator::predictions); the
   /// positions are at the plan's t = 0. Empty: static planning only.
   View<PredictedObstacle<T, DIM>> dynamic_obstacles;
-  /// Extra half-space constraints over windows of the new plan, hard (part 3: the DSHT rows of
+  /// Extra half-space constraints over windows of the new plan, hard (the DSHT rows of
   /// DshtAgent::constraints_for_new_plan(plan_start_ns, ...), source Dsht: never relaxed, and a
   /// violation on a control point fixed by the initial state fails the plan).
   View<TimedPlane<T, DIM>> timed_planes;
-  /// Part 3: the DSHTs held with the teammates (DshtAgent::held_dshts) for the search's
+  /// The DSHTs held with the teammates (DshtAgent::held_dshts) for the search's
   /// dsht_violations term. Empty: no DSHT term, and time stays out of the search's state key
   /// (unless there are moving obstacles). Set params.teammates_as_obstacles = false with them.
   View<const Dsht<T, DIM>*> dshts;
-  /// Part 3: absolute time of the new plan's t = 0 [ns] — the `now` given to
+  /// Absolute time of the new plan's t = 0 [ns] — the `now` given to
   /// constraints_for_new_plan and on_plan_success (the DSHT windows are on an absolute grid).
   TimeNs plan_start_ns = 0;
 };
@@ -241,8 +241,8 @@ class MediumHorizonPlanner {
   Status plan(const MediumHorizonInput<T, DIM>& in, MediumHorizonOutput<T, DIM>& out) {
     // Buffers above the cap (core/scratch.hpp): the output's lists of the previous plan are freed
     // now, the planner's own buffers when this plan is done, so that between plans a robot holds
-    // only buffers under the cap (eight robots holding their last plans' large buffers at once
-    // made the peaks of the long run's heap).
+    // only buffers under the cap (otherwise every robot may hold its last large plan's buffers at
+    // the same time).
     ScratchRelease release(params_.scratch_cap_mib >= 0.0
                                ? static_cast<std::size_t>(params_.scratch_cap_mib * 1024.0 * 1024.0)
                                : std::numeric_limits<std::size_t>::max());  // (no cap: only counts)
@@ -383,10 +383,10 @@ class MediumHorizonPlanner {
     if (observer_) observer_->on_stage_end(s, st);
   }
 
-  // Static boxes and teammates (part 1, unless teammates_as_obstacles is off) -> planning
-  // obstacles, grown by their margins. An obstacle whose
-  // grown box the robot already touches is kept without the margin; one the robot's own box
-  // touches cannot be avoided by any plan and is ignored (counted).
+  // Static boxes and teammates (unless teammates_as_obstacles is off) -> planning obstacles,
+  // grown by their margins. An obstacle whose grown box the robot already touches is kept
+  // without the margin; one the robot's own box touches cannot be avoided by any plan and is
+  // ignored (counted).
   void collect_obstacles(const MediumHorizonInput<T, DIM>& in, const Box& region, MediumHorizonOutput<T, DIM>& out) {
     const Box robot(in.position - in.half_extents, in.position + in.half_extents);
     auto add = [&](const Box& raw, T margin, T probability, ObstacleSource src, std::uint32_t index) {

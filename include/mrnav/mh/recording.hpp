@@ -1,4 +1,4 @@
-// Recorded MH problems for benchmarks and regression tests (issue 6 item 5): a small text format
+// Recorded MH problems for benchmarks and regression tests: a small text format
 // for QP instances (qp::Problem, sparse, exact round trip of every double) and for whole plan
 // inputs (MediumHorizonInput<double, 3> with its own storage). Several records per file.
 //

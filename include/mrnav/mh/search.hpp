@@ -2,9 +2,9 @@
 // (lattice cell, direction, time) on a lattice anchored at the robot; actions are FORWARD (one
 // step along a direction; a change of direction counts one rotation — ROTATE and FORWARD as one
 // macro action), REACHGOAL (straight to the goal) and, when enabled with a time-dependent
-// evaluator, WAIT (hover in the cell for one move's time: lets a moving obstacle pass). The cost is SearchCost (lexicographic);
-// the probability / violation terms come from an EdgeEvaluator, so later parts add dynamic
-// obstacles and DSHTs by adding evaluators, without touching the search.
+// evaluator, WAIT (hover in the cell for one move's time: lets a moving obstacle pass). The cost
+// is SearchCost (lexicographic); its probability / violation terms come from an EdgeEvaluator,
+// so moving obstacles and DSHTs plug in as evaluators without the search knowing them.
 #pragma once
 
 #include <algorithm>
@@ -743,7 +743,7 @@ struct PathSegment {
   T duration = T(0);
   std::vector<std::uint32_t> hits;  ///< indices into the planner's obstacles, ascending
   /// (obstacle, hypothesis) pairs of the dynamic-obstacle evaluator this segment hits at the
-  /// search's timing (indices into DynamicObstacleEvaluator::pairs(), ascending; part 2).
+  /// search's timing (indices into DynamicObstacleEvaluator::pairs(), ascending).
   std::vector<std::uint32_t> dynamic_hits;
 };
 

@@ -14,8 +14,8 @@ namespace mrnav::mh {
 
 /// Where a timed plane came from (decides whether the soft retry may relax it).
 enum class TimedPlaneSource : std::uint8_t {
-  DynamicObstacle,  ///< part 2: obstacle swept box under one behaviour hypothesis; may be softened
-  Dsht,             ///< part 3: a teammate's DSHT hyperplane; never softened
+  DynamicObstacle,  ///< a moving obstacle's swept box under one behaviour hypothesis; may be softened
+  Dsht,             ///< a teammate's DSHT hyperplane; never softened
 };
 
 template <typename T, unsigned DIM>

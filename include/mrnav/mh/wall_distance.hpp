@@ -1,5 +1,5 @@
 // Horizontal distance to the goal around the static obstacles, on the search's lattice: the
-// measure by which partial paths are ranked (issue 8).
+// measure by which partial paths are ranked (MediumHorizonParams::partial_around_walls).
 //
 // A partial path is the search's best answer when the goal is not reached within the budget.
 // Ranked by straight-line distance, the best one in a maze ends at the point of the robot's cell

@@ -33,8 +33,8 @@ struct NloptSlsqpSettings {
 /// Numerical is returned if that fails too. Iterations count objective evaluations (both phases);
 /// Options::max_iterations is NLopt's maxeval per run.
 ///
-/// Polish: SLSQP may stop with z off by ~1e-6 (a row it should touch left at slack 4e-6 was
-/// seen), which T amplifies when NᵀHN is ill-conditioned. So an Optimal point is polished: the
+/// Polish: SLSQP may stop with z off by ~1e-6 (a row it should touch left at a slack of a few
+/// 1e-6), which T amplifies when NᵀHN is ill-conditioned. So an Optimal point is polished: the
 /// rows within a slack tolerance (1e-9 ... 1e-3) of SLSQP's point are taken as active, the
 /// equality-constrained QP on them is solved exactly, and the first such point that is feasible
 /// with multipliers >= 0 (a KKT point: the optimum) replaces SLSQP's if no worse. Otherwise

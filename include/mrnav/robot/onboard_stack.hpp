@@ -32,8 +32,8 @@ using TimedTrajectory3 = TimedTrajectory<double, 3>;
 
 /// How MH keeps clear of teammates.
 enum class TeammateMode {
-  Dsht,   ///< DSHTs negotiated over the channel (part 3; provably separated under ideal tracking)
-  Boxes,  ///< sensed teammates as obstacle boxes at their current positions (part 1)
+  Dsht,   ///< DSHTs negotiated over the channel (provably separated under ideal tracking)
+  Boxes,  ///< sensed teammates as obstacle boxes at their current positions
 };
 
 inline const EnumNames<TeammateMode>& teammate_mode_names() {
@@ -74,7 +74,7 @@ struct OnboardParams {
   /// robot held back (a moving obstacle in a gap, a lossy channel delaying LH's re-plan) would
   /// otherwise see its goal run on along the route, to the last point of it inside the planning
   /// region, which in a maze is often behind the wall the robot is at: its partial paths then
-  /// lead into the dead end nearest to that goal (issue 8).
+  /// lead into the dead end nearest to that goal.
   double max_schedule_lag_s = 0.0;
   mh::DshtParams dsht;                  ///< DSHTs (teammates = dsht); every robot must use the same values
   sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
@@ -134,7 +134,7 @@ struct MhCounters {
   std::uint64_t soft_used = 0;  ///< successful plans whose QP needed the soft retry
   std::uint64_t partial = 0;    ///< successful plans along a partial search path (goal not reached)
   std::uint64_t truncated = 0;  ///< successful plans truncated to max_pieces
-  // moving obstacles (part 2), summed over plans
+  // moving obstacles, summed over plans
   std::uint64_t dynamic_obstacles = 0;   ///< predicted obstacles passed to the planner
   std::uint64_t dynamic_considered = 0;  ///< of which could reach the planning region
   std::uint64_t hypotheses_considered = 0;  ///< (obstacle, hypothesis) pairs the search rolled out
@@ -199,8 +199,8 @@ class OnboardStack {
   /// Hover at `p` until the first assignment arrives. With MH on, the robot keeps station there
   /// through MH meanwhile (a desired trajectory that rests at p), so that it dodges moving
   /// obstacles: over a lossy channel the first assignment can take many seconds, and SH alone,
-  /// chased by a box into a pillar, is pinched (issue 8, forest_400_faulty). The assignment
-  /// replaces it; without faults it arrives before the first plan, so nothing changes there.
+  /// chased by a box into a pillar, can be pinched. The assignment replaces it; without faults it
+  /// arrives before the first plan, so the hold then changes nothing.
   void hold(const Eigen::Vector3d& p, TimeNs now) {
     reference_.curve = Trajectory3::piecewise_linear({p}, {});
     reference_.start_ns = now;
