@@ -1,4 +1,4 @@
-// Recorded MH problems for benchmarks and regression tests (issue 6 item 5): a small text format
+// Recorded MH problems for benchmarks and regression tests: a small text format
 // for QP instances (qp::Problem, sparse, exact round trip of every double) and for whole plan
 // inputs (MediumHorizonInput<double, 3> with its own storage). Several records per file.
 //
@@ -86,8 +86,8 @@ struct RecordedPlanInput {
   mutable std::vector<const Dsht<double, 3>*> dsht_views_;
 };
 
-/// Appends one plan record (the input's views are copied; `previous` is not recorded), with the
-/// planner's parameters when `params` is given.
+/// Appends one plan record (the input's views are copied), with the planner's parameters when
+/// `params` is given.
 void write_plan_input(std::ostream& out, const MediumHorizonInput<double, 3>& in, std::string_view name = "plan",
                       const MediumHorizonParams* params = nullptr);
 void write_plan_input(const std::string& path, const MediumHorizonInput<double, 3>& in, std::string_view name = "plan",

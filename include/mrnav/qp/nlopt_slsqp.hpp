@@ -33,8 +33,8 @@ struct NloptSlsqpSettings {
 /// Numerical is returned if that fails too. Iterations count objective evaluations (both phases);
 /// Options::max_iterations is NLopt's maxeval per run.
 ///
-/// Polish: SLSQP may stop with z off by ~1e-6 (a row it should touch left at slack 4e-6 was
-/// seen), which T amplifies when NᵀHN is ill-conditioned. So an Optimal point is polished: the
+/// Polish: SLSQP may stop with z off by ~1e-6 (a row it should touch left at a slack of a few
+/// 1e-6), which T amplifies when NᵀHN is ill-conditioned. So an Optimal point is polished: the
 /// rows within a slack tolerance (1e-9 ... 1e-3) of SLSQP's point are taken as active, the
 /// equality-constrained QP on them is solved exactly, and the first such point that is feasible
 /// with multipliers >= 0 (a KKT point: the optimum) replaces SLSQP's if no worse. Otherwise
@@ -73,6 +73,10 @@ class NloptSlsqpSolver final : public Solver {
   int run_phase1(const Options& o);  // SLSQP on (z_, s) from z_; returns the nlopt_result code
   void to_x(const Eigen::VectorXd& x_p, Eigen::VectorXd& x) const;
   void polish(const Problem& p, const Options& o, Eigen::VectorXd& x);
+  int build_rows(const Problem& p);  // D_ z <= e_ from the finite rows and bounds; their count
+  Status run_slsqp(const Problem& p, const Options& o, Eigen::VectorXd& x);  // from z_, into x
+  Status run_phase1_and_restart(const Problem& p, const Options& o, Eigen::VectorXd& x, bool hit_limit);
+  void finish(const Problem& p, Status status, Result& out) const;
 
   NloptSlsqpSettings settings_;
   EqualityReduction reduction_;

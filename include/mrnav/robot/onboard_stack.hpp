@@ -28,19 +28,12 @@
 namespace mrnav::robot {
 
 using Trajectory3 = PiecewiseCurve<double, 3>;
-
-/// A trajectory and the simulated time of its t = 0.
-struct TimedTrajectory {
-  Trajectory3 curve;
-  TimeNs start_ns = 0;
-  bool empty() const { return curve.empty(); }
-  double local_time(TimeNs now) const { return ns_to_seconds(now - start_ns); }
-};
+using TimedTrajectory3 = TimedTrajectory<double, 3>;
 
 /// How MH keeps clear of teammates.
 enum class TeammateMode {
-  Dsht,   ///< DSHTs negotiated over the channel (part 3; provably separated under ideal tracking)
-  Boxes,  ///< sensed teammates as obstacle boxes at their current positions (part 1)
+  Dsht,   ///< DSHTs negotiated over the channel (provably separated under ideal tracking)
+  Boxes,  ///< sensed teammates as obstacle boxes at their current positions
 };
 
 inline const EnumNames<TeammateMode>& teammate_mode_names() {
@@ -81,7 +74,7 @@ struct OnboardParams {
   /// robot held back (a moving obstacle in a gap, a lossy channel delaying LH's re-plan) would
   /// otherwise see its goal run on along the route, to the last point of it inside the planning
   /// region, which in a maze is often behind the wall the robot is at: its partial paths then
-  /// lead into the dead end nearest to that goal (issue 8).
+  /// lead into the dead end nearest to that goal.
   double max_schedule_lag_s = 0.0;
   mh::DshtParams dsht;                  ///< DSHTs (teammates = dsht); every robot must use the same values
   sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
@@ -128,8 +121,8 @@ struct Perception {
 /// What the medium-horizon planner sees at a planning instant besides the robot's own state (views
 /// of the caller's storage, valid during OnboardStack::replan()).
 struct MhPerception {
-  mh::View<AlignedBox<double, 3>> static_boxes;  ///< the static boxes covering mh_region() (local map)
-  mh::View<mh::Teammate<double, 3>> teammates;   ///< sensed teammates
+  View<AlignedBox<double, 3>> static_boxes;  ///< the static boxes covering mh_region() (local map)
+  View<mh::Teammate<double, 3>> teammates;   ///< sensed teammates
   AlignedBox<double, 3> workspace;               ///< the robot's box stays inside
 };
 
@@ -141,7 +134,7 @@ struct MhCounters {
   std::uint64_t soft_used = 0;  ///< successful plans whose QP needed the soft retry
   std::uint64_t partial = 0;    ///< successful plans along a partial search path (goal not reached)
   std::uint64_t truncated = 0;  ///< successful plans truncated to max_pieces
-  // moving obstacles (part 2), summed over plans
+  // moving obstacles, summed over plans
   std::uint64_t dynamic_obstacles = 0;   ///< predicted obstacles passed to the planner
   std::uint64_t dynamic_considered = 0;  ///< of which could reach the planning region
   std::uint64_t hypotheses_considered = 0;  ///< (obstacle, hypothesis) pairs the search rolled out
@@ -206,8 +199,8 @@ class OnboardStack {
   /// Hover at `p` until the first assignment arrives. With MH on, the robot keeps station there
   /// through MH meanwhile (a desired trajectory that rests at p), so that it dodges moving
   /// obstacles: over a lossy channel the first assignment can take many seconds, and SH alone,
-  /// chased by a box into a pillar, is pinched (issue 8, forest_400_faulty). The assignment
-  /// replaces it; without faults it arrives before the first plan, so nothing changes there.
+  /// chased by a box into a pillar, can be pinched. The assignment replaces it; without faults it
+  /// arrives before the first plan, so the hold then changes nothing.
   void hold(const Eigen::Vector3d& p, TimeNs now) {
     reference_.curve = Trajectory3::piecewise_linear({p}, {});
     reference_.start_ns = now;
@@ -325,7 +318,7 @@ class OnboardStack {
     in.workspace = perception.workspace;
     in.static_boxes = perception.static_boxes;
     in.teammates = perception.teammates;
-    in.dynamic_obstacles = mh::View<mh::PredictedObstacle<double, 3>>(predicted_);
+    in.dynamic_obstacles = View<mh::PredictedObstacle<double, 3>>(predicted_);
     if (dsht_) {
       // The held DSHTs as hard rows (the filter leaves out planes the plan cannot reach).
       dsht_rows_.clear();
@@ -337,11 +330,10 @@ class OnboardStack {
       filter.max_duration_s = dsht_max_plan_duration();
       dsht_->constraints_for_new_plan(now, dsht_rows_, &filter);
       dsht_->held_dshts(dsht_held_);
-      in.timed_planes = mh::View<mh::TimedPlane<double, 3>>(dsht_rows_);
+      in.timed_planes = View<mh::TimedPlane<double, 3>>(dsht_rows_);
       in.dshts = dsht_held_;
       in.plan_start_ns = now;
     }
-    in.previous = nullptr;  // (the held reference starts at reference_.start_ns, not now; part 1 does not use it)
   }
   /// One MH plan at `now` (call when replan_due()). On success the reference becomes the new plan
   /// (t = 0 at `now`); on failure the previous reference stays and the failure is counted.
@@ -433,8 +425,8 @@ class OnboardStack {
   comm::PlanId plan_id() const { return plan_id_; }
   bool reached() const { return reached_; }
   const Eigen::Vector3d& goal() const { return goal_; }
-  const TimedTrajectory& desired() const { return desired_; }
-  const TimedTrajectory& reference() const { return reference_; }
+  const TimedTrajectory3& desired() const { return desired_; }
+  const TimedTrajectory3& reference() const { return reference_; }
   const sh::SafetyFilter<double, 3>& filter() const { return filter_; }
   const control::LeeController& controller() const { return controller_; }
   /// The SH parameters in force (after completion from the vehicle).
@@ -458,9 +450,9 @@ class OnboardStack {
   sh::SafetyFilter<double, 3> filter_;
   lh::DeadlockDetector deadlock_;
   Eigen::Vector3d half_extents_;
-  TimedTrajectory desired_;
+  TimedTrajectory3 desired_;
   std::size_t schedule_piece_ = 0;  ///< the robot's piece of desired_ for lh::schedule_time
-  TimedTrajectory reference_;
+  TimedTrajectory3 reference_;
   comm::TaskId task_id_ = 0;
   comm::PlanId plan_id_ = 0;
   Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
