@@ -200,7 +200,7 @@ TEST(Scenes, EightRobotsSwapThroughTheOriginWithoutTouching) {
   }
 }
 
-// A pinch (the mechanism of the last full-stack contacts, docs/mh-planner.md "Pinches"): a box
+// A pinch (docs/safety-filter.md, "Pinches"): a box
 // moving at 0.3 m/s passes through a pillar (the paper's obstacles ignore static ones) while the
 // robot hovers in the gap. The pillar's row and the box's row have opposite normals, so the QP is
 // infeasible and no trade between the two moves the robot out; the way out is sideways, past the
