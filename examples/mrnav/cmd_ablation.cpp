@@ -1,4 +1,4 @@
-// The ablation study and sweeps (issue 9, the paper's "Evaluation" section, Tables I-IV):
+// The ablation study and sweeps (the paper's "Evaluation" section, Tables I-IV):
 //   mrnav ablation [SCENARIO...] [--seeds LIST] [--duration S] [--robots N] [--jobs N]
 //                  [--combinations LIST] [--log] [--emit-jobs [--program PATH]] [--quiet] --out DIR
 //   mrnav merge DIR... [--out DIR]

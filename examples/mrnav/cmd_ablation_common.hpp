@@ -1,4 +1,4 @@
-// Shared pieces of the experiment commands (issue 9; the paper's "Evaluation" section): run records
+// Shared pieces of the experiment commands (the paper's "Evaluation" section): run records
 // read from summary.json files, the ablation tables (Markdown, the paper's Tables I-IV) and the CSV,
 // the process pool that runs `mrnav run` jobs, and small parsing and formatting helpers.
 #pragma once

@@ -1,4 +1,4 @@
-// The paper's long-term execution (its "Evaluation" section; issue 9): one long run in simulated
+// The paper's long-term execution (its "Evaluation" section): one long run in simulated
 // chunks (default 10 min). After each chunk DIR/summary.json is rewritten atomically (a crash loses
 // at most one chunk) and a line is appended to DIR/progress.csv (time, real-time factor, memory,
 // tasks, collisions, deadlocks), so memory and safety can be followed over hours.

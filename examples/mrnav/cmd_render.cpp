@@ -1,4 +1,4 @@
-// Pictures, replay and plots of a run (issue 10): the sub-commands render, replay, plot and
+// Pictures, replay and plots of a run: the sub-commands render, replay, plot and
 // plot-ablation. The drawing is in render_*.cpp (cairo); the replay page in replay_template.html.
 //   mrnav render RUN_DIR [--out FILE] [--view top|side] [--format png|svg] [--size PX]
 //   mrnav replay RUN_DIR [--out FILE.html] [--max-samples N]

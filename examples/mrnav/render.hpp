@@ -1,4 +1,4 @@
-// Pictures, replay and plots of a run directory written by `mrnav run ... --out DIR` (issue 10):
+// Pictures, replay and plots of a run directory written by `mrnav run ... --out DIR`:
 //   render_world   top (x–y) or side (x–z) picture of the world, paths, goals, collisions, metrics
 //   write_replay   a self-contained HTML page that plays the run in a browser
 //   plot_run       speed, clearance, SH intervention and plan events over time; MH plan times

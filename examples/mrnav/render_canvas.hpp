@@ -1,4 +1,4 @@
-// Drawing helpers on cairo for the pictures and plots of a run (issue 10): a PNG or SVG canvas,
+// Drawing helpers on cairo for the pictures and plots of a run: a PNG or SVG canvas,
 // the robot colour palette, text, and simple labelled x–y axes and bar charts.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Streaming reader of a run directory's event log (events.log, docs/simulator.md) and summary.json,
-// for the pictures, replay and plots of issue 10. Nothing of the log is kept by the reader itself:
+// for the pictures, replay and plots (render_*.cpp). Nothing of the log is kept by the reader itself:
 // it calls a visitor per record, so memory stays constant however long the run was.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Plots of a run (issue 10): per-robot speed, clearance and SH intervention |a_safe − a_des| over
+// Plots of a run: per-robot speed, clearance and SH intervention |a_safe − a_des| over
 // time, the plan/task/collision events per robot, MH plan times (summary.json) with MH's failed plans
 // over time (P lines); and the ablation CSV's four metrics (paper §VI: deadlock, collision and
 // completion rate, average navigation duration) as bar charts.

@@ -1,4 +1,4 @@
-// The picture of a run (issue 10): world boxes, dynamic obstacles' paths and final positions, the
+// The picture of a run: world boxes, dynamic obstacles' paths and final positions, the
 // robots' flown paths, goals, collisions, a scale bar and a legend with the run's metrics; top (x–y)
 // or side (x–z) view, PNG or SVG. The log is streamed; paths are thinned to a bounded size.
 #include <algorithm>

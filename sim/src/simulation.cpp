@@ -440,7 +440,7 @@ void Simulation::Impl::control_tick(TimeNs now) {
 
 // One MH plan of robot i (its re-planning clock is due): the local static map is the true map's
 // boxes in the planning region (robots sense static obstacles within the region perfectly), the
-// teammates are the sensed ones (part 1 plans against their current boxes).
+// teammates are the sensed ones (obstacle boxes for MH unless it keeps clear of them by DSHTs).
 void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState& s) {
   auto& stack = stacks[static_cast<std::size_t>(i)];
   true_map.boxes_in(stack.mh_region(s.p, world.workspace), mh_boxes);
