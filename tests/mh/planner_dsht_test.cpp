@@ -1,4 +1,4 @@
-// MH planner, part 3 (issue 8): teammates through DSHTs (docs/mh-planner.md, "Part 3").
+// MH planner: teammates through DSHTs (docs/mh-planner.md, "Teammates through DSHTs").
 //  - the composite search evaluator (obstacles + DshtEvaluator) counts DSHT violations, including
 //    the rest at the path's end, and prefers paths that respect the DSHTs;
 //  - the optimiser refuses attempts whose DSHT rows the initial state breaks (fixed control

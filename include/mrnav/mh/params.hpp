@@ -104,7 +104,7 @@ struct MediumHorizonParams {
   /// distance flown in that time — and it is kept when it is safer. A robot boxed in by moving
   /// obstacles can then let one pass or slow down instead of planning through it. Off by
   /// default: a robot that waits can also be caught where it waits (the measurements are in
-  /// docs/mh-planner.md, "Waiting")
+  /// docs/results/mh-planner-log.md, "Waiting")
   bool dynamic_wait = false;
 
   // ---- discrete search ----
