@@ -188,4 +188,35 @@ double max_box_acceleration(const VehicleParams& p, double g) {
   return std::max(0.0, std::min({alpha_min_thrust, alpha_tilt, alpha_thrust}));
 }
 
+double commanded_tilt_bound(const VehicleParams& p, double g) {
+  const double a = p.max_accel_mps2;
+  const double tilt = a < g ? std::atan(std::sqrt(2.0) * a / (g - a)) : 0.5 * kPi;
+  return std::min(tilt, p.max_tilt_rad);
+}
+
+Eigen::Vector3d attitude_envelope(const VehicleParams& p, double g) {
+  // The extents of a rotated box are |R| h; take the largest over a grid of attitudes: tilt
+  // angles up to the limit, tilt axes all round in 2° steps, headings within the allowance. The
+  // extents change by at most |h| per radian of rotation, so between grid points they exceed the
+  // grid's largest by at most |h| × 1°: 7 mm for the Hummingbird's box, added.
+  const Eigen::Vector3d h = p.box_size_m / 2.0;
+  Eigen::Vector3d most = h;
+  const int tilts = 20, axes = 180, headings = 10;
+  const double max_tilt = commanded_tilt_bound(p, g) + kTiltOvershoot_rad;
+  for (int a = 0; a <= tilts; ++a) {
+    const double tilt = max_tilt * a / tilts;
+    for (int b = 0; b < axes; ++b) {
+      const double phi = 2.0 * kPi * b / axes;
+      const Eigen::Matrix3d tilted =
+          Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0)).toRotationMatrix();
+      for (int c = -headings / 2; c <= headings / 2; ++c) {
+        const double psi = kHeadingAllowance_rad * 2.0 * c / headings;
+        const Eigen::Matrix3d r = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix() * tilted;
+        most = most.cwiseMax(r.cwiseAbs() * h);
+      }
+    }
+  }
+  return most + Eigen::Vector3d::Constant(h.norm() * kPi / 180.0);
+}
+
 }  // namespace mrnav::model

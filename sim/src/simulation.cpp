@@ -427,6 +427,7 @@ void Simulation::Impl::control_tick(TimeNs now) {
       const double radius = sh::static_query_radius<double, 3>(stack.sh_params(), s.v.norm(), stack.half_extents());
       true_map.nearest_boxes(s.p, radius, static_cast<std::size_t>(stack.sh_params().max_static_boxes),
                              perception.static_boxes);
+      perception.workspace = world.workspace;
     }
 
     const auto t0 = Clock::now();

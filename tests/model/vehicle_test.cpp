@@ -125,5 +125,31 @@ TEST(VehicleParams, MaxBoxAccelerationIsTight) {
   EXPECT_NEAR(std::sqrt(2.0 * ac * ac + (g + ac) * (g + ac)), f_max, 1e-12);
 }
 
+TEST(VehicleParams, AttitudeEnvelopeHoldsTheTiltedBox) {
+  // Every attitude the envelope claims to cover, sampled off its grid, puts the box's corners
+  // inside it; level it is the box itself widened by the heading allowance only.
+  const VehicleParams p;
+  const Eigen::Vector3d h = p.box_size_m / 2.0, env = attitude_envelope(p);
+  const double tilt_max = commanded_tilt_bound(p) + kTiltOvershoot_rad;
+  EXPECT_GT(tilt_max, 0.3);
+  EXPECT_LE(commanded_tilt_bound(p), p.max_tilt_rad);
+  EXPECT_GT(env.z() - h.z(), 0.1);  // the lowest corner of a tilted Hummingbird: far below the level box
+  for (int k = 0; k < 3; ++k) EXPECT_GE(env[k], h[k]);
+  for (int i = 0; i < 2000; ++i) {
+    const double tilt = tilt_max * std::fmod(i * 0.6180339887, 1.0);
+    const double phi = 2 * M_PI * std::fmod(i * 0.4142135623, 1.0);
+    const double psi = kHeadingAllowance_rad * (2 * std::fmod(i * 0.7320508075, 1.0) - 1);
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(tilt, Eigen::Vector3d(std::cos(phi), std::sin(phi), 0)))
+                                  .toRotationMatrix();
+    const Eigen::Vector3d reach = r.cwiseAbs() * h;
+    for (int k = 0; k < 3; ++k) ASSERT_LE(reach[k], env[k]) << "attitude " << i << ", axis " << k;
+  }
+  // A vehicle that cannot tilt keeps nearly its own height (the overshoot allowance only).
+  VehicleParams stiff = p;
+  stiff.max_tilt_rad = 0.0;
+  EXPECT_LT(attitude_envelope(stiff).z() - h.z(), 0.05);
+}
+
 }  // namespace
 }  // namespace mrnav::model

@@ -325,6 +325,48 @@ TEST(SafetyFilter, TeammateShareAndObstacleResponsibility) {
   for (const auto& r : f.rows()) EXPECT_TRUE(r.a.isApprox(Vec(1, 0, 0)));  // −n, n = −x̂
 }
 
+TEST(SafetyFilter, WorkspaceFacesInReachAreObstacles) {
+  // Diving at the ground at 3 m/s from 1 m up, in a 20 m wide workspace: the ground is the only
+  // face in reach; its row is the one a static slab under the workspace would give, and the
+  // filter pulls up. Without a workspace nothing holds the dive.
+  Filter f;
+  Scene s;
+  s.in.position = Vec(0, 0, 1.0);
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.in.velocity = Vec(0.5, 0, -3.0);
+  s.in.desired_acceleration = Vec(0, 0, -2.0);
+  s.bind();
+  const auto free_fall = f.filter(s.in);
+  EXPECT_TRUE(f.rows().empty());
+  EXPECT_EQ(free_fall.safe_acceleration.z(), -2.0);
+
+  s.in.workspace = Box(Vec(-10, -10, 0), Vec(10, 10, 6));
+  const auto held = f.filter(s.in);
+  ASSERT_EQ(f.rows().size(), 1u);
+  EXPECT_EQ(f.rows()[0].kind, RowKind::Workspace);
+  EXPECT_EQ(f.rows()[0].source, 4);  // min along z
+  EXPECT_TRUE(f.rows()[0].a.isApprox(Vec(0, 0, -1)));
+  EXPECT_GT(held.safe_acceleration.z(), 0.0);
+
+  // The same row as the ground given as a static box under the workspace.
+  const double workspace_rhs = f.rows()[0].rhs;
+  s.in.workspace = Box::empty();
+  s.statics = {Box(Vec(-40, -40, -40), Vec(40, 40, 0))};
+  s.bind();
+  f.filter(s.in);
+  ASSERT_EQ(f.rows().size(), 1u);
+  EXPECT_NEAR(f.rows()[0].rhs, workspace_rhs, 1e-9);
+  s.statics.clear();
+  s.bind();
+  s.in.workspace = Box(Vec(-10, -10, 0), Vec(10, 10, 6));
+
+  // In the middle of the workspace, far from every face, no row.
+  s.in.position = Vec(0, 0, 3.0);
+  s.in.velocity = Vec(0.5, 0, 0);
+  f.filter(s.in);
+  EXPECT_TRUE(f.rows().empty());
+}
+
 TEST(SafetyFilter, UndefinedRowRecovers) {
   Filter f;  // recover_inside_margin = true
   Scene s;

@@ -65,7 +65,7 @@ TEST(Determinism, GoldenHash) {
 // The full stack (MH's search and QP solver, DSHTs, estimation), checked in every build type like
 // the others: the Release build is -O3, the sanitizer build -O1.
 TEST(Determinism, GoldenHashFullStack) {
-  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "e0215b6d5f3eeb77");
+  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "f817e393e1e83ecd");
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {

@@ -83,16 +83,18 @@ world:
 )";
 
 TEST(MetricsScenes, ARobotCommandedIntoTheGroundCollidesWithIt) {
-  // No module: the reference is a straight dive at 3 m/s to a goal 1 cm above the ground (box
-  // underside), which stops dead there; the robot overshoots into the ground just after it
-  // arrives, during its next task.
-  const SceneRun r = run_scene(std::string(kOpenWorld) + R"(
+  // No module: the reference is a straight dive at 3 m/s from 5.5 m to a goal at 0.4 m (as low as
+  // the robot's on-board box allows), which stops dead there; the robot overshoots into the ground
+  // just after it arrives, during its next task.
+  const SceneRun r = run_scene(R"(
+world: {kind: forest, workspace_min: [-10, -10, 0], workspace_max: [10, 10, 6], forest: {num_pillars: 0},
+        dynamic: {count: 0}}
 duration_s: 12
 robots: 1
 modules: none
 lh: {planner: {desired_speed_mps: 3.0}}
 script:
-  - {start: [0, 0, 3.5], goals: [[1, 0, 0.16], [4, 0, 1.5]]}
+  - {start: [0, 0, 5.5], goals: [[0.5, 0, 0.4], [4, 0, 1.5]]}
 )", "ground");
   EXPECT_GE(r.summary.collisions.ground, 1);
   EXPECT_EQ(r.summary.collisions.episodes, r.summary.collisions.ground);

@@ -117,6 +117,25 @@ double max_total_thrust_N(const VehicleParams& params);
 /// Rotor speed at which all rotors together carry the weight, √(m g / (n k_f)) [rad/s].
 double hover_rotor_speed(const VehicleParams& params, double gravity_mps2 = 9.81);
 
+/// Heading error the on-board box allows for (the controller holds the reference heading; the
+/// six-hour run's largest error was 9.8°) [rad].
+inline constexpr double kHeadingAllowance_rad = 0.20943951023931956;  // 12°
+/// Tilt beyond the commanded bound that the on-board box allows for (attitude tracking
+/// overshoot) [rad].
+inline constexpr double kTiltOvershoot_rad = 0.05235987755982989;  // 3°
+
+/// The largest tilt the controller commands when the planners and SH keep every axis of the
+/// acceleration within max_accel_mps2 (α): atan(√2 α / (g − α)), capped by max_tilt_rad [rad].
+double commanded_tilt_bound(const VehicleParams& params, double gravity_mps2 = 9.81);
+
+/// Half extents of the world-frame box that holds the vehicle's planning box at every attitude it
+/// flies (tilt up to commanded_tilt_bound + kTiltOvershoot_rad about any horizontal axis, heading
+/// within kHeadingAllowance_rad) [m]. The workspace's faces, the ground among them, are kept
+/// from this box: the tilted body's lowest corner reaches 0.18 m below the level box's underside
+/// for the Hummingbird, more than any margin covers.
+Eigen::Vector3d attitude_envelope(const VehicleParams& params, double gravity_mps2 = 9.81);
+
+
 /// Largest per-axis bound α such that every acceleration a with |a_k| ≤ α (gravity removed) is
 /// realisable without hitting the controller's tilt, thrust or minimum-thrust limits [m/s²], ≥ 0.
 double max_box_acceleration(const VehicleParams& params, double gravity_mps2 = 9.81);

@@ -108,9 +108,10 @@ struct OnboardParams {
 /// What the robot perceives at a control tick, in the filter's terms (filled by the simulator's
 /// sensing or by a user's perception; reused between ticks so nothing allocates).
 struct Perception {
-  std::vector<sh::Agent<double, 3>> teammates;
+  std::vector<sh::Agent<double, 3>> teammates;  ///< with their on-board boxes (OnboardStack::half_extents())
   std::vector<sh::Agent<double, 3>> dynamic_obstacles;
   std::vector<AlignedBox<double, 3>> static_boxes;
+  AlignedBox<double, 3> workspace = AlignedBox<double, 3>::empty();  ///< the robot's box stays inside (empty: unbounded)
   void clear() {
     teammates.clear();
     dynamic_obstacles.clear();
@@ -175,6 +176,10 @@ class OnboardStack {
         filter_(complete(params.sh, vehicle, control_period_s)),
         deadlock_(params.deadlock) {
     half_extents_ = vehicle.box_size_m / 2.0;
+    // Obstacles and teammates are kept from the level box, as DREAM and the barriers assume; the
+    // ground and the faces from the box at every attitude the robot flies, whose lowest corner
+    // reaches further down than the level box's underside.
+    tilt_margin_ = (model::attitude_envelope(vehicle, gravity_mps2) - half_extents_).cwiseMax(0.0);
     if (modules_.mh) {
       mh::MediumHorizonParams mp = params.mh;
       // With DSHTs the teammates are kept apart by the DSHT rows, not by their current boxes.
@@ -194,6 +199,7 @@ class OnboardStack {
   int id() const { return id_; }
   const Modules& modules() const { return modules_; }
   const model::VehicleParams& vehicle() const { return vehicle_; }
+  /// The box the robot keeps clear of obstacles and teammates on board (MH, SH, its DSHTs).
   Eigen::Vector3d half_extents() const { return half_extents_; }
 
   /// Hover at `p` until the first assignment arrives. With MH on, the robot keeps station there
@@ -315,7 +321,8 @@ class OnboardStack {
       in.acceleration = tick_.safe_acceleration;
     }
     in.half_extents = half_extents_;
-    in.workspace = perception.workspace;
+    // The box keeps MH's static-obstacle margin from the workspace's faces too.
+    in.workspace = shrunk(perception.workspace, tilt_margin_ + Eigen::Vector3d::Constant(params_.mh.obstacle_margin_m));
     in.static_boxes = perception.static_boxes;
     in.teammates = perception.teammates;
     in.dynamic_obstacles = View<mh::PredictedObstacle<double, 3>>(predicted_);
@@ -394,6 +401,7 @@ class OnboardStack {
       in.teammates = perception.teammates;
       in.dynamic_obstacles = perception.dynamic_obstacles;
       in.static_boxes = perception.static_boxes;
+      in.workspace = shrunk(perception.workspace, tilt_margin_);
       if (observer_) observer_->on_filter_begin(id_);
       const auto out = filter_.filter(in);
       if (observer_) observer_->on_filter_end(id_);
@@ -450,6 +458,11 @@ class OnboardStack {
   sh::SafetyFilter<double, 3> filter_;
   lh::DeadlockDetector deadlock_;
   Eigen::Vector3d half_extents_;
+  Eigen::Vector3d tilt_margin_;  ///< how far the tilted body reaches past the level box, per axis
+
+  static AlignedBox<double, 3> shrunk(const AlignedBox<double, 3>& b, const Eigen::Vector3d& by) {
+    return b.is_empty() ? b : AlignedBox<double, 3>(b.min + by, b.max - by);
+  }
   TimedTrajectory3 desired_;
   std::size_t schedule_piece_ = 0;  ///< the robot's piece of desired_ for lh::schedule_time
   TimedTrajectory3 reference_;

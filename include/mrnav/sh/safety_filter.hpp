@@ -131,6 +131,10 @@ struct SafetyFilterInput {
   View<Agent<T, DIM>> teammates;          ///< sensed teammates (cooperative)
   View<Agent<T, DIM>> dynamic_obstacles;  ///< sensed dynamic obstacles (full responsibility)
   View<AlignedBox<T, DIM>> static_boxes;  ///< nearby static boxes (see static_query_radius)
+  /// Where the ego box must stay (an empty box: nowhere in particular). Each face within the
+  /// influence radius gets a row as a static obstacle would, the ground (min z) included; faces
+  /// do not count against max_static_boxes.
+  AlignedBox<T, DIM> workspace = AlignedBox<T, DIM>::empty();
 };
 
 /// What the filter did with the desired acceleration.
@@ -186,8 +190,9 @@ struct SafetyFilterCounters {
   std::uint64_t fallbacks() const { return softened + recovering + least_violation + braking; }
 };
 
-/// Which list a row came from.
-enum class RowKind { Teammate, DynamicObstacle, StaticObstacle };
+/// Which list a row came from (a Workspace row's source is its face: 2k for min along axis k,
+/// 2k + 1 for max).
+enum class RowKind { Teammate, DynamicObstacle, StaticObstacle, Workspace };
 
 /// One row aᵀu <= rhs of the last filter call (a = −n; for teammates rhs is the ego's share).
 template <typename T, unsigned DIM>
@@ -283,6 +288,10 @@ class SafetyFilter {
   void add_teammate_rows(const Input& in, Output& out);
   void add_dynamic_obstacle_rows(const Input& in, Output& out);
   void add_static_rows(const Input& in, Output& out);
+  void add_workspace_rows(const Input& in, Output& out);
+  /// Face `face` of the workspace as a slab just outside it, wider than the workspace along the
+  /// other axes, so that the folded-box barrier measures the distance to that face.
+  static Box face_slab(const Box& workspace, int face);
   BarrierState<T, DIM> agent_barrier(const Input& in, const Agent<T, DIM>& other, T pair_alpha) const;
   bool admits_row(const BarrierState<T, DIM>& s, Output& out) const;
   T pair_rhs(const BarrierState<T, DIM>& s, T pair_alpha) const;
@@ -352,12 +361,14 @@ void SafetyFilter<T, DIM>::add_rows(const Input& in, Output& out) {
   rows_.clear();
   const int teammates = static_cast<int>(in.teammates.size);
   const int dynamics = static_cast<int>(in.dynamic_obstacles.size);
-  ensure_capacity(teammates + dynamics + std::min(params_.max_static_boxes, static_cast<int>(in.static_boxes.size)),
+  ensure_capacity(teammates + dynamics + std::min(params_.max_static_boxes, static_cast<int>(in.static_boxes.size)) +
+                      2 * static_cast<int>(DIM),
                   teammates);
   add_teammate_rows(in, out);
   team_rows_ = static_cast<int>(rows_.size());
   add_dynamic_obstacle_rows(in, out);
   add_static_rows(in, out);
+  add_workspace_rows(in, out);
   out.rows = static_cast<int>(rows_.size());
   for (const Row& r : rows_)
     if (!r.recovery) out.min_barrier = std::min(out.min_barrier, r.h);
@@ -417,6 +428,32 @@ void SafetyFilter<T, DIM>::add_static_rows(const Input& in, Output& out) {
     const BarrierState<T, DIM>& s = statics_[c].state;
     if (!admits_row(s, out)) continue;
     add_row(s, pair_rhs(s, alpha_), RowKind::StaticObstacle, statics_[c].index);
+  }
+}
+
+template <typename T, unsigned DIM>
+typename SafetyFilter<T, DIM>::Box SafetyFilter<T, DIM>::face_slab(const Box& workspace, int face) {
+  const unsigned axis = static_cast<unsigned>(face / 2);
+  const T reach = (workspace.max - workspace.min).maxCoeff() + T(1);
+  Box slab(workspace.min - Vector::Constant(reach), workspace.max + Vector::Constant(reach));
+  if (face % 2 == 0) slab.max[axis] = workspace.min[axis];
+  else slab.min[axis] = workspace.max[axis];
+  return slab;
+}
+
+template <typename T, unsigned DIM>
+void SafetyFilter<T, DIM>::add_workspace_rows(const Input& in, Output& out) {
+  // The faces in reach, full responsibility, as static obstacles.
+  if (in.workspace.is_empty()) return;
+  const Vector ego = in.half_extents.cwiseAbs();
+  const T radius = static_cast<T>(influence_radius(params_, static_cast<double>(in.velocity.norm())));
+  for (int face = 0; face < 2 * static_cast<int>(DIM); ++face) {
+    const Box b = face_slab(in.workspace, face);
+    const BarrierState<T, DIM> s = evaluate_barrier_centred<T, DIM>(in.position - (b.min + b.max) / T(2),
+                                                                     (b.max - b.min) / T(2) + ego, in.velocity,
+                                                                     alpha_, margin_);
+    if (s.distance > radius || !admits_row(s, out)) continue;
+    add_row(s, pair_rhs(s, alpha_), RowKind::Workspace, face);
   }
 }
 
@@ -559,6 +596,10 @@ typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::pinch_escape(const I
     if (r.kind == RowKind::StaticObstacle) {
       *velocity = Vector::Zero();
       return in.static_boxes[r.source].inflated(grow);
+    }
+    if (r.kind == RowKind::Workspace) {
+      *velocity = Vector::Zero();
+      return face_slab(in.workspace, r.source).inflated(grow);
     }
     const Agent<T, DIM>& o = in.dynamic_obstacles[r.source];
     *velocity = o.velocity;
