@@ -118,6 +118,12 @@ YAML::Node parse_yaml_file(const std::string& path) {
   if (!std::filesystem::exists(path, ec)) throw ConfigError("file not found", path);
   if (std::filesystem::is_directory(path, ec))
     throw ConfigError("is a directory, not a YAML file", path);
+  // A device or a pipe could block the reader or never end.
+  if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError("not a regular file", path);
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec || size > kMaxYamlFileBytes)
+    throw ConfigError("larger than " + std::to_string(kMaxYamlFileBytes >> 20) + " MiB; a parameter file is far smaller",
+                      path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError("cannot open file for reading", path);
   std::ostringstream text;
@@ -152,6 +158,45 @@ void fail_expected(const std::string& file, const YAML::Node& node, const YAML::
                    const std::string& key, const std::string& expected) {
   fail(file, mark_of(node, fallback), key,
        fields::key_prefix(key) + "expected " + expected + ", got " + describe_node(node));
+}
+
+YAML::Mark find_key_mark(const YAML::Node& root, const std::string& key, const YAML::Mark& fallback) {
+  // Node::reset rebinds a handle; Node::operator= would overwrite the document's node instead.
+  YAML::Node node;
+  node.reset(root);
+  YAML::Mark mark = fallback;
+  std::size_t i = 0;
+  while (i < key.size()) {
+    YAML::Node next;
+    bool found = false;
+    if (key[i] == '[') {  // list item "[n]"
+      const std::size_t close = key.find(']', i);
+      if (close == std::string::npos || !node.IsSequence()) break;
+      std::size_t index = 0;
+      const auto r = std::from_chars(key.data() + i + 1, key.data() + close, index);
+      if (r.ec != std::errc() || index >= node.size()) break;
+      next.reset(node[index]);
+      mark = mark_of(next, mark);
+      found = true;
+      i = close + 1;
+    } else {  // map key up to the next '.' or '['
+      const std::size_t end = std::min(key.find('.', i), key.find('[', i));
+      const std::string name = key.substr(i, end == std::string::npos ? std::string::npos : end - i);
+      if (!node.IsMap()) break;
+      for (auto it = node.begin(); it != node.end() && !found; ++it) {
+        if (it->first.IsScalar() && it->first.Scalar() == name) {
+          next.reset(it->second);
+          mark = mark_of(it->first, mark);
+          found = true;
+        }
+      }
+      i = end == std::string::npos ? key.size() : end;
+    }
+    if (!found) break;
+    node.reset(next);
+    if (i < key.size() && key[i] == '.') ++i;
+  }
+  return mark;
 }
 
 std::string suggest(std::string_view word, const std::vector<std::string_view>& candidates) {

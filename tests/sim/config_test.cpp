@@ -86,11 +86,11 @@ struct Thing {
     v.field("robots", robots, "number of robots", range::at_least(1));
     v.field("offset_ns", offset_ns, "an offset [ns]");
     v.field("seed", seed, "scenario seed");
-    v.field("any", any, "any number");
+    v.field("any", any, "any number", mrnav::Range{}.or_infinite());
     v.field("probability", probability, "a probability", range::probability());
     v.field("box_size", box_size, "robot box edge lengths [m]", range::positive());
     v.field("xy", xy, "a 2-D point [m]");
-    v.field("weights", weights, "weights", range::non_negative());
+    v.field("weights", weights, "weights", range::non_negative().or_infinite());
     v.field("tags", tags, "tags");
     v.field("outages", outages, "outage windows");
     v.field("mode", mode, "planner mode", mode_names());
@@ -137,7 +137,7 @@ Thing non_default_thing() {
   t.any = -0.0;
   t.probability = 1.0 / 3.0;
   t.box_size = {1e-300, 1e300, 5e-324};
-  t.xy = {-std::numeric_limits<double>::infinity(), 123456789.123456789};
+  t.xy = {-1e300, 123456789.123456789};
   t.weights = {0.0, 0.30000000000000004, std::numeric_limits<double>::infinity()};
   t.tags = {"", "with \"quotes\"", "colon: value", "~", "true", "123", "line\nbreak", "#hash"};
   t.outages = {Window{1.0, 2.0, 3}, Window{0.25, 0.5, -1}};
@@ -237,7 +237,6 @@ TEST(Config, RandomDoublesRoundTripBitExact) {
 
 TEST(Config, JsonIsValidYamlAndRoundTrips) {
   Thing t = non_default_thing();
-  t.xy.x() = -2.0;          // JSON has no infinities
   t.weights.back() = 7.0;
   const std::string json = mrnav::to_json(t);
   EXPECT_EQ(json.front(), '{');
@@ -281,7 +280,78 @@ TEST(ConfigErrors, OutOfRangeNamesFileLineKeyAndExpectation) {
   EXPECT_STREQ(load_error("probability: 1.5\n").what(),
                "scenarios/x.yaml:1:14: key 'probability': expected a number in [0, 1], got '1.5'");
   EXPECT_STREQ(load_error("replan_period_s: .nan\n").what(),
-               "scenarios/x.yaml:1:18: key 'replan_period_s': expected a number > 0, got '.nan'");
+               "scenarios/x.yaml:1:18: key 'replan_period_s': expected a finite number > 0, got '.nan'");
+}
+
+TEST(ConfigErrors, NumbersAreFiniteUnlessTheRangeSaysSo) {
+  EXPECT_STREQ(load_error("xy: [.inf, 0]\n").what(),
+               "scenarios/x.yaml:1:6: key 'xy[0]': expected a finite number, got '.inf'");
+  EXPECT_STREQ(load_error("xy: [0, .nan]\n").what(),
+               "scenarios/x.yaml:1:9: key 'xy[1]': expected a finite number, got '.nan'");
+  EXPECT_STREQ(load_error("replan_period_s: .inf\n").what(),
+               "scenarios/x.yaml:1:18: key 'replan_period_s': expected a finite number > 0, got '.inf'");
+  EXPECT_STREQ(load_error("weights: [1, -.inf]\n").what(),
+               "scenarios/x.yaml:1:14: key 'weights[1]': expected a number >= 0 or .inf, got '-.inf'");
+  EXPECT_EQ(load_yaml_string<Thing>("weights: [.inf]\nany: -.inf\n").weights.front(),
+            std::numeric_limits<double>::infinity());
+  Thing t;
+  t.xy.x() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(config_error([&] { mrnav::check_fields(t); }).message(),
+            "key 'xy[0]': expected a finite number, got '.inf'");
+}
+
+/// A struct whose cross-field rule names the field that breaks it.
+struct Ranged {
+  double lo = 0.0;
+  double hi = 1.0;
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("lo", lo, "lower end");
+    v.field("hi", hi, "upper end");
+  }
+  void validate() const {
+    if (hi < lo) throw ConfigError("hi must be >= lo", {}, 0, 0, "hi");
+  }
+};
+struct Outer {
+  std::vector<Ranged> spans;
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("spans", spans, "spans");
+  }
+};
+
+TEST(ConfigErrors, ValidateNamingAKeyPointsAtItsLine) {
+  const ConfigError e = config_error(
+      [] { load_yaml_string<Outer>("spans:\n  - {lo: 0, hi: 1}\n  - lo: 5\n    hi: 2\n", "s.yaml"); });
+  EXPECT_STREQ(e.what(), "s.yaml:4:5: key 'spans[1].hi': invalid parameters: hi must be >= lo");
+  EXPECT_EQ(e.key(), "spans[1].hi");
+  // The key is not written: the item that would hold it.
+  const ConfigError d = config_error([] { load_yaml_string<Outer>("spans:\n  - {lo: 2}\n", "s.yaml"); });
+  EXPECT_STREQ(d.what(), "s.yaml:2:5: key 'spans[0].hi': invalid parameters: hi must be >= lo");
+}
+
+TEST(Config, FindKeyMark) {
+  const YAML::Node doc =
+      mrnav::sim::parse_yaml_string("a:\n  b: 1\n  c:\n    - x: 1\n    - y: [1, 2]\nd: 2\n");
+  using mrnav::sim::config_detail::find_key_mark;
+  const YAML::Mark none = YAML::Mark::null_mark();
+  EXPECT_EQ(find_key_mark(doc, "a.b", none).line, 1);
+  EXPECT_EQ(find_key_mark(doc, "a.c[1].y", none).line, 4);
+  EXPECT_EQ(find_key_mark(doc, "a.c[1].y[1]", none).column, 13);
+  EXPECT_EQ(find_key_mark(doc, "d", none).line, 5);
+  EXPECT_EQ(find_key_mark(doc, "a.zz.q", none).line, 0);  // the deepest part present: 'a'
+  EXPECT_EQ(find_key_mark(doc, "a.c[7]", none).line, 2);
+  EXPECT_TRUE(find_key_mark(doc, "zz", none).is_null());
+  EXPECT_EQ(YAML::Dump(doc), "a:\n  b: 1\n  c:\n    - x: 1\n    - y: [1, 2]\nd: 2");  // the document is unchanged
+}
+
+TEST(ConfigErrors, FilesThatAreNotParameterFiles) {
+  EXPECT_EQ(config_error([] { mrnav::sim::parse_yaml_file("/dev/zero"); }).message(), "not a regular file");
+  const std::string big = std::string(MRNAV_BINARY_DIR) + "/config_test_big.yaml";
+  mrnav::sim::write_text_file(big, std::string(mrnav::sim::kMaxYamlFileBytes + 1, '#'));
+  EXPECT_NE(config_error([&] { mrnav::sim::parse_yaml_file(big); }).message().find("larger than 16 MiB"),
+            std::string::npos);
 }
 
 TEST(ConfigErrors, UnknownKeyWithSuggestion) {
@@ -316,7 +386,7 @@ TEST(ConfigErrors, ListItemPaths) {
   EXPECT_STREQ(e.what(),
                "scenarios/x.yaml:3:15: key 'outages[1].start_s': expected a number >= 0, got '-1'");
   EXPECT_STREQ(load_error("weights: [1, -2]\n").what(),
-               "scenarios/x.yaml:1:14: key 'weights[1]': expected a number >= 0, got '-2'");
+               "scenarios/x.yaml:1:14: key 'weights[1]': expected a number >= 0 or .inf, got '-2'");
   EXPECT_STREQ(load_error("tags: [a, [b]]\n").what(),
                "scenarios/x.yaml:1:11: key 'tags[1]': expected a string, got a list of 1 item");
   EXPECT_STREQ(load_error("outages: [3]\n").what(),
@@ -353,9 +423,9 @@ TEST(ConfigErrors, WrongScalarTypes) {
   EXPECT_STREQ(load_error("sub:\n  name:\n").what(),
                "scenarios/x.yaml:2:3: key 'sub.name': expected a string, got null");
   EXPECT_STREQ(load_error("any: [1]\n").what(),
-               "scenarios/x.yaml:1:6: key 'any': expected a number, got a list of 1 item");
+               "scenarios/x.yaml:1:6: key 'any': expected a number (.inf and -.inf allowed), got a list of 1 item");
   EXPECT_STREQ(load_error("any: 1e999\n").what(),
-               "scenarios/x.yaml:1:6: key 'any': expected a number (out of double range), got "
+               "scenarios/x.yaml:1:6: key 'any': expected a number (.inf and -.inf allowed) (out of double range), got "
                "'1e999'");
   EXPECT_STREQ(load_error("sub: 3\n").what(),
                "scenarios/x.yaml:1:6: key 'sub': expected a map, got '3'");
@@ -467,7 +537,16 @@ TEST(Fields, RangeDescriptions) {
   EXPECT_EQ(range::in_open_closed(0, 2).describe(), "in (0, 2]");
   EXPECT_EQ(range::in_closed_open(0, 2).describe(), "in [0, 2)");
   EXPECT_EQ(range::probability().describe(), "in [0, 1]");
-  EXPECT_TRUE(range::positive().contains(std::numeric_limits<double>::infinity()));
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(range::positive().contains(inf));  // numbers are finite unless a range says otherwise
+  EXPECT_FALSE(mrnav::Range{}.contains(-inf));
+  EXPECT_TRUE(range::positive().or_infinite().contains(inf));
+  EXPECT_FALSE(range::positive().or_infinite().contains(-inf));
+  EXPECT_FALSE(range::positive().or_infinite().contains(std::nan("")));
+  EXPECT_EQ(range::non_negative().or_infinite().describe(), ">= 0 or .inf");
+  EXPECT_EQ(range::at_most(2).or_infinite().describe(), "<= 2 or -.inf");
+  EXPECT_EQ(mrnav::Range{}.or_infinite().describe(), "(.inf and -.inf allowed)");
+  EXPECT_EQ(range::in(0, 1).or_infinite().describe(), "in [0, 1]");
   EXPECT_FALSE(range::positive().contains(0.0));
   EXPECT_FALSE(range::in_open(0, 1).contains(1.0));
   EXPECT_TRUE(range::in(0, 1).contains(1.0));

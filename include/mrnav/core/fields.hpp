@@ -43,22 +43,34 @@ namespace mrnav {
 
 // ---- ranges ---------------------------------------------------------------------------------
 
-/// Valid interval of a number, open or closed at each end; infinite ends mean "unbounded"
-/// (and then +-inf itself is accepted). NaN is in no range.
+/// Valid interval of a number, open or closed at each end; infinite ends mean "unbounded".
+/// Numbers are finite: +-inf is accepted only by a range made with or_infinite() (and only where
+/// the interval reaches it), since a parameter that is infinite by accident turns into an
+/// overflowing time, count or size further on. NaN is in no range.
 struct Range {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
   bool lo_open = false;
   bool hi_open = false;
+  bool infinite_ok = false;  ///< +-inf is a valid value (e.g. "no cap")
 
   bool contains(double x) const {
     if (std::isnan(x)) return false;
+    if (std::isinf(x) && !infinite_ok) return false;
     if (lo_open ? !(x > lo) : !(x >= lo)) return false;
     if (hi_open ? !(x < hi) : !(x <= hi)) return false;
     return true;
   }
-  bool unbounded() const { return std::isinf(lo) && lo < 0 && std::isinf(hi) && hi > 0; }
-  /// "> 0", ">= 1", "<= 5", "in [0, 1]", "in (0, 1]", or "" when unbounded.
+  /// The same interval, with +-inf accepted where it reaches them.
+  Range or_infinite() const {
+    Range r = *this;
+    r.infinite_ok = true;
+    return r;
+  }
+  bool unbounded() const {
+    return std::isinf(lo) && lo < 0 && std::isinf(hi) && hi > 0 && !infinite_ok;
+  }
+  /// "> 0", ">= 1", "<= 5", "in [0, 1]", "in (0, 1]", ">= 0 or .inf", or "" when unbounded.
   std::string describe() const;
 };
 
@@ -279,6 +291,15 @@ inline std::string invalid_message(const std::string& key, const char* what) {
   return key_prefix(key) + "invalid parameters: " + what;
 }
 
+/// False for +-inf unless `spec` is a Range that accepts it (NaN is left to the range check).
+template <class Spec>
+bool finite_allowed(double x, const Spec& spec) {
+  if (!std::isinf(x)) return true;
+  if constexpr (std::is_same_v<Spec, Range>) return spec.infinite_ok;
+  (void)spec;
+  return false;
+}
+
 template <class Spec>
 std::string range_suffix(const Spec& spec) {
   if constexpr (std::is_same_v<Spec, Range>) {
@@ -409,6 +430,11 @@ void check_value(const std::string& key, const T& v, const Spec& spec) {
                             format_value(v, spec),
                         {}, 0, 0, key);
   } else if constexpr (is_number_v<T>) {
+    if (std::is_floating_point_v<T> &&
+        (!finite_allowed(static_cast<double>(v), spec) || std::isnan(static_cast<double>(v))))
+      throw ConfigError(key_prefix(key) + "expected a finite number" + range_suffix(spec) +
+                            ", got '" + format_value(v, spec) + "'",
+                        {}, 0, 0, key);
     if constexpr (std::is_same_v<Spec, Range>) {
       if (!spec.contains(static_cast<double>(v)))
         throw ConfigError(key_prefix(key) + "expected " + expected_phrase<T>(spec) + ", got '" +
@@ -437,7 +463,9 @@ struct Checker {
   }
 };
 
-/// Calls s.validate() if it exists and turns its exception into a ConfigError for `key`.
+/// Calls s.validate() if it exists and turns its exception into a ConfigError for `key`. A
+/// validate() that throws a ConfigError naming a key (relative to the struct, e.g. a field that
+/// breaks a cross-field rule) gets that key, joined to `key`, in the error.
 template <class S>
 void run_validate(const S& s, const std::string& key, std::string file = {}, int line = 0,
                   int column = 0) {
@@ -445,8 +473,9 @@ void run_validate(const S& s, const std::string& key, std::string file = {}, int
     try {
       s.validate();
     } catch (const ConfigError& e) {
-      throw ConfigError(invalid_message(key, e.message().c_str()), std::move(file), line, column,
-                        key);
+      const std::string inner = e.key().empty() ? key : join_key(key, e.key());
+      throw ConfigError(invalid_message(inner, e.message().c_str()), std::move(file), line, column,
+                        inner);
     } catch (const std::exception& e) {
       throw ConfigError(invalid_message(key, e.what()), std::move(file), line, column, key);
     }
@@ -660,13 +689,20 @@ std::string to_json(const S& s) {
 inline std::string Range::describe() const {
   const bool has_lo = !(std::isinf(lo) && lo < 0);
   const bool has_hi = !(std::isinf(hi) && hi > 0);
+  std::string out;
   if (has_lo && has_hi) {
-    return std::string("in ") + (lo_open ? "(" : "[") + fields::format_number(lo) + ", " +
-           fields::format_number(hi) + (hi_open ? ")" : "]");
+    out = std::string("in ") + (lo_open ? "(" : "[") + fields::format_number(lo) + ", " +
+          fields::format_number(hi) + (hi_open ? ")" : "]");
+  } else if (has_lo) {
+    out = (lo_open ? "> " : ">= ") + fields::format_number(lo);
+  } else if (has_hi) {
+    out = (hi_open ? "< " : "<= ") + fields::format_number(hi);
   }
-  if (has_lo) return (lo_open ? "> " : ">= ") + fields::format_number(lo);
-  if (has_hi) return (hi_open ? "< " : "<= ") + fields::format_number(hi);
-  return {};
+  if (infinite_ok && !(has_lo && has_hi)) {
+    const char* inf = !has_lo && !has_hi ? "(.inf and -.inf allowed)" : has_hi ? "or -.inf" : "or .inf";
+    out += (out.empty() ? "" : " ") + std::string(inf);
+  }
+  return out;
 }
 
 }  // namespace mrnav

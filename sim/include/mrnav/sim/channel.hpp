@@ -37,7 +37,7 @@ struct OutageWindow {
   void visit_fields(V& v) {
     v.field("start_s", start_s, "outage start [s]", range::non_negative());
     v.field("end_s", end_s, "outage end [s]; messages sent in [start_s, end_s) are lost",
-            range::non_negative());
+            range::non_negative().or_infinite());
     v.field("from", from, "sender endpoint it applies to, -1 = every sender", range::at_least(-1));
     v.field("to", to, "receiver endpoint it applies to, -1 = every receiver", range::at_least(-1));
   }
@@ -65,7 +65,7 @@ struct ChannelParams {
     v.field("delay_min_s", delay_min_s, "smallest delivery delay [s]", range::non_negative());
     v.field("delay_max_s", delay_max_s,
             "largest delivery delay [s] (uniform: upper bound; exponential: cap, may be .inf)",
-            range::non_negative());
+            range::non_negative().or_infinite());
     v.field("delay_mean_s", delay_mean_s,
             "exponential only: mean of the delay above delay_min_s, before the cap [s]",
             range::positive());

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -19,8 +20,12 @@
 
 namespace mrnav::sim {
 
+/// Largest parameter file read [bytes]: its parse takes about ten times this in memory.
+inline constexpr std::uintmax_t kMaxYamlFileBytes = std::uintmax_t{16} << 20;
+
 /// Parses a YAML file (one document; an empty file is a null node). Throws ConfigError for a
-/// missing or unreadable file and for YAML syntax errors (with their line and column).
+/// missing, unreadable, not regular (a device, a pipe) or oversized file and for YAML syntax
+/// errors (with their line and column).
 YAML::Node parse_yaml_file(const std::string& path);
 /// Parses YAML text; `name` stands for the file in error messages.
 YAML::Node parse_yaml_string(const std::string& text, const std::string& name = "<string>");
@@ -46,6 +51,11 @@ YAML::Mark mark_of(const YAML::Node& node, const YAML::Mark& fallback);
 std::vector<Entry> map_entries(const std::string& file, const YAML::Node& map,
                                const YAML::Mark& fallback, const std::string& path,
                                const std::vector<std::string_view>& valid);
+/// Where `key` (a dotted path relative to `root`: "maze.cell_size_m", "script[2].goals[0]") is
+/// written under `root`: the mark of the deepest part of the path present in the document (the
+/// key itself, or the key of the map that would hold it), or `fallback` when not even its first
+/// part is.
+YAML::Mark find_key_mark(const YAML::Node& root, const std::string& key, const YAML::Mark& fallback);
 /// The closest candidate to `word` if it is close enough to be a likely typo, else "".
 std::string suggest(std::string_view word, const std::vector<std::string_view>& candidates);
 
@@ -116,6 +126,8 @@ void read_value(const std::string& file, const YAML::Node& node, const YAML::Mar
     if (p == Parse::OutOfRange)
       fail_expected(file, node, fallback, key, expected() + " (out of double range)");
     if (p != Parse::Ok) fail_expected(file, node, fallback, key, expected());
+    if (std::isnan(v) || !finite_allowed(v, spec))
+      fail_expected(file, node, fallback, key, "a finite number" + range_suffix(spec));
     if constexpr (std::is_same_v<Spec, Range>) {
       if (!spec.contains(v)) fail_expected(file, node, fallback, key, expected());
     }
@@ -181,7 +193,14 @@ void read_struct(const std::string& file, const YAML::Node& node, const YAML::Ma
     Reader reader{&file, &entries, path};
     s.visit_fields(reader);
   }
-  fields::run_validate(s, path, file, here.line + 1, here.column + 1);
+  try {
+    fields::run_validate(s, path, file, here.line + 1, here.column + 1);
+  } catch (const ConfigError& e) {
+    // A check that names a key inside this map points at the line of that key.
+    if (e.key().size() <= path.size() || !node.IsDefined()) throw;
+    const std::string inner = e.key().substr(path.empty() ? 0 : path.size() + 1);
+    fail(file, find_key_mark(node, inner, here), e.key(), e.message());
+  }
 }
 
 template <class S>
