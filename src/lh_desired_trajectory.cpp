@@ -37,7 +37,9 @@ LongHorizonPlanner::LongHorizonPlanner(const map::StaticMap& map, const Box3& wo
   Cell n;
   for (int k = 0; k < 3; ++k) {
     const double size = position_bounds_.max[k] - position_bounds_.min[k];
-    n[k] = std::max(1, static_cast<int>(std::floor(size / res_ + kCellEps)));
+    const double cells = std::floor(size / res_ + kCellEps);
+    if (!(cells < 2147483647.0)) throw std::invalid_argument("LongHorizonPlanner: grid too large");
+    n[k] = std::max(1, static_cast<int>(cells));
     // Centre the cells in the position bounds (cells then lie inside them).
     origin_[k] = position_bounds_.min[k] + 0.5 * (size - n[k] * res_);
   }

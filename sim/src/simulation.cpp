@@ -257,6 +257,7 @@ void Simulation::Impl::start() {
     recorder.end();
   }
 
+  validate_script(sc, world);
   std::vector<Eigen::Vector3d> starts;
   if (sc.script.empty()) {
     starts = sample_starts(world, static_cast<std::size_t>(n), sc.placement, rng.stream("placement"));

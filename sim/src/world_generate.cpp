@@ -29,17 +29,121 @@ const char* to_string(RotationDirection d) {
 }
 
 void ForestParams::validate() const {
-  if (max_width_m < min_width_m) throw std::invalid_argument("max_width_m < min_width_m");
+  if (max_width_m < min_width_m) throw ConfigError("max_width_m < min_width_m", {}, 0, 0, "max_width_m");
 }
 
 void DynamicObstacleParams::validate() const {
-  if (max_diagonal_m < min_diagonal_m) throw std::invalid_argument("max_diagonal_m < min_diagonal_m");
-  if (max_speed_mps < min_speed_mps) throw std::invalid_argument("max_speed_mps < min_speed_mps");
+  if (max_diagonal_m < min_diagonal_m)
+    throw ConfigError("max_diagonal_m < min_diagonal_m", {}, 0, 0, "max_diagonal_m");
+  if (max_speed_mps < min_speed_mps) throw ConfigError("max_speed_mps < min_speed_mps", {}, 0, 0, "max_speed_mps");
+}
+
+namespace {
+
+std::string num(double x) { return fields::format_number(x); }
+
+[[noreturn]] void refuse(const std::string& key, const std::string& message) {
+  throw ConfigError(message, {}, 0, 0, key);
+}
+
+/// The octree keys of map::StaticMap reach 32767 voxels either side of the origin: the workspace
+/// (and with it every static box) must lie inside that range.
+void check_octree_range(const WorldParams& wp) {
+  const double res = wp.static_resolution_m > 0.0 ? wp.static_resolution_m : kDefaultMapResolution_m;
+  const double limit = kMaxMapCells * res;
+  for (int k = 0; k < 3; ++k) {
+    if (std::fabs(wp.workspace_min[k]) > limit)
+      refuse(fields::index_key("workspace_min", static_cast<std::size_t>(k)),
+             num(wp.workspace_min[k]) + " m is outside the static map's range: at static_resolution_m " + num(res) +
+                 " m the workspace must lie within " + num(limit) + " m of the origin");
+    if (std::fabs(wp.workspace_max[k]) > limit)
+      refuse(fields::index_key("workspace_max", static_cast<std::size_t>(k)),
+             num(wp.workspace_max[k]) + " m is outside the static map's range: at static_resolution_m " + num(res) +
+                 " m the workspace must lie within " + num(limit) + " m of the origin");
+  }
+}
+
+/// Pillars are spaced so that their footprints, each grown by min_gap_m / 2, do not overlap: no more
+/// than the area inside the border margin (grown likewise) divided by one grown footprint fit.
+void check_forest(const WorldParams& wp) {
+  const ForestParams& fp = wp.forest;
+  const double res = wp.static_resolution_m;
+  const double w_min = snapped_pillar_width(fp, res, fp.min_width_m);
+  const double w_max = snapped_pillar_width(fp, res, fp.max_width_m);
+  const Eigen::Vector3d extent = wp.workspace_max - wp.workspace_min;
+  const double free_x = extent.x() - 2.0 * fp.border_margin_m, free_y = extent.y() - 2.0 * fp.border_margin_m;
+  if (fp.num_pillars == 0) return;
+  if (w_max > free_x || w_max > free_y)
+    refuse("forest.max_width_m", "a pillar of " + num(w_max) + " m (max_width_m on the static grid) does not fit inside " +
+                                     "the workspace's " + num(extent.x()) + " x " + num(extent.y()) +
+                                     " m less border_margin_m " + num(fp.border_margin_m) + " m on each side");
+  const double cell = w_min + fp.min_gap_m;
+  const double fit = (free_x + fp.min_gap_m) * (free_y + fp.min_gap_m) / (cell * cell);
+  if (static_cast<double>(fp.num_pillars) > fit)
+    refuse("forest.num_pillars", std::to_string(fp.num_pillars) + " pillars cannot be placed: at most " +
+                                     num(std::floor(fit)) + " pillars of " + num(w_min) + " m with min_gap_m " +
+                                     num(fp.min_gap_m) + " m fit inside the border margin");
+}
+
+/// Cells of the maze grid along one axis, as generate_maze makes them (computed in double: no
+/// overflow for any extent and cell size).
+double maze_cells(double extent, double cell_size) { return std::max(1.0, std::round(extent / cell_size)); }
+
+void check_maze(const WorldParams& wp) {
+  const MazeParams& mp = wp.maze;
+  const Eigen::Vector3d extent = wp.workspace_max - wp.workspace_min;
+  const double nx = maze_cells(extent.x(), mp.cell_size_m), ny = maze_cells(extent.y(), mp.cell_size_m);
+  if (nx * ny > kMaxMazeCells)
+    refuse("maze.cell_size_m", "cell_size_m " + num(mp.cell_size_m) + " m makes " + num(nx) + " x " + num(ny) +
+                                   " cells; the maze generator takes at most " + num(kMaxMazeCells) +
+                                   " (raise cell_size_m)");
+  // A door sits between the walls that meet at each end of its wall: a cell edge must hold both.
+  const double edge = std::min(extent.x() / nx, extent.y() / ny);
+  const double need = mp.door_width_m + 2.0 * mp.wall_thickness_m;
+  if (edge < need)
+    refuse("maze.cell_size_m", "cells of " + num(edge) + " m cannot hold a door: a cell edge must be at least " +
+                                   num(need) + " m (door_width_m " + num(mp.door_width_m) + " + 2 x wall_thickness_m " +
+                                   num(mp.wall_thickness_m) + ")");
+  // A spanning tree of k >= 2 cells has at most k - 1 leaves; one cell has none.
+  const double most = nx * ny >= 2.0 ? nx * ny - 1.0 : 0.0;
+  if (static_cast<double>(mp.min_u_traps) > most)
+    refuse("maze.min_u_traps", std::to_string(mp.min_u_traps) + " dead ends cannot exist in a " + num(nx) + " x " +
+                                   num(ny) + " maze: at most " + num(most));
+}
+
+void check_dynamic(const WorldParams& wp) {
+  const DynamicObstacleParams& dp = wp.dynamic;
+  if (dp.count == 0) return;
+  const Eigen::Vector3d extent = wp.workspace_max - wp.workspace_min;
+  if (dp.max_diagonal_m > extent.minCoeff())
+    refuse("dynamic.max_diagonal_m", "obstacles of diagonal " + num(dp.max_diagonal_m) +
+                                         " m do not fit in the workspace, whose smallest extent is " +
+                                         num(extent.minCoeff()) + " m");
+  for (int k = 0; k < 2; ++k)
+    if (!(dp.rotation_center_xy[k] >= wp.workspace_min[k] && dp.rotation_center_xy[k] <= wp.workspace_max[k]))
+      refuse("dynamic.rotation_center_xy", "the rotation axis (" + num(dp.rotation_center_xy.x()) + ", " +
+                                               num(dp.rotation_center_xy.y()) + ") must lie inside the workspace");
+}
+
+}  // namespace
+
+double snapped_pillar_width(const ForestParams& fp, double res, double w) {
+  if (!(res > 0.0)) return w;
+  // Snapped widths stay within [min, max] when the grid allows it.
+  const double w_lo = std::ceil(fp.min_width_m / res - 1e-9);
+  const double w_hi = std::floor(fp.max_width_m / res + 1e-9);
+  double cells = std::round(w / res);
+  if (w_lo <= w_hi) cells = std::clamp(cells, w_lo, w_hi);
+  return std::max(1.0, cells) * res;
 }
 
 void WorldParams::validate() const {
   if (!(workspace_max.array() > workspace_min.array()).all())
-    throw std::invalid_argument("workspace_max must exceed workspace_min on every axis");
+    throw ConfigError("workspace_max must exceed workspace_min on every axis", {}, 0, 0, "workspace_max");
+  check_octree_range(*this);
+  if (kind == WorldKind::Forest) check_forest(*this);
+  else check_maze(*this);
+  check_dynamic(*this);
 }
 
 namespace {
@@ -71,6 +175,54 @@ double xy_gap(const Box3& a, const Box3& b) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
+/// The pillars placed so far, binned by centre on a grid of cells no smaller than the largest
+/// pillar plus the gap: a pillar closer than the gap to a new one has its centre in one of the 3 x 3
+/// cells around the new one's, so each attempt checks a few pillars, not all of them. The cells
+/// grow until there are at most about four per pillar.
+class PillarIndex {
+ public:
+  PillarIndex(const Box3& ws, double reach, std::size_t pillars) : origin_(ws.min.x(), ws.min.y()) {
+    const double lx = ws.max.x() - ws.min.x(), ly = ws.max.y() - ws.min.y();
+    cell_ = std::max(reach, 1e-9);
+    const double max_cells = 4.0 * static_cast<double>(pillars) + 16.0;
+    while ((std::floor(lx / cell_) + 1.0) * (std::floor(ly / cell_) + 1.0) > max_cells) cell_ *= 2.0;
+    nx_ = static_cast<int>(std::floor(lx / cell_)) + 1;
+    ny_ = static_cast<int>(std::floor(ly / cell_)) + 1;
+    head_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_), -1);
+  }
+  /// True when no pillar in the index has an xy gap below `gap` to `b`.
+  bool clear_of(const Box3& b, double gap, const std::vector<Box3>& pillars) const {
+    const int ci = column(b.center().x(), 0), cj = column(b.center().y(), 1);
+    for (int j = std::max(0, cj - 1); j <= std::min(ny_ - 1, cj + 1); ++j)
+      for (int i = std::max(0, ci - 1); i <= std::min(nx_ - 1, ci + 1); ++i)
+        for (int k = head_[cell(i, j)]; k >= 0; k = next_[static_cast<std::size_t>(k)])
+          if (xy_gap(b, pillars[static_cast<std::size_t>(k)]) < gap) return false;
+    return true;
+  }
+  /// Adds pillars.back().
+  void add_last(const std::vector<Box3>& pillars) {
+    const Eigen::Vector3d c = pillars.back().center();
+    const std::size_t h = cell(column(c.x(), 0), column(c.y(), 1));
+    next_.push_back(head_[h]);
+    head_[h] = static_cast<int>(pillars.size() - 1);
+  }
+
+ private:
+  int column(double x, int axis) const {
+    const int n = axis == 0 ? nx_ : ny_;
+    const double i = std::floor((x - origin_[axis]) / cell_);
+    return static_cast<int>(std::clamp(i, 0.0, static_cast<double>(n - 1)));
+  }
+  std::size_t cell(int i, int j) const {
+    return static_cast<std::size_t>(j) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i);
+  }
+  Eigen::Vector2d origin_;
+  double cell_ = 1.0;
+  int nx_ = 1, ny_ = 1;
+  std::vector<int> head_;  ///< first pillar of each cell, -1: none
+  std::vector<int> next_;  ///< next pillar in the same cell, -1: none
+};
+
 /// Fisher-Yates shuffle with the project's RNG.
 template <class Vec>
 void shuffle(Vec& v, Rng& rng) {
@@ -86,42 +238,36 @@ std::vector<Box3> generate_forest(const WorldParams& wp, const Box3& ws, const R
   Rng r = rng.stream("forest");
   std::vector<Box3> pillars;
   pillars.reserve(static_cast<std::size_t>(fp.num_pillars));
-  // Snapped widths stay within [min, max] when the grid allows it.
-  const double w_lo = res > 0.0 ? std::ceil(fp.min_width_m / res - 1e-9) : 0.0;
-  const double w_hi = res > 0.0 ? std::floor(fp.max_width_m / res + 1e-9) : 0.0;
+  const double eps = 1e-9;
+  // Pillars closer than the gap have centres less than the largest pillar plus the gap apart.
+  PillarIndex index(ws, snapped_pillar_width(fp, res, fp.max_width_m) + fp.min_gap_m + res + eps,
+                    static_cast<std::size_t>(fp.num_pillars));
   int attempts = 0;
   while (static_cast<int>(pillars.size()) < fp.num_pillars && attempts < fp.max_attempts) {
     ++attempts;
-    double w = r.uniform(fp.min_width_m, fp.max_width_m);
-    if (res > 0.0) {
-      double cells = std::round(w / res);
-      if (w_lo <= w_hi) cells = std::clamp(cells, w_lo, w_hi);
-      w = std::max(1.0, cells) * res;
-    }
+    const double w = snapped_pillar_width(fp, res, r.uniform(fp.min_width_m, fp.max_width_m));
     const double lo_x = ws.min.x() + fp.border_margin_m + w / 2, hi_x = ws.max.x() - fp.border_margin_m - w / 2;
     const double lo_y = ws.min.y() + fp.border_margin_m + w / 2, hi_y = ws.max.y() - fp.border_margin_m - w / 2;
     if (hi_x < lo_x || hi_y < lo_y)
-      throw ConfigError("forest: a pillar of width " + std::to_string(w) + " m does not fit inside the border margin");
+      throw ConfigError("a pillar of width " + num(w) + " m does not fit inside the border margin", {}, 0, 0,
+                        "forest.max_width_m");
     const double cx = r.uniform(lo_x, hi_x), cy = r.uniform(lo_y, hi_y);
     const double x0 = snap(cx - w / 2, res), y0 = snap(cy - w / 2, res);
     Box3 b(Eigen::Vector3d(x0, y0, ws.min.z()), Eigen::Vector3d(x0 + w, y0 + w, ws.max.z()));
     // Snapping may have moved the pillar into the margin.
-    const double eps = 1e-9;
     if (b.min.x() < ws.min.x() + fp.border_margin_m - eps || b.max.x() > ws.max.x() - fp.border_margin_m + eps ||
         b.min.y() < ws.min.y() + fp.border_margin_m - eps || b.max.y() > ws.max.y() - fp.border_margin_m + eps)
       continue;
-    bool ok = true;
-    for (const Box3& o : pillars)
-      if (xy_gap(b, o) < fp.min_gap_m - eps) {
-        ok = false;
-        break;
-      }
-    if (ok) pillars.push_back(b);
+    if (index.clear_of(b, fp.min_gap_m - eps, pillars)) {
+      pillars.push_back(b);
+      index.add_last(pillars);
+    }
   }
   if (static_cast<int>(pillars.size()) < fp.num_pillars)
-    throw ConfigError("forest: placed only " + std::to_string(pillars.size()) + " of " +
-                      std::to_string(fp.num_pillars) + " pillars with min_gap_m = " + std::to_string(fp.min_gap_m) +
-                      " in " + std::to_string(fp.max_attempts) + " attempts; lower the count or the gap");
+    throw ConfigError("placed only " + std::to_string(pillars.size()) + " of " + std::to_string(fp.num_pillars) +
+                          " pillars with min_gap_m " + num(fp.min_gap_m) + " m in max_attempts " +
+                          std::to_string(fp.max_attempts) + " attempts; lower num_pillars or min_gap_m",
+                      {}, 0, 0, "forest.num_pillars");
   return pillars;
 }
 
@@ -206,9 +352,10 @@ void generate_maze(const WorldParams& wp, const Box3& ws, const Rng& rng, World&
     found = true;
   }
   if (!found)
-    throw ConfigError("maze: no spanning tree with " + std::to_string(mp.min_u_traps) + " dead ends in " +
-                      std::to_string(mp.max_attempts) + " attempts on a " + std::to_string(nx) + " x " +
-                      std::to_string(ny) + " grid; lower min_u_traps or cell_size_m");
+    throw ConfigError("no spanning tree with min_u_traps " + std::to_string(mp.min_u_traps) + " dead ends in " +
+                          "max_attempts " + std::to_string(mp.max_attempts) + " attempts on a " + std::to_string(nx) +
+                          " x " + std::to_string(ny) + " grid; lower min_u_traps or cell_size_m",
+                      {}, 0, 0, "maze.min_u_traps");
 
   // Geometry. A wall runs along its edge, extended by t/2 at both ends to close the corners.
   const double z0 = ws.min.z(), z1 = ws.max.z();

@@ -38,14 +38,11 @@ struct CoordinatorParams {
     v.field("max_replans_per_task", max_replans_per_task,
             "deadlock re-plans towards one goal before a new goal is drawn; -1 = never (the paper's LH: it only re-plans)",
             range::at_least(-1));
-    v.field("max_goal_attempts", max_goal_attempts, "goals drawn and planned to per assignment before giving up",
-            range::at_least(1));
+    v.field("max_goal_attempts", max_goal_attempts, "goals drawn and planned to per assignment before giving up", range::in(1, 1e4));
     v.field("resend_after_s", resend_after_s,
             "a report on an older plan made this long after the current plan was sent means the "
-            "assignment was lost and is sent again [s]",
-            range::non_negative());
-    v.field("min_resend_interval_s", min_resend_interval_s, "at most one re-send per robot per this long [s]",
-            range::non_negative());
+            "assignment was lost and is sent again [s]", range::in(0.0, 1e7));
+    v.field("min_resend_interval_s", min_resend_interval_s, "at most one re-send per robot per this long [s]", range::in(0.0, 1e7));
   }
   void validate() const { planner.validate(); }
 };

@@ -38,13 +38,11 @@ struct LongHorizonParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("resolution_m", resolution_m, "planning grid cell size [m]", range::positive());
+    v.field("resolution_m", resolution_m, "planning grid cell size [m]", range::in(1e-3, 100.0));
     v.field("connectivity", connectivity, "grid moves: 6, 18 or 26 neighbours", range::in(6, 26));
-    v.field("desired_speed_mps", desired_speed_mps, "speed along the desired trajectory [m/s]",
-            range::positive());
+    v.field("desired_speed_mps", desired_speed_mps, "speed along the desired trajectory [m/s]", range::in(1e-3, 1e3));
     v.field("clearance_m", clearance_m,
-            "margin added to the robot box when inflating obstacles and checking shortcuts [m]",
-            range::non_negative());
+            "margin added to the robot box when inflating obstacles and checking shortcuts [m]", range::in(0.0, 1e3));
     v.field("shortcut", shortcut, "line-of-sight shortcutting of the grid path");
     v.field("direct_if_free", direct_if_free,
             "straight line without a search when the start-goal sweep is free");
@@ -52,8 +50,7 @@ struct LongHorizonParams {
             "search a single layer (2.5-D) when every grid column is all free or all blocked");
     v.field("max_expansions", max_expansions, "A* expansion budget per plan", range::at_least(1));
     v.field("snap_radius_m", snap_radius_m,
-            "how far a start/goal inside an inflated obstacle may move to a free cell [m]",
-            range::non_negative());
+            "how far a start/goal inside an inflated obstacle may move to a free cell [m]", range::in(0.0, 1e3));
   }
   /// Throws std::invalid_argument for values out of range.
   void validate() const {
@@ -174,10 +171,9 @@ struct DeadlockDetectorParams {
   template <class V>
   void visit_fields(V& v) {
     v.field("progress_epsilon_m", progress_epsilon_m,
-            "the distance to go must drop by more than this to count as progress [m]", range::positive());
-    v.field("timeout_s", timeout_s, "no progress for this long means deadlock [s]", range::positive());
-    v.field("repeat_s", repeat_s, "while still without progress, report again after this [s]",
-            range::positive());
+            "the distance to go must drop by more than this to count as progress [m]", range::in_open_closed(0.0, 1e3));
+    v.field("timeout_s", timeout_s, "no progress for this long means deadlock [s]", range::in(1e-3, 1e7));
+    v.field("repeat_s", repeat_s, "while still without progress, report again after this [s]", range::in(1e-3, 1e7));
   }
 };
 

@@ -22,13 +22,10 @@ struct GoalSamplerParams {
   template <class V>
   void visit_fields(V& v) {
     v.field("clearance_m", clearance_m,
-            "free margin around the robot box at a goal, also from the region's faces [m]",
-            range::non_negative());
-    v.field("min_separation_m", min_separation_m, "least distance from the other robots' goals [m]",
-            range::non_negative());
-    v.field("min_travel_m", min_travel_m, "least distance from the robot's current position [m]",
-            range::non_negative());
-    v.field("max_attempts", max_attempts, "draws before giving up", range::at_least(1));
+            "free margin around the robot box at a goal, also from the region's faces [m]", range::in(0.0, 1e4));
+    v.field("min_separation_m", min_separation_m, "least distance from the other robots' goals [m]", range::in(0.0, 1e4));
+    v.field("min_travel_m", min_travel_m, "least distance from the robot's current position [m]", range::in(0.0, 1e4));
+    v.field("max_attempts", max_attempts, "draws before giving up", range::in(1, 1e8));
   }
 };
 

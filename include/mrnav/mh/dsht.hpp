@@ -47,13 +47,13 @@ struct DshtParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("rate_hz", rate_hz, "DSHT hyperplanes per second (window = 1 / rate) [Hz]", range::at_least(20.0));
-    v.field("plane_margin_m", plane_margin_m, "DSHT rows moved this far into the own side [m]", range::non_negative());
-    v.field("min_gap_m", min_gap_m, "swept boxes closer than this form no DSHT [m]", range::positive());
-    v.field("check_tolerance_m", check_tolerance_m, "tolerance of the DSHT satisfaction check [m]", range::non_negative());
-    v.field("max_windows", max_windows, "longest DSHT in windows", range::at_least(2));
-    v.field("max_held_per_teammate", max_held_per_teammate, "DSHTs held per teammate", range::at_least(2));
-    v.field("plan_history", plan_history, "own and received plans kept per robot", range::at_least(1));
+    v.field("rate_hz", rate_hz, "DSHT hyperplanes per second (window = 1 / rate) [Hz]", range::in(20.0, 1000.0));
+    v.field("plane_margin_m", plane_margin_m, "DSHT rows moved this far into the own side [m]", range::in(0.0, 1e3));
+    v.field("min_gap_m", min_gap_m, "swept boxes closer than this form no DSHT [m]", range::in_open_closed(0.0, 1e3));
+    v.field("check_tolerance_m", check_tolerance_m, "tolerance of the DSHT satisfaction check [m]", range::in(0.0, 1.0));
+    v.field("max_windows", max_windows, "longest DSHT in windows", range::in(2, 1e5));
+    v.field("max_held_per_teammate", max_held_per_teammate, "DSHTs held per teammate", range::in(2, 1000));
+    v.field("plan_history", plan_history, "own and received plans kept per robot", range::in(1, 1000));
   }
 };
 

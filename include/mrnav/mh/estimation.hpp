@@ -49,22 +49,27 @@ struct EstimatorParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("window_s", window_s, "history used by the fits and the Bayesian update [s]", range::positive());
-    v.field("min_sample_interval_s", min_sample_interval_s, "observations closer than this to the last kept one are dropped [s]", range::non_negative());
-    v.field("max_samples", max_samples, "capacity of each obstacle's history", range::at_least(4));
-    v.field("min_samples", min_samples, "fewer samples: only zero / constant-velocity hypotheses", range::at_least(2));
-    v.field("forget_after_s", forget_after_s, "an obstacle not observed for this long is forgotten [s]", range::positive());
-    v.field("velocity_sigma_mps", velocity_sigma_mps, "velocity residual std per axis in the likelihood [m/s]", range::positive());
+    v.field("window_s", window_s, "history used by the fits and the Bayesian update [s]", range::in_open_closed(0.0, 1e4));
+    v.field("min_sample_interval_s", min_sample_interval_s, "observations closer than this to the last kept one are dropped [s]", range::in(0.0, 1e4));
+    v.field("max_samples", max_samples, "capacity of each obstacle's history", range::in(4, 1e5));
+    v.field("min_samples", min_samples, "fewer samples: only zero / constant-velocity hypotheses", range::in(2, 1e5));
+    v.field("forget_after_s", forget_after_s, "an obstacle not observed for this long is forgotten [s]", range::in_open_closed(0.0, 1e7));
+    v.field("velocity_sigma_mps", velocity_sigma_mps, "velocity residual std per axis in the likelihood [m/s]", range::in_open_closed(0.0, 1e3));
     v.field("probability_floor", probability_floor, "least probability of every hypothesis", range::in_closed_open(0.0, 0.125));
-    v.field("significance", significance, "z-score a distinguishing parameter needs", range::positive());
-    v.field("min_speed_mps", min_speed_mps, "heading-based fits need at least this mean speed [m/s]", range::positive());
-    v.field("min_rotation_radius_m", min_rotation_radius_m, "smallest accepted rotation radius [m]", range::positive());
-    v.field("max_rotation_radius_m", max_rotation_radius_m, "largest accepted rotation radius [m]", range::positive());
-    v.field("max_goal_distance_m", max_goal_distance_m, "largest accepted goal distance [m]", range::positive());
+    v.field("significance", significance, "z-score a distinguishing parameter needs", range::in_open_closed(0.0, 1e3));
+    v.field("min_speed_mps", min_speed_mps, "heading-based fits need at least this mean speed [m/s]", range::in_open_closed(0.0, 1e3));
+    v.field("min_rotation_radius_m", min_rotation_radius_m, "smallest accepted rotation radius [m]", range::in_open_closed(0.0, 1e6));
+    v.field("max_rotation_radius_m", max_rotation_radius_m, "largest accepted rotation radius [m]", range::in_open_closed(0.0, 1e6));
+    v.field("max_goal_distance_m", max_goal_distance_m, "largest accepted goal distance [m]", range::in_open_closed(0.0, 1e6));
     v.field("interaction_hypotheses", interaction_hypotheses, "also consider repulsive interaction hypotheses");
-    v.field("repulsive_exponent", repulsive_exponent, "exponent k of the repulsive push f / d^k", range::non_negative());
-    v.field("repulsive_cutoff_m", repulsive_cutoff_m, "no repulsive push beyond this distance [m]", range::positive());
-    v.field("repulsive_max_speed_mps", repulsive_max_speed_mps, "cap on the repulsive push [m/s]", range::positive());
+    v.field("repulsive_exponent", repulsive_exponent, "exponent k of the repulsive push f / d^k", range::in(0.0, 10.0));
+    v.field("repulsive_cutoff_m", repulsive_cutoff_m, "no repulsive push beyond this distance [m]", range::in_open_closed(0.0, 1e4));
+    v.field("repulsive_max_speed_mps", repulsive_max_speed_mps, "cap on the repulsive push [m/s]", range::in_open_closed(0.0, 1e3));
+  }
+  void validate() const {
+    if (!(max_rotation_radius_m > min_rotation_radius_m))
+      throw ConfigError("max_rotation_radius_m must exceed min_rotation_radius_m", {}, 0, 0, "max_rotation_radius_m");
+    if (min_samples > max_samples) throw ConfigError("min_samples > max_samples", {}, 0, 0, "min_samples");
   }
 };
 
@@ -255,9 +260,6 @@ class BehaviorEstimator {
 
   static EstimatorParams checked(const EstimatorParams& p) {
     check_fields(p, "mh.estimation");
-    if (!(p.max_rotation_radius_m > p.min_rotation_radius_m))
-      throw std::invalid_argument("mh.estimation: max_rotation_radius_m must exceed min_rotation_radius_m");
-    if (p.min_samples > p.max_samples) throw std::invalid_argument("mh.estimation: min_samples > max_samples");
     return p;
   }
 

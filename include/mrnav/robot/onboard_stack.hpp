@@ -88,10 +88,8 @@ struct OnboardParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("state_report_period_s", state_report_period_s, "period of the state reports to LH [s]",
-            range::positive());
-    v.field("task_done_resend_s", task_done_resend_s, "re-send period of TaskDone while no new task arrives [s]",
-            range::positive());
+    v.field("state_report_period_s", state_report_period_s, "period of the state reports to LH [s]", range::in(1e-3, 1e7));
+    v.field("task_done_resend_s", task_done_resend_s, "re-send period of TaskDone while no new task arrives [s]", range::in(1e-3, 1e7));
     v.field("deadlock", deadlock, "robot-side deadlock detection (asks LH for a re-plan)");
     v.field("mh", mh, "MH planner (DREAM pipeline: goal selection, discrete search, Bézier QP; docs/mh-planner.md)");
     v.field("estimation", estimation, "MH's on-board behaviour-model estimation of moving obstacles "
@@ -101,11 +99,9 @@ struct OnboardParams {
     v.field("plan_start", plan_start, "initial state of MH plans: auto (reference with DSHTs, else sensed), "
                                       "sensed or reference", plan_start_names());
     v.field("reference_reset_m", reference_reset_m, "plans from the reference start from the sensed state when the "
-                                                    "robot is farther than this from it [m]; 0 = never",
-            range::non_negative());
+                                                    "robot is farther than this from it [m]; 0 = never", range::in(0.0, 1e4));
     v.field("max_schedule_lag_s", max_schedule_lag_s, "MH's goal selection treats the robot as at most this far "
-                                                      "behind the desired trajectory's schedule [s]; 0 = no cap",
-            range::non_negative());
+                                                      "behind the desired trajectory's schedule [s]; 0 = no cap", range::in(0.0, 1e7));
     v.field("dsht", dsht, "DSHT parameters (teammates = dsht)");
     v.field("sh", sh, "SH safety filter (max_accel_mps2, max_speed_mps and control_period_s are "
                       "overwritten by the vehicle's figures and the control period)");

@@ -65,24 +65,24 @@ struct SafetyFilterParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("max_accel_mps2", max_accel_mps2, "per-axis acceleration bound α, also the ego's braking capability [m/s²]", range::positive());
-    v.field("gamma", gamma, "gain γ of the class-K function γh³ [s/m²]", range::positive());
-    v.field("safety_margin_m", safety_margin_m, "clearance δ kept between the Minkowski-summed boxes [m]", range::non_negative());
-    v.field("control_period_s", control_period_s, "filter period Δt (zero-order hold) [s]", range::positive());
-    v.field("max_speed_mps", max_speed_mps, "speed bound v_max used for the sampled-data inflation [m/s]", range::non_negative());
-    v.field("sampled_data_factor", sampled_data_factor, "D_s = δ + factor · v_max · Δt", range::non_negative());
-    v.field("teammate_slack_weight", teammate_slack_weight, "penalty ρ on the squared slack of a softened teammate row", range::positive());
-    v.field("max_static_boxes", max_static_boxes, "K: rows for at most this many nearest static boxes", range::non_negative());
-    v.field("static_influence_margin_m", static_influence_margin_m, "static boxes within D_s + v²/(2α) + vΔt + this get rows [m]", range::non_negative());
+    v.field("max_accel_mps2", max_accel_mps2, "per-axis acceleration bound α, also the ego's braking capability [m/s²]", range::in_open_closed(0.0, 1e4));
+    v.field("gamma", gamma, "gain γ of the class-K function γh³ [s/m²]", range::in_open_closed(0.0, 1e6));
+    v.field("safety_margin_m", safety_margin_m, "clearance δ kept between the Minkowski-summed boxes [m]", range::in(0.0, 1e3));
+    v.field("control_period_s", control_period_s, "filter period Δt (zero-order hold) [s]", range::in_open_closed(0.0, 1.0));
+    v.field("max_speed_mps", max_speed_mps, "speed bound v_max used for the sampled-data inflation [m/s]", range::in(0.0, 1e3));
+    v.field("sampled_data_factor", sampled_data_factor, "D_s = δ + factor · v_max · Δt", range::in(0.0, 1e3));
+    v.field("teammate_slack_weight", teammate_slack_weight, "penalty ρ on the squared slack of a softened teammate row", range::in_open_closed(0.0, 1e12));
+    v.field("max_static_boxes", max_static_boxes, "K: rows for at most this many nearest static boxes", range::in(0, 1000));
+    v.field("static_influence_margin_m", static_influence_margin_m, "static boxes within D_s + v²/(2α) + vΔt + this get rows [m]", range::in(0.0, 1e3));
     v.field("min_obstacle_alpha_fraction", min_obstacle_alpha_fraction, "floor of α − ā_o in an obstacle's barrier, as a fraction of α", range::in_open_closed(0.0, 1.0));
-    v.field("row_tolerance_mps2", row_tolerance_mps2, "violation of a row or bound accepted in a QP solution [m/s²]", range::positive());
-    v.field("qp_feasibility_tol", qp_feasibility_tol, "feasibility tolerance passed to the QP backend", range::positive());
-    v.field("qp_max_iterations", qp_max_iterations, "iteration limit passed to the QP backend", range::at_least(1));
+    v.field("row_tolerance_mps2", row_tolerance_mps2, "violation of a row or bound accepted in a QP solution [m/s²]", range::in_open_closed(0.0, 1.0));
+    v.field("qp_feasibility_tol", qp_feasibility_tol, "feasibility tolerance passed to the QP backend", range::in_open_closed(0.0, 1.0));
+    v.field("qp_max_iterations", qp_max_iterations, "iteration limit passed to the QP backend", range::in(1, 1e4));
     v.field("recover_inside_margin", recover_inside_margin, "inside D_s: recovery row in the QP (true) or braking at once (false, DESIGN §6.3)");
-    v.field("recovery_gain_pos", recovery_gain_pos, "k_p of the recovery row d̈ >= k_p (D_s − d) − k_v ḋ [1/s²]", range::positive());
-    v.field("recovery_gain_vel", recovery_gain_vel, "k_v of the recovery row [1/s]", range::non_negative());
+    v.field("recovery_gain_pos", recovery_gain_pos, "k_p of the recovery row d̈ >= k_p (D_s − d) − k_v ḋ [1/s²]", range::in_open_closed(0.0, 1e4));
+    v.field("recovery_gain_vel", recovery_gain_vel, "k_v of the recovery row [1/s]", range::in(0.0, 1e4));
     v.field("least_violation_fallback", least_violation_fallback, "when the soft QP fails: least weighted violation of all rows (true) or braking (false, DESIGN §6.3)");
-    v.field("obstacle_slack_weight", obstacle_slack_weight, "penalty on the squared slack of obstacle rows in the least-violation fallback", range::positive());
+    v.field("obstacle_slack_weight", obstacle_slack_weight, "penalty on the squared slack of obstacle rows in the least-violation fallback", range::in_open_closed(0.0, 1e12));
     v.field("pinch_escape", pinch_escape, "in the least-violation fallback: leave a gap that two conflicting obstacle rows close, sideways at full α");
   }
 };

@@ -18,7 +18,7 @@ namespace mrnav::sim {
 
 /// Clocks of the loop (DESIGN §5).
 struct TimingParams {
-  double physics_step_s = 0.001;     ///< ODE step [s], > 0
+  double physics_step_s = 0.001;     ///< ODE step [s], in [1e-5, 0.1]
   double control_period_s = 0.005;   ///< controller + SH period [s], a multiple of physics_step_s
   int collision_every_steps = 1;     ///< ground-truth collision check every this many physics steps, >= 1
   int clearance_every_steps = 20;    ///< clearance (min_clearance_m) every this many physics steps, >= 1
@@ -31,15 +31,11 @@ struct TimingParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("physics_step_s", physics_step_s, "physics (ODE) step [s]", range::positive());
-    v.field("control_period_s", control_period_s, "controller + SH period, a multiple of physics_step_s [s]",
-            range::positive());
-    v.field("collision_every_steps", collision_every_steps, "collision check every this many physics steps",
-            range::at_least(1));
-    v.field("clearance_every_steps", clearance_every_steps, "clearance query every this many physics steps",
-            range::at_least(1));
-    v.field("clearance_cutoff_m", clearance_cutoff_m, "clearances are clipped at this distance [m]",
-            range::positive());
+    v.field("physics_step_s", physics_step_s, "physics (ODE) step [s]", range::in(1e-5, 0.1));
+    v.field("control_period_s", control_period_s, "controller + SH period, a multiple of physics_step_s [s]", range::in_open_closed(0.0, 1.0));
+    v.field("collision_every_steps", collision_every_steps, "collision check every this many physics steps", range::in(1, 1e6));
+    v.field("clearance_every_steps", clearance_every_steps, "clearance query every this many physics steps", range::in(1, 1e6));
+    v.field("clearance_cutoff_m", clearance_cutoff_m, "clearances are clipped at this distance [m]", range::in_open_closed(0.0, 1e3));
     v.field("ideal_tracking", ideal_tracking, "robots follow their reference trajectory exactly (tests the "
                                               "planners without tracking error)");
   }
@@ -53,9 +49,8 @@ struct RecorderParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("state_period_s", state_period_s, "period of the robot state lines [s]", range::positive());
-    v.field("obstacle_period_s", obstacle_period_s, "period of the dynamic obstacle lines [s], 0 = never",
-            range::non_negative());
+    v.field("state_period_s", state_period_s, "period of the robot state lines [s]", range::in_open_closed(0.0, 1e7));
+    v.field("obstacle_period_s", obstacle_period_s, "period of the dynamic obstacle lines [s], 0 = never", range::in(0.0, 1e7));
     v.field("messages", messages, "log every message sent and its fate");
   }
 };
@@ -75,8 +70,8 @@ struct ScriptedRobot {
 struct ScenarioParams {
   std::string name = "scenario";     ///< label used in summaries and tables
   std::uint64_t seed = 1;            ///< every random stream of the run derives from it
-  double duration_s = 300.0;         ///< simulated time [s], > 0
-  int robots = 8;                    ///< number of robots, >= 1
+  double duration_s = 300.0;         ///< simulated time [s], in (0, 1e7]
+  int robots = 8;                    ///< number of robots, in [1, 10000]
   std::string vehicle = "hummingbird";  ///< vehicle preset: hummingbird, firefly, crazyflie2
   std::string modules = "lh,mh,sh";  ///< ablation switches: any of lh, mh, sh ("lh,mh,sh" = the full stack), or none
   WorldParams world;
@@ -95,8 +90,8 @@ struct ScenarioParams {
   void visit_fields(V& v) {
     v.field("name", name, "scenario label");
     v.field("seed", seed, "seed of every random stream");
-    v.field("duration_s", duration_s, "simulated duration [s]", range::positive());
-    v.field("robots", robots, "number of robots", range::at_least(1));
+    v.field("duration_s", duration_s, "simulated duration [s]", range::in_open_closed(0.0, 1e7));
+    v.field("robots", robots, "number of robots", range::in(1, 10000));
     v.field("vehicle", vehicle, "vehicle preset: hummingbird, firefly or crazyflie2");
     v.field("modules", modules, "modules on: any of lh, mh, sh joined by ',' (e.g. 'lh,mh,sh'), or 'none'");
     v.field("world", world, "static and dynamic obstacles");
@@ -111,9 +106,16 @@ struct ScenarioParams {
     v.field("recorder", recorder, "event log contents");
     v.field("script", script, "scripted robots (one per robot): start and goals instead of drawn ones");
   }
-  /// Cross-field checks (module names, vehicle name, clocks). @throws std::invalid_argument.
+  /// Cross-field checks: module and vehicle names, clocks, one script entry per robot, scripted
+  /// starts and goals inside the workspace, maze doors wide enough for the vehicle.
+  /// @throws mrnav::ConfigError naming the key that breaks a rule.
   void validate() const;
 };
+
+/// The checks that need the generated world: every scripted start and goal clear of the static
+/// boxes, scripted starts apart from each other. @throws mrnav::ConfigError naming the key
+/// (`script[1].goals[0]`).
+void validate_script(const ScenarioParams& sc, const World& world);
 
 /// Loads a scenario file (YAML). @throws mrnav::ConfigError naming file, line, key and what was
 /// expected.

@@ -22,11 +22,9 @@ struct SensingParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("range_m", range_m, "sensing range (robot centre to the object's box) [m]", range::non_negative());
-    v.field("position_noise_std_m", position_noise_std_m, "std of the position noise per axis [m]",
-            range::non_negative());
-    v.field("velocity_noise_std_mps", velocity_noise_std_mps, "std of the velocity noise per axis [m/s]",
-            range::non_negative());
+    v.field("range_m", range_m, "sensing range (robot centre to the object's box) [m]", range::in(0.0, 1e4));
+    v.field("position_noise_std_m", position_noise_std_m, "std of the position noise per axis [m]", range::in(0.0, 1e3));
+    v.field("velocity_noise_std_mps", velocity_noise_std_mps, "std of the velocity noise per axis [m/s]", range::in(0.0, 1e3));
   }
 };
 

@@ -74,13 +74,12 @@ struct ForestParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("num_pillars", num_pillars, "number of pillars", range::non_negative());
-    v.field("min_width_m", min_width_m, "smallest pillar edge length [m]", range::positive());
-    v.field("max_width_m", max_width_m, "largest pillar edge length [m]", range::positive());
-    v.field("min_gap_m", min_gap_m, "smallest free gap between two pillars [m]", range::non_negative());
-    v.field("border_margin_m", border_margin_m, "smallest gap between a pillar and the workspace sides [m]",
-            range::non_negative());
-    v.field("max_attempts", max_attempts, "rejection-sampling budget (all pillars)", range::at_least(1));
+    v.field("num_pillars", num_pillars, "number of pillars", range::in(0, 1e7));
+    v.field("min_width_m", min_width_m, "smallest pillar edge length [m]", range::in_open_closed(0.0, 1e4));
+    v.field("max_width_m", max_width_m, "largest pillar edge length [m]", range::in_open_closed(0.0, 1e4));
+    v.field("min_gap_m", min_gap_m, "smallest free gap between two pillars [m]", range::in(0.0, 1e4));
+    v.field("border_margin_m", border_margin_m, "smallest gap between a pillar and the workspace sides [m]", range::in(0.0, 1e4));
+    v.field("max_attempts", max_attempts, "rejection-sampling budget (all pillars)", range::in(1, 1e8));
   }
   void validate() const;
 };
@@ -98,20 +97,20 @@ struct MazeParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("cell_size_m", cell_size_m, "target edge of a maze cell [m]", range::positive());
-    v.field("wall_thickness_m", wall_thickness_m, "wall thickness [m]", range::positive());
-    v.field("door_width_m", door_width_m, "width of the gap in an open wall [m]", range::positive());
+    v.field("cell_size_m", cell_size_m, "target edge of a maze cell [m]", range::in_open_closed(0.0, 1e4));
+    v.field("wall_thickness_m", wall_thickness_m, "wall thickness [m]", range::in_open_closed(0.0, 1e3));
+    v.field("door_width_m", door_width_m, "width of the gap in an open wall [m]", range::in_open_closed(0.0, 1e4));
     v.field("extra_door_fraction", extra_door_fraction,
             "share of the remaining walls that get a door (loops)", range::probability());
-    v.field("min_u_traps", min_u_traps, "dead-end cells (U-traps) kept closed", range::non_negative());
+    v.field("min_u_traps", min_u_traps, "dead-end cells (U-traps) kept closed", range::in(0, 1e7));
     v.field("outer_walls", outer_walls, "walls along the workspace's sides");
-    v.field("max_attempts", max_attempts, "spanning trees tried to reach min_u_traps", range::at_least(1));
+    v.field("max_attempts", max_attempts, "spanning trees tried to reach min_u_traps", range::in(1, 1e6));
   }
 };
 
 /// Dynamic obstacles: boxes rotating at constant speed about a vertical axis.
 struct DynamicObstacleParams {
-  int count = 0;                    ///< number of dynamic obstacles, >= 0
+  int count = 0;                    ///< number of dynamic obstacles, in [0, 1e6]
   double min_diagonal_m = 1.2;      ///< smallest box diagonal [m], > 0
   double max_diagonal_m = 1.6;      ///< largest box diagonal [m], >= min_diagonal_m
   double aspect_jitter = 0.0;       ///< 0: cubes; j in (0, 1): edges proportional to U[1-j, 1+j] each, scaled to the diagonal
@@ -123,13 +122,13 @@ struct DynamicObstacleParams {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("count", count, "number of dynamic obstacles", range::non_negative());
-    v.field("min_diagonal_m", min_diagonal_m, "smallest box diagonal [m]", range::positive());
-    v.field("max_diagonal_m", max_diagonal_m, "largest box diagonal [m]", range::positive());
+    v.field("count", count, "number of dynamic obstacles", range::in(0, 1e6));
+    v.field("min_diagonal_m", min_diagonal_m, "smallest box diagonal [m]", range::in_open_closed(0.0, 1e3));
+    v.field("max_diagonal_m", max_diagonal_m, "largest box diagonal [m]", range::in_open_closed(0.0, 1e3));
     v.field("aspect_jitter", aspect_jitter, "0 = cubes, else relative spread of the edge lengths",
             range::in_closed_open(0.0, 1.0));
-    v.field("min_speed_mps", min_speed_mps, "smallest speed [m/s]", range::non_negative());
-    v.field("max_speed_mps", max_speed_mps, "largest speed [m/s]", range::non_negative());
+    v.field("min_speed_mps", min_speed_mps, "smallest speed [m/s]", range::in(0.0, 100.0));
+    v.field("max_speed_mps", max_speed_mps, "largest speed [m/s]", range::in(0.0, 100.0));
     v.field("direction", direction, "rotation sense seen from above", rotation_direction_names());
     v.field("rotation_center_xy", rotation_center_xy, "x, y of the vertical rotation axis [m]");
     v.field("keep_inside_workspace", keep_inside_workspace,
@@ -138,7 +137,18 @@ struct DynamicObstacleParams {
   void validate() const;
 };
 
+/// Resolution of the static map when static_resolution_m is 0 (no snapping) [m].
+inline constexpr double kDefaultMapResolution_m = 0.2;
+/// Voxels either side of the origin, per axis, that the static map's octree (32768) holds with room
+/// for boxes snapped outwards.
+inline constexpr double kMaxMapCells = 32000.0;
+/// Most cells a maze may have.
+inline constexpr double kMaxMazeCells = 1.0e6;
+
 /// Everything generate_world needs. Defaults: DESIGN §5 (x, y in [-15, 15] m, z in [0, 6] m).
+/// validate() refuses what no generator can build: a workspace outside the static map's range, a
+/// forest whose pillar count cannot fit with its spacing, maze cells that cannot hold a door, more
+/// dead ends than a maze of that size can have, obstacles larger than the workspace.
 struct WorldParams {
   WorldKind kind = WorldKind::Forest;                                 ///< forest | maze
   Eigen::Vector3d workspace_min = Eigen::Vector3d(-15.0, -15.0, 0.0);  ///< lower workspace corner [m]
@@ -155,7 +165,7 @@ struct WorldParams {
     v.field("workspace_min", workspace_min, "lower workspace corner [m]");
     v.field("workspace_max", workspace_max, "upper workspace corner [m]");
     v.field("static_resolution_m", static_resolution_m,
-            "grid the static boxes are snapped to (0 = none) [m]", range::non_negative());
+            "grid the static boxes are snapped to (0 = none) [m]", range::in(0.0, 10.0));
     v.field("forest", forest, "forest generator");
     v.field("maze", maze, "maze generator");
     v.field("dynamic", dynamic, "dynamic obstacles");
@@ -186,6 +196,9 @@ struct World {
   std::vector<UTrap> u_traps;                    ///< maze dead ends (empty for a forest)
 };
 
+/// The edge a pillar drawn `w` wide gets on a static grid of `res` (0: none) [m].
+double snapped_pillar_width(const ForestParams& fp, double res, double w);
+
 /// Builds the world described by `params`, deterministically from `rng`'s seed (streams "forest",
 /// "maze", "dynamic"). Throws ConfigError for invalid parameters or when a generator cannot
 /// satisfy them (e.g. too many pillars for the spacing).
@@ -204,12 +217,10 @@ struct PlacementParams {
   template <class V>
   void visit_fields(V& v) {
     v.field("robot_size_m", robot_size_m, "robot box edges [m]", range::positive());
-    v.field("static_clearance_m", static_clearance_m, "gap to static boxes and workspace faces [m]",
-            range::non_negative());
-    v.field("dynamic_clearance_m", dynamic_clearance_m, "gap to dynamic obstacles at t = 0 [m]",
-            range::non_negative());
-    v.field("min_separation_m", min_separation_m, "gap between two robots [m]", range::non_negative());
-    v.field("max_attempts", max_attempts, "samples tried per point", range::at_least(1));
+    v.field("static_clearance_m", static_clearance_m, "gap to static boxes and workspace faces [m]", range::in(0.0, 1e4));
+    v.field("dynamic_clearance_m", dynamic_clearance_m, "gap to dynamic obstacles at t = 0 [m]", range::in(0.0, 1e4));
+    v.field("min_separation_m", min_separation_m, "gap between two robots [m]", range::in(0.0, 1e4));
+    v.field("max_attempts", max_attempts, "samples tried per point", range::in(1, 1e8));
   }
 };
 
