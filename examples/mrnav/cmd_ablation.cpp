@@ -255,6 +255,7 @@ int ablation_command(const AblationArgs& a) {
               << " finished run(s) skipped; then: mrnav merge " << shell_quote(out.string()) << "\n";
     return 0;
   }
+  require_writable_dir(out.string(), "--out");
 
   std::cerr << "ablation: " << plan.size() << " run(s) (" << names.size() << " scenario(s) x " << combos.size()
             << " combination(s) x " << (plan.size() / std::max<std::size_t>(1, names.size() * combos.size()))
@@ -397,16 +398,17 @@ int merge_command(const MergeArgs& a) {
       }
       std::cerr << "merge: " << it->second.second.string() << " and " << f.string() << " are both "
                 << run_label(r) << " but differ (log_hash, duration or robots); merge them separately\n";
-      return 1;
+      return 2;
     }
     seen.emplace(key, std::make_pair(records.size(), f));
     records.push_back(std::move(r));
   }
   if (records.empty()) {
-    std::cerr << "merge: no run summary (summary.json) found under the given directories\n";
-    return 1;
+    std::cerr << "merge: no complete run summary (summary.json) found under the given directories\n";
+    return 2;
   }
   const fs::path out = a.out.empty() ? fs::path(a.dirs.front()) : fs::path(a.out);
+  require_writable_dir(out.string(), "--out");
   write_reports(out, records);
   std::cerr << "merge: " << records.size() << " run(s) from " << files.size() << " summary file(s)";
   if (duplicates) std::cerr << " (" << duplicates << " identical duplicate(s) ignored)";

@@ -36,10 +36,7 @@ using namespace mrnav::cli::ablation;
 struct LongRunArgs {
   std::string scenario;
   std::string out;
-  std::optional<double> duration_s;
-  std::optional<std::uint64_t> seed;
-  std::optional<std::string> modules;
-  std::optional<int> robots;
+  ScenarioArgs overrides;
   double chunk_s = 600.0;
   bool no_log = false;
   bool quiet = false;
@@ -88,17 +85,11 @@ std::string default_long_run_scenario() {
 int long_run_command(const LongRunArgs& a) {
   using Clock = std::chrono::steady_clock;
   const std::string path = a.scenario.empty() ? default_long_run_scenario() : a.scenario;
-  sim::ScenarioParams sc = sim::load_scenario(path);
-  if (a.modules) sc.modules = robot::Modules::parse(*a.modules).to_string();
-  if (a.seed) sc.seed = *a.seed;
-  if (a.duration_s) sc.duration_s = *a.duration_s;
-  if (a.robots) sc.robots = *a.robots;
-  sc.validate();
-  if (!(a.chunk_s > 0)) throw std::invalid_argument("--chunk: expected a number > 0");
+  if (!(a.chunk_s > 0) || !(a.chunk_s <= 1e7)) throw std::invalid_argument("--chunk: expected a number in (0, 1e7]");
+  const sim::ScenarioParams sc = load_checked_scenario(path, a.overrides).scenario;
 
   const fs::path out(a.out);
-  fs::create_directories(out);
-  write_file_atomic((out / "scenario.yaml").string(), sim::to_yaml(sc, true) + "\n");
+  prepare_run_dir(out.string(), sc);
   sim::RunOptions options;
   options.out_dir = out.string();
   options.write_log = !a.no_log;
@@ -188,11 +179,7 @@ void add_long_run_command(CLI::App& app, Commands& commands) {
                   "deadlocks)");
   cmd->add_option("scenario", a->scenario, "scenario file (default: scenarios/long_run.yaml)");
   cmd->add_option("--out", a->out, "directory for summary.json, progress.csv, events.log, scenario.yaml")->required();
-  cmd->add_option("--duration", a->duration_s, "simulated duration [s] (default: the scenario's, 21600 for long_run)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--seed", a->seed, "seed (overrides the scenario's)");
-  cmd->add_option("--modules", a->modules, "modules on, e.g. lh,mh,sh (overrides the scenario's)");
-  cmd->add_option("--robots", a->robots, "number of robots (overrides the scenario's)")->check(CLI::PositiveNumber);
+  add_scenario_options(cmd, a->overrides);
   cmd->add_option("--chunk", a->chunk_s, "simulated seconds between summary flushes")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

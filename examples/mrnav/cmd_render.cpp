@@ -4,7 +4,8 @@
 //   mrnav replay RUN_DIR [--out FILE.html] [--max-samples N]
 //   mrnav plot RUN_DIR [--out DIR] [--format png|svg]
 //   mrnav plot-ablation ABLATION_CSV [--out FILE] [--format png|svg]
-// Exit status: 0 success, 1 failure while writing, 2 bad input (missing or malformed log or CSV).
+// Exit status: 0 success, 1 failure while writing, 2 bad input (missing or malformed log or CSV, an
+// output path that cannot be written).
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -46,6 +47,7 @@ int render_command(const RenderArgs& a) {
   const std::string name = view == render::View::top ? "render" : "render_side";
   const std::string out =
       a.out.empty() ? render::with_extension((fs::path(a.input) / name).string(), format) : a.out;
+  require_writable_file(out, "--out");
   render::render_world(a.input, out, view, format, a.size_px);
   std::cout << "wrote " << out << "\n";
   return 0;
@@ -54,6 +56,7 @@ int render_command(const RenderArgs& a) {
 int replay_command(const RenderArgs& a) {
   require_run_dir(a.input);
   const std::string out = a.out.empty() ? (fs::path(a.input) / "replay.html").string() : a.out;
+  require_writable_file(out, "--out");
   render::ReplayOptions options;
   options.max_samples = a.max_samples;
   const std::size_t frames = render::write_replay(a.input, out, options);
@@ -65,6 +68,7 @@ int plot_command(const RenderArgs& a) {
   require_run_dir(a.input);
   const render::Format format = a.format.empty() ? render::Format::png : render::parse_format(a.format);
   const std::string out = a.out.empty() ? (fs::path(a.input) / "plots").string() : a.out;
+  require_writable_dir(out, "--out");
   for (const std::string& p : render::plot_run(a.input, out, format)) std::cout << "wrote " << p << "\n";
   return 0;
 }
@@ -74,6 +78,7 @@ int plot_ablation_command(const RenderArgs& a) {
   const fs::path csv(a.input);
   const std::string out =
       a.out.empty() ? render::with_extension((csv.parent_path() / csv.stem()).string(), format) : a.out;
+  require_writable_file(out, "--out");
   std::cout << "wrote " << render::plot_ablation(a.input, out, format) << "\n";
   return 0;
 }

@@ -1,11 +1,18 @@
 // The mrnav command-line program: runs scenarios headless and writes their summaries.
 //   mrnav run SCENARIO.yaml [--modules lh,mh,sh|none] [--seed N] [--duration S] [--robots N] [--out DIR]
 // Exit status: 0 success, 1 run failure, 2 bad input (scenario file, options).
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <optional>
 #include <string>
 
@@ -23,16 +30,68 @@
 
 namespace mrnav::cli {
 
+using mrnav::ConfigError;
+
 void write_file_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << text;
-    f.flush();
-    if (!f) throw std::runtime_error("cannot write " + tmp);
+  // A temporary file per process, synced before the rename: whoever reads `path` (a resumed
+  // ablation, merge, render) sees the old file or the whole new one, even after a crash.
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const auto fail = [&](const std::string& what) {
+    const std::string why = std::strerror(errno);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("cannot " + what + " " + path + ": " + why);
+  };
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("write");
+  for (std::size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      ::close(fd);
+      fail("write");
+    }
+    done += static_cast<std::size_t>(n);
   }
-  std::filesystem::rename(tmp, path);
+  if (::fsync(fd) != 0) {
+    ::close(fd);
+    fail("write");
+  }
+  if (::close(fd) != 0) fail("write");
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("replace");
+}
+
+namespace {
+
+/// Creates and removes a file in `dir`: whether this process may write there.
+std::string write_probe(const std::filesystem::path& dir) {
+  const std::string probe = (dir / (".mrnav_probe." + std::to_string(::getpid()))).string();
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) return std::strerror(errno);
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return {};
+}
+
+}  // namespace
+
+void require_writable_dir(const std::string& dir, const std::string& flag) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir, ec))
+    throw ConfigError(flag + " " + dir + ": cannot create the directory" + (ec ? ": " + ec.message() : ""));
+  const std::string why = write_probe(dir);
+  if (!why.empty()) throw ConfigError(flag + " " + dir + ": the directory is not writable: " + why);
+}
+
+void require_writable_file(const std::string& path, const std::string& flag) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw ConfigError(flag + " " + path + ": is a directory, not a file");
+  const fs::path parent = fs::path(path).parent_path();
+  fs::create_directories(parent.empty() ? fs::path(".") : parent, ec);
+  if (ec) throw ConfigError(flag + " " + path + ": cannot create its directory: " + ec.message());
+  const std::string why = write_probe(parent.empty() ? fs::path(".") : parent);
+  if (!why.empty()) throw ConfigError(flag + " " + path + ": its directory is not writable: " + why);
 }
 
 }  // namespace mrnav::cli
@@ -43,10 +102,7 @@ using mrnav::cli::write_file_atomic;
 
 struct RunArgs {
   std::string scenario;
-  std::optional<std::string> modules;
-  std::optional<std::uint64_t> seed;
-  std::optional<double> duration_s;
-  std::optional<int> robots;
+  mrnav::cli::ScenarioArgs overrides;
   std::string out;
   bool quiet = false;
   bool no_log = false;
@@ -56,12 +112,8 @@ struct RunArgs {
 };
 
 int run_command(const RunArgs& args) {
-  mrnav::sim::ScenarioParams sc = mrnav::sim::load_scenario(args.scenario);
-  if (args.modules) sc.modules = mrnav::robot::Modules::parse(*args.modules).to_string();
-  if (args.seed) sc.seed = *args.seed;
-  if (args.duration_s) sc.duration_s = *args.duration_s;
-  if (args.robots) sc.robots = *args.robots;
-  sc.validate();
+  const mrnav::cli::CheckedScenario checked = mrnav::cli::load_checked_scenario(args.scenario, args.overrides);
+  const mrnav::sim::ScenarioParams& sc = checked.scenario;
 
   mrnav::sim::RunOptions options;
   options.out_dir = args.out;
@@ -69,10 +121,8 @@ int run_command(const RunArgs& args) {
   options.mh_record_path = args.mh_record;
   options.mh_record_every = args.mh_record_every;
   options.mh_record_first = args.mh_record_first;
-  if (!args.out.empty()) {
-    std::filesystem::create_directories(args.out);
-    write_file_atomic((std::filesystem::path(args.out) / "scenario.yaml").string(), mrnav::sim::to_yaml(sc, true) + "\n");
-  }
+  if (!args.mh_record.empty()) mrnav::cli::require_writable_file(args.mh_record, "--mh-record");
+  if (!args.out.empty()) mrnav::cli::prepare_run_dir(args.out, sc);
   mrnav::sim::Simulation sim(sc, options);
   mrnav::sim::ProgressReporter progress(sc.name + " [" + sc.modules + "]", !args.quiet);
   sim.run([&](double done, double total) { progress.update(done, total); });
@@ -94,7 +144,10 @@ std::string scenario_reference() {
       "# Scenario file reference\n\n"
       "Every key of a scenario file (YAML), with its type, default, valid range and meaning. All keys are\n"
       "optional; a missing key keeps its default. Unknown keys, wrong types and out-of-range values are\n"
-      "errors that name the file, line and key (exit status 2). Nested keys are written here as dotted\n"
+      "errors that name the file, line and key (exit status 2). Numbers are finite: `.inf` only where the\n"
+      "range says so. Beyond the ranges, a run checks the rules between keys, what the run would cost\n"
+      "(memory, CPU time) and that the world can be built: `mrnav check FILE` makes every check and runs\n"
+      "nothing (docs/simulator.md, \"Checks before a run\"). Nested keys are written here as dotted\n"
       "paths: `world.dynamic.count` is\n\n"
       "```yaml\nworld:\n  dynamic:\n    count: 400\n```\n\n"
       "List items are written `key[].field`. Generated by `mrnav reference`; a test keeps this file in\n"
@@ -111,12 +164,7 @@ void add_run_commands(CLI::App& app, Commands& commands) {
   auto run = std::make_shared<RunArgs>();
   CLI::App* run_cmd = app.add_subcommand("run", "run one scenario headless and print its summary");
   run_cmd->add_option("scenario", run->scenario, "scenario file (YAML), e.g. scenarios/demo.yaml")->required();
-  run_cmd->add_option("--modules", run->modules, "modules on: any of lh, mh, sh joined by ',' (e.g. lh,sh), or none; "
-                                                 "overrides the scenario's 'modules'");
-  run_cmd->add_option("--seed", run->seed, "seed of every random stream (overrides the scenario's)");
-  run_cmd->add_option("--duration", run->duration_s, "simulated duration [s] (overrides the scenario's)")
-      ->check(CLI::PositiveNumber);
-  run_cmd->add_option("--robots", run->robots, "number of robots (overrides the scenario's)")->check(CLI::PositiveNumber);
+  mrnav::cli::add_scenario_options(run_cmd, run->overrides);
   run_cmd->add_option("--out", run->out, "directory for summary.json, events.log and scenario.yaml");
   run_cmd->add_flag("--quiet", run->quiet, "print nothing but errors");
   run_cmd->add_flag("--no-log", run->no_log, "do not write events.log (its hash is still computed)");
@@ -129,6 +177,7 @@ void add_run_commands(CLI::App& app, Commands& commands) {
                       "the first MH plan of each robot to record, counting from 0 (default 0)")
       ->check(CLI::NonNegativeNumber);
   commands.push_back({run_cmd, [run] { return run_command(*run); }});
+  add_check_command(app, commands);
 
   CLI::App* ref_cmd =
       app.add_subcommand("reference", "print the scenario-file reference (every key, default, range) as Markdown");
@@ -140,7 +189,24 @@ void add_run_commands(CLI::App& app, Commands& commands) {
 
 }  // namespace mrnav::cli
 
+namespace {
+
+/// Ends the process at the first failed allocation, before any unwinding: a container caught in the
+/// middle of a resize may not survive its destructor (Eigen frees, then allocates), which would
+/// turn a clean error into a crash. `mrnav check` estimates what a scenario needs beforehand.
+[[noreturn]] void out_of_memory() {
+  static const char message[] =
+      "mrnav: out of memory: an allocation failed; the scenario needs more memory than this process may use "
+      "(see 'mrnav check FILE' for its estimate)\n";
+  const ssize_t ignored = ::write(2, message, sizeof message - 1);
+  (void)ignored;
+  std::_Exit(1);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  std::set_new_handler(out_of_memory);
   CLI::App app{"mrnav: multi-robot navigation (LH / MH / SH decision making) in a deterministic simulator.\n"
                "Exit status: 0 success, 1 run failure, 2 bad input (scenario file, options)."};
   app.set_version_flag("--version", std::string("mrnav ") + mrnav::sim::version());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -192,6 +193,8 @@ std::uint64_t read_event_log(const std::string& path, LogVisitor& v) {
         line.need(9, "O", "O t id x y z sx sy sz");
         const std::int64_t id = line.integer(2);
         if (id < 0) line.fail("O record: negative obstacle id");
+        // Readers keep a slot per id; no scenario has more obstacles (world.dynamic.count).
+        if (id >= 1000000) line.fail("O record: obstacle id " + std::to_string(id) + " above 999999");
         v.obstacle(line.time(1), static_cast<int>(id), line.vec(3), line.vec(6));
         break;
       }
@@ -247,11 +250,20 @@ std::uint64_t read_event_log(const std::string& path, LogVisitor& v) {
 
 std::map<std::string, std::string> read_summary(const std::string& path) {
   std::map<std::string, std::string> out;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return out;
+  // A summary is a few kB, two levels deep: anything else is not one (and is not read whole, nor
+  // flattened recursively).
+  if (!std::filesystem::is_regular_file(path, ec) || std::filesystem::file_size(path, ec) > (16u << 20))
+    throw std::invalid_argument(path + ": not a run summary (not a regular file of at most 16 MiB)");
   std::ifstream f(path);
   if (!f) return out;
   nlohmann::json j;
   try {
-    f >> j;
+    j = nlohmann::json::parse(f, [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+      if (depth > 16) throw std::invalid_argument(path + ": not a run summary (nested too deep)");
+      return true;
+    });
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(path + ": not valid JSON: " + e.what());
   }

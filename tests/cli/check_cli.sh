@@ -31,7 +31,7 @@ printf 'name: t\nworld:\n  dynamic:\n    count: many\n' > "$tmp/type.yaml"
 expect wrong-type 2 "type.yaml:4:12: key 'world.dynamic.count': expected an integer" -- "$mrnav" run "$tmp/type.yaml"
 
 printf 'duration_s: -5\n' > "$tmp/range.yaml"
-expect out-of-range 2 "range.yaml:1:13: key 'duration_s': expected a number > 0" -- "$mrnav" run "$tmp/range.yaml"
+expect out-of-range 2 "range.yaml:1:13: key 'duration_s': expected a number in \(0, 10000000\]" -- "$mrnav" run "$tmp/range.yaml"
 
 printf 'world: [1, 2\n' > "$tmp/syntax.yaml"
 expect yaml-syntax 2 "syntax.yaml:" -- "$mrnav" run "$tmp/syntax.yaml"
@@ -42,6 +42,28 @@ printf 'vehicle: blimp\n' > "$tmp/vehicle.yaml"
 expect bad-vehicle 2 "blimp" -- "$mrnav" run "$tmp/vehicle.yaml"
 expect no-command 2 "" -- "$mrnav"
 expect help 0 "run" -- "$mrnav" --help
+expect help-lists-check 0 "check .*scenario files as 'run' would" -- "$mrnav" --help
+expect check-help 0 "--max-memory-gb" -- "$mrnav" check --help
+
+# mrnav check: what run checks, nothing run. The four inputs that used to crash, blow up, hang or
+# run without a word: exit 2 naming the key (timeout: a hang fails instead of stalling the test).
+printf 'world:\n  dynamic:\n    count: 2000000\n' > "$tmp/dyn2m.yaml"
+printf 'world:\n  dynamic:\n    count: 500000\n' > "$tmp/dyn500k.yaml"
+printf 'world:\n  kind: maze\n  maze:\n    cell_size_m: 0.01\n' > "$tmp/maze.yaml"
+printf 'robots: 1\nscript:\n  - start: [100, 100, 100]\n' > "$tmp/start.yaml"
+printf 'robots: 1\nscript:\n  - start: [0, 0, 1]\n    goals: [[0, 0, -5]]\n' > "$tmp/goal.yaml"
+for verb in check run; do
+  expect $verb-dynamic-2m 2 "dyn2m.yaml:3:12: key 'world.dynamic.count': expected an integer in \[0, 1000000\]" -- timeout 10 "$mrnav" $verb "$tmp/dyn2m.yaml"
+  expect $verb-dynamic-500k 2 "dyn500k.yaml:3:5: key 'world.dynamic.count': the run would need about .* GB of memory .*--max-memory-gb" -- timeout 10 "$mrnav" $verb "$tmp/dyn500k.yaml" --max-memory-gb 16
+  expect $verb-maze-cells 2 "maze.yaml:4:5: key 'world.maze.cell_size_m'" -- timeout 10 "$mrnav" $verb "$tmp/maze.yaml"
+  expect $verb-script-start 2 "start.yaml:3:5: key 'script\[0\].start': .*outside the workspace" -- timeout 10 "$mrnav" $verb "$tmp/start.yaml"
+  expect $verb-script-goal 2 "goal.yaml:4:13: key 'script\[0\].goals\[0\]': .*outside the workspace" -- timeout 10 "$mrnav" $verb "$tmp/goal.yaml"
+done
+expect check-ok 0 "^ok .*demo.yaml: demo: forest, 16 static boxes, 10 dynamic obstacles, 4 robots" -- "$mrnav" check "$src/scenarios/demo.yaml"
+expect check-several 2 "1 of 2 scenario files failed" -- "$mrnav" check "$src/scenarios/demo.yaml" "$tmp/maze.yaml"
+expect check-flag 2 "key 'robots'.*set by --robots" -- "$mrnav" check "$src/scenarios/demo.yaml" --robots 9000
+expect check-memory-flag 2 "--max-memory-gb" -- "$mrnav" check "$src/scenarios/demo.yaml" --max-memory-gb 0.001
+expect out-unwritable 2 "--out .*: cannot create the directory" -- "$mrnav" run "$src/scenarios/demo.yaml" --duration 0.1 --out /proc/mrnav_no
 
 expect short-run 0 "log hash" -- "$mrnav" run "$src/scenarios/demo.yaml" --duration 2 --robots 2 --out "$tmp/run"
 for key in scenario seed modules sim_time_s wall_time_s real_time_factor robots tasks tasks_collided \
