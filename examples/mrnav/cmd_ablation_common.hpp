@@ -58,9 +58,13 @@ struct RunRecord {
   nlohmann::json summary;  ///< the parsed summary.json when status is Ok
 };
 
-/// Parses summary.json text; nullopt (with `why` set) if it is not a complete run summary.
+/// Parses summary.json text; nullopt (with `why` set) if it is not a complete run summary: every
+/// key the reports read present, of its type and in its range (counts non-negative integers, no
+/// more deadlocked robots than robots, ...). Every command that counts run results (ablation,
+/// merge, stress) reads summaries through this, so a broken one is named, never counted.
 std::optional<nlohmann::json> parse_summary(const std::string& text, std::string* why = nullptr);
-/// Reads and parses a summary.json file; nullopt if missing or incomplete.
+/// Reads and parses a summary.json file; nullopt (with `why`) if missing, not a regular file, far
+/// larger than a summary, or not a complete summary.
 std::optional<nlohmann::json> read_summary(const std::string& path, std::string* why = nullptr);
 /// A record made from a parsed summary (scenario, modules, seed, duration, robots read from it).
 /// @throws std::invalid_argument when its modules text does not parse.

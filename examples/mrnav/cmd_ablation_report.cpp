@@ -178,40 +178,7 @@ std::string format_duration(double s) {
   return buf;
 }
 
-// ---- summaries -----------------------------------------------------------------------------------
-
-std::optional<json> parse_summary(const std::string& text, std::string* why) {
-  json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded() || !j.is_object()) {
-    if (why) *why = "not a JSON object";
-    return std::nullopt;
-  }
-  static const char* const kRequired[] = {"scenario", "seed", "modules", "sim_time_s", "robots", "tasks",
-                                          "tasks_collided", "tasks_completed", "robots_deadlocked",
-                                          "avg_navigation_duration_s", "log_hash"};
-  for (const char* k : kRequired)
-    if (!j.contains(k)) {
-      if (why) *why = std::string("no key '") + k + "'";
-      return std::nullopt;
-    }
-  if (!j["scenario"].is_string() || !j["modules"].is_string() || !j["seed"].is_number_unsigned() ||
-      !j["sim_time_s"].is_number() || !j["robots"].is_number_integer()) {
-    if (why) *why = "a key has the wrong type";
-    return std::nullopt;
-  }
-  return j;
-}
-
-std::optional<json> read_summary(const std::string& path, std::string* why) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    if (why) *why = "missing";
-    return std::nullopt;
-  }
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return parse_summary(ss.str(), why);
-}
+// ---- summaries (read and checked in cmd_ablation_summary.cpp) ---------------------------------------
 
 RunRecord record_from_summary(const json& s) {
   RunRecord r;

@@ -24,8 +24,29 @@ expect duplicate-seed 2 "seed 2 is given twice" -- "$mrnav" ablation "$tmp/tiny_
 expect bad-combination 2 "unknown module 'xh'" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations SH,LH+XH --out "$tmp/o4"
 expect same-name 2 "have the same name 'tiny_a'" -- "$mrnav" ablation "$tmp/tiny_a.yaml" "$tmp/tiny_a.yaml" --out "$tmp/o5"
 expect no-out 2 "--out is required" -- "$mrnav" ablation "$tmp/tiny_a.yaml"
-expect merge-nothing 1 "no run summary" -- "$mrnav" merge "$tmp"
+expect merge-nothing 2 "no complete run summary" -- "$mrnav" merge "$tmp"
 expect merge-no-dir 2 "is not a directory" -- "$mrnav" merge "$tmp/nope"
+
+# A broken summary.json (cut short, or with a figure of the wrong type) is named and never counted.
+"$mrnav" run "$tmp/tiny_a.yaml" --duration 1 --no-log --quiet --out "$tmp/broken/a" || fail "run for the merge test"
+mkdir -p "$tmp/broken/b" "$tmp/broken/c"
+head -c 200 "$tmp/broken/a/summary.json" > "$tmp/broken/b/summary.json"
+sed -e 's/"seed": 1,/"seed": 2,/' -e 's/"tasks": \([0-9]*\),/"tasks": "\1",/' "$tmp/broken/a/summary.json" > "$tmp/broken/c/summary.json"
+out=$("$mrnav" merge "$tmp/broken" 2>&1)
+rc=$?
+if [[ $rc -eq 0 ]] && grep -q "skipping .*broken/b/summary.json: not a JSON object" <<< "$out" &&
+   grep -q "skipping .*broken/c/summary.json: 'tasks' is not a count" <<< "$out" &&
+   [[ $(grep -c '^tiny_a,' "$tmp/broken/ablation.csv") -eq 1 ]]; then
+  ok "merge: broken summaries named, only the complete one counted"
+else
+  fail "merge of broken summaries (exit $rc):"; echo "$out"; cat "$tmp/broken/ablation.csv"
+fi
+expect merge-only-broken 2 "no complete run summary" -- "$mrnav" merge "$tmp/broken/b" "$tmp/broken/c"
+# A resumed ablation runs again a run whose summary is broken, and says so.
+"$mrnav" ablation "$tmp/tiny_a.yaml" --combinations SH --duration 1 --quiet --out "$tmp/resume" > /dev/null 2>&1 || fail "ablation for the resume test"
+cut_summary="$tmp/resume/runs/tiny_a/sh/seed1/summary.json"
+head -c 100 "$cut_summary" > "$tmp/cut.json" && mv "$tmp/cut.json" "$cut_summary"
+expect resume-broken 0 "tiny_a SH seed 1: summary.json is not a complete summary \(not a JSON object.*running it again" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations SH --duration 1 --quiet --out "$tmp/resume"
 
 # Every module is in this build: MH combinations run and report figures (the "n/a" path of
 # cmd_ablation.cpp remains for a build without a module; nothing here can trigger it).
@@ -37,7 +58,7 @@ else
 fi
 
 # A run that fails is reported with its stderr and does not stop the others; exit status 1.
-sed -e 's/^name: tiny_a/name: crowded/; s/^robots: 2/robots: 300/' "$tmp/tiny_a.yaml" > "$tmp/crowded.yaml"
+sed -e 's/^name: tiny_a/name: crowded/; s/^robots: 2/robots: 100/' "$tmp/tiny_a.yaml" > "$tmp/crowded.yaml"
 expect failed-run 1 "crowded SH seed 1 exited with status 2.*last lines:" -- "$mrnav" ablation "$tmp/crowded.yaml" "$tmp/tiny_a.yaml" --combinations SH --duration 1 --out "$tmp/fail"
 if grep -q '^| SH | failed |' "$tmp/fail/ablation.md" && grep -q '^| \*\*SH\*\* | 0/2 |\|^| SH | [0-9]*/2 |' "$tmp/fail/ablation.md" &&
    grep -q '^crowded,SH,sh,1,failed,' "$tmp/fail/ablation.csv" && grep -q 'could not place' "$tmp/fail/runs/crowded/sh/seed1/run.stderr"; then
