@@ -1,0 +1,2 @@
+timing: &t {physics_step_s: 0.001}
+recorder: *t

@@ -1,0 +1,2 @@
+﻿robots: 2
+duration_s: 1

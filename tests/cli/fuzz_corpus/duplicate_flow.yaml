@@ -1,0 +1,1 @@
+{robots: 8, robots: 9}

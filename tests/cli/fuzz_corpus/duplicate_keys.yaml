@@ -1,0 +1,4 @@
+robots: 2
+world:
+  kind: forest
+  kind: maze

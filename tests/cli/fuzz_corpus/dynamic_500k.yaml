@@ -1,0 +1,3 @@
+world:
+  dynamic:
+    count: 500000

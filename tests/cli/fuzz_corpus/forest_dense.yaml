@@ -1,0 +1,3 @@
+world:
+  forest:
+    num_pillars: 100000

@@ -1,0 +1,4 @@
+world:
+  forest:
+    min_width_m: 40
+    max_width_m: 40

@@ -1,0 +1,3 @@
+lh:
+  planner:
+    resolution_m: 1e-6

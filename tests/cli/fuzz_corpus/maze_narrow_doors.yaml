@@ -1,0 +1,4 @@
+world:
+  kind: maze
+  maze:
+    door_width_m: 0.01

@@ -1,0 +1,4 @@
+world:
+  kind: maze
+  maze:
+    wall_thickness_m: 3

@@ -1,0 +1,3 @@
+modules: none
+robots: 64
+world: {dynamic: {count: 5000}}

@@ -1,0 +1,4 @@
+---
+robots: 2
+---
+robots: 3

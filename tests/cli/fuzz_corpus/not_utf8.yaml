@@ -1,0 +1,2 @@
+name: ÿþý
+robots: 2

@@ -1,0 +1,2 @@
+world:
+  static_resolution_m: 1e-6

@@ -1,0 +1,2 @@
+robots: 1000
+modules: sh

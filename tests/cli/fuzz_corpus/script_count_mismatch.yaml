@@ -1,0 +1,3 @@
+robots: 3
+script:
+  - start: [0, 0, 1]

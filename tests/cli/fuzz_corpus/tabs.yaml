@@ -1,0 +1,2 @@
+world:
+	kind: maze

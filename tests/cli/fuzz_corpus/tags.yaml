@@ -1,0 +1,2 @@
+robots: !!str 8
+duration_s: !!binary aGVsbG8=

@@ -1,0 +1,2 @@
+name: "unterminated
+robots: [1, 2

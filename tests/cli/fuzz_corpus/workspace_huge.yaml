@@ -1,0 +1,3 @@
+world:
+  workspace_min: [-1e300, -1e300, 0]
+  workspace_max: [1e300, 1e300, 6]

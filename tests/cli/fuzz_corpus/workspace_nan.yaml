@@ -1,0 +1,2 @@
+world:
+  workspace_min: [.nan, 0, 0]
