@@ -183,14 +183,24 @@ void write_reports(const fs::path& out, const std::vector<RunRecord>& records) {
   write_file_atomic((out / "ablation.csv").string(), render_csv(records));
 }
 
+constexpr int kMaxJobs = 256;
+constexpr double kMaxRuns = 20000;
+
 int ablation_command(const AblationArgs& a) {
   using Clock = std::chrono::steady_clock;
   const auto combos = parse_combinations(a.combinations);
   // Empty: each scenario's own seed (parse_seeds never returns an empty list).
   const std::vector<std::uint64_t> seeds = a.seeds ? parse_seeds(*a.seeds) : std::vector<std::uint64_t>{};
-  if (a.jobs < 1) throw std::invalid_argument("--jobs: expected a number >= 1");
+  // Each job is a process of its own, and the plan keeps each run's scenario text: both are bounded.
+  if (a.jobs < 1 || a.jobs > kMaxJobs)
+    throw std::invalid_argument("--jobs: expected a number in [1, " + std::to_string(kMaxJobs) + "]");
   const fs::path out = fs::absolute(a.out).lexically_normal();
   const std::vector<std::string> scenario_files = a.scenarios.empty() ? default_scenarios() : a.scenarios;
+  const double runs = static_cast<double>(scenario_files.size()) * static_cast<double>(combos.size()) *
+                      static_cast<double>(std::max<std::size_t>(1, seeds.size()));
+  if (runs > kMaxRuns)
+    throw std::invalid_argument("ablation: " + format_double(runs) + " runs (scenarios x combinations x seeds); at most " +
+                                format_double(kMaxRuns) + " in one study: split it (--seeds, or --emit-jobs and merge)");
 
   // Load every scenario first: bad input stops everything before anything runs.
   std::vector<Planned> plan;

@@ -44,7 +44,7 @@ constexpr double kWallCellBytes = 32.0;             // one cell of MH's wall-dis
 
 // CPU time [s].
 constexpr double kRobotPhysicsS = 4e-6;             // one robot, one physics step
-constexpr double kObstacleStepS = 15e-9;            // one obstacle, one physics step (motion, collision)
+constexpr double kObstacleStepS = 30e-9;            // one obstacle, one physics step (motion, collision)
 constexpr double kRobotControlS = 40e-6;            // one robot, one control tick (controller, SH)
 constexpr double kScanS = 12e-9;                    // one robot sensing one object, one control tick
 constexpr double kPairCollisionS = 50e-9;           // one robot pair, one collision check
@@ -62,6 +62,7 @@ constexpr double kAttemptS = 200e-9;                // one rejection-sampling dr
 constexpr double kFreeTestS = 5e-9;                 // one box tested by a placement draw
 constexpr double kMazeCellS = 100e-9;               // one maze cell in one spanning-tree attempt
 constexpr double kLogLineS = 2e-6;                  // one event-log line
+constexpr double kLogLineBytes = 200.0;             // one event-log line (an S line is about 330, an M line 40)
 // A robot reaches a goal at most about this often (tasks are metres long at about 1 m/s) [1/s].
 constexpr double kTasksPerRobotS = 0.5;
 
@@ -142,7 +143,8 @@ void robot_items(const ScenarioParams& sc, const Inputs& in, std::vector<Resourc
   double pair_bytes = kPairBytes, pair_s = in.ticks_per_s * kScanS + in.steps_per_s * kPairCollisionS;
   if (in.mh && sc.robot.teammates == robot::TeammateMode::Dsht) {
     const mh::DshtParams& d = sc.robot.dsht;
-    const double horizon_s = sc.robot.mh.lookahead_s + sc.robot.mh.max_pieces * sc.robot.mh.replan_period_s + 10.0;
+    // A plan reaches about the lookahead beyond its pieces; its DSHTs cover it.
+    const double horizon_s = sc.robot.mh.lookahead_s + sc.robot.mh.max_pieces * sc.robot.mh.replan_period_s;
     const double windows = std::min<double>(d.max_windows, d.rate_hz * horizon_s);
     pair_bytes += d.max_held_per_teammate * windows * kDshtWindowBytes + 2.0 * d.plan_history * kPlanBytes;
     pair_s += in.plans_per_s * kPairPlanS;
@@ -215,24 +217,28 @@ void map_items(const ScenarioParams& sc, const Inputs& in, std::vector<ResourceI
   const double plan_s = searched * kLhExpansionS;
   out.push_back({"lh.planner.resolution_m", "LH grid of " + count(cells) + " cells",
                  cells * kGridCellBytes + searched * kOpenEntryBytes, in.robots * kTasksPerRobotS * plan_s,
-                 cells * kGridCellS + in.robots * sc.lh.max_goal_attempts * plan_s});
+                 cells * kGridCellS + in.robots * plan_s});
   const double goal_draw_s = sc.lh.goals.max_attempts * sc.lh.max_goal_attempts * kAttemptS;
   out.push_back({"lh.goals.max_attempts", "LH goal draws", 0.0, in.robots * kTasksPerRobotS * goal_draw_s,
                  in.robots * goal_draw_s});
   if (sc.script.empty()) {
+    // Placement ends at the first start it cannot place: one robot's whole budget at worst, a few
+    // draws for each of the others.
     const double tests = in.static_boxes + in.obstacles + in.robots;
     out.push_back({"placement.max_attempts", "start placement", 0.0, 0.0,
-                   in.robots * sc.placement.max_attempts * (kAttemptS + tests * kFreeTestS)});
+                   (sc.placement.max_attempts + 100.0 * in.robots) * (kAttemptS + tests * kFreeTestS)});
   }
 }
 
-/// What the event log costs to write (its size is on disk, not in memory).
-void log_items(const ScenarioParams& sc, const Inputs& in, std::vector<ResourceItem>& out) {
+/// What the event log costs to write (its size is on disk, not in memory). Returns its bytes per
+/// simulated second.
+double log_items(const ScenarioParams& sc, const Inputs& in, std::vector<ResourceItem>& out) {
   double lines = in.robots / std::max(positive(sc.recorder.state_period_s), 1e-9);
   if (sc.recorder.obstacle_period_s > 0.0) lines += in.obstacles / sc.recorder.obstacle_period_s;
   if (sc.recorder.messages) lines += 4.0 * in.robots / std::max(positive(sc.robot.state_report_period_s), 1e-9);
   out.push_back({"recorder.state_period_s", "event log: " + count(lines) + " lines per simulated second", 0.0,
                  lines * kLogLineS, 0.0});
+  return lines * kLogLineBytes;
 }
 
 const ResourceItem& largest(const std::vector<ResourceItem>& items, double ResourceItem::*field) {
@@ -296,6 +302,8 @@ std::string ResourceEstimate::to_text(double duration_s) const {
          num(cpu_s_per_sim_s() * duration_s) + " s for " + num(duration_s) + " s)";
   if (!items.empty()) out += ": " + main_items(items, &ResourceItem::cpu_s_per_sim_s, 1.0, " s");
   out += "\n  start-up ~" + num(startup_s()) + " s at worst\n";
+  out += "  disk     ~" + num(log_bytes_per_sim_s / kMB) + " MB of events.log per simulated second (~" +
+         num(log_bytes_per_sim_s * duration_s / kGB) + " GB for " + num(duration_s) + " s; none with --no-log)\n";
   return out;
 }
 
@@ -305,7 +313,7 @@ ResourceEstimate estimate_resources(const ScenarioParams& sc) {
   robot_items(sc, in, e.items);
   obstacle_items(sc, in, e.items);
   map_items(sc, in, e.items);
-  log_items(sc, in, e.items);
+  e.log_bytes_per_sim_s = log_items(sc, in, e.items);
   return e;
 }
 

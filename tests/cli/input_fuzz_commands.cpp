@@ -165,6 +165,8 @@ void flag_cases(const RunDirs& d, const std::string& scenario, std::vector<Case>
       {"ablation", scenario, "--jobs", "0", "--out", w + "/abl"}, {"ablation", scenario, "--seeds", "3-1", "--out", w + "/abl"},
       {"ablation", scenario, "--seeds", "1-1000000000", "--out", w + "/abl"},
       {"ablation", scenario, "--seeds", "abc", "--out", w + "/abl"},
+      {"ablation", scenario, "--jobs", "100000", "--out", w + "/abl"},
+      {"ablation", scenario, "--seeds", "1-99999,100000-199999", "--out", w + "/abl"},
       {"ablation", scenario, "--combinations", "XX", "--out", w + "/abl"},
       {"ablation", scenario, "--duration", "-1", "--out", w + "/abl"}, {"ablation", scenario},
       {"ablation", scenario, "--out", "/proc/x"}, {"ablation", w + "/missing.yaml", "--out", w + "/abl"},

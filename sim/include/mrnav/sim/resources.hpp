@@ -23,6 +23,7 @@ struct ResourceItem {
 
 struct ResourceEstimate {
   std::vector<ResourceItem> items;
+  double log_bytes_per_sim_s = 0.0;  ///< events.log written per simulated second (on disk) [bytes]
 
   double memory_bytes() const;
   double cpu_s_per_sim_s() const;
