@@ -1,5 +1,6 @@
 // The mrnav command-line program: runs scenarios headless and writes their summaries.
 //   mrnav run SCENARIO.yaml [--modules lh,mh,sh|none] [--seed N] [--duration S] [--robots N] [--out DIR]
+//   mrnav check SCENARIO.yaml... (the checks run makes before it starts; cmd_check.cpp)
 // Exit status: 0 success, 1 run failure, 2 bad input (scenario file, options).
 #include <fcntl.h>
 #include <unistd.h>
