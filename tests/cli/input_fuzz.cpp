@@ -6,8 +6,7 @@
 // Three parts, every case a child process under a time and a memory bound (input_fuzz_process.cpp):
 //  1. the hand-written nasty files of tests/cli/fuzz_corpus/ through `check` and a short `run`;
 //  2. N seeded mutations of the shipped scenarios (input_fuzz_mutate.cpp) through `check`, and
-//     those it accepts (every K-th), plus every tenth it refuses, through a short `run`, which must
-//     agree with it;
+//     each (every K-th) through a short `run`, which must agree with it;
 //  3. damaged run directories given to render, replay, plot and merge, and bad command lines
 //     (input_fuzz_commands.cpp); runs killed at moments from 20 ms on, whose directories merge
 //     and render must read as finished or unfinished, never as a broken result.
@@ -104,7 +103,8 @@ std::vector<std::string> scenario_command(const Options& o, const std::string& v
   return argv;
 }
 
-/// Check, then run: the run must refuse what the check refused and take what it took.
+/// Check, then run (the cases marked in `try_run`): the run must refuse what the check refused and
+/// take what it took.
 void check_then_run(const Options& o, const std::string& part, std::vector<Case> checks,
                     const std::vector<bool>& try_run, Tally& t) {
   std::vector<Outcome> checked(checks.size());
@@ -116,7 +116,7 @@ void check_then_run(const Options& o, const std::string& part, std::vector<Case>
   std::vector<int> check_exit;
   for (std::size_t i = 0; i < checks.size(); ++i) {
     const int e = checked[i].exit_code;
-    if ((e == 0 && try_run[i]) || (e == 2 && i % 10 == 0)) {
+    if ((e == 0 || e == 2) && try_run[i]) {
       Case r = checks[i];
       r.argv = scenario_command(o, "run", checks[i].named_file);
       runs.push_back(r);
