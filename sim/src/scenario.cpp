@@ -89,6 +89,10 @@ void check_dsht_gap(const ScenarioParams& sc) {
 }  // namespace
 
 void ScenarioParams::validate() const {
+  // The name goes into the event log's header line and the summaries.
+  for (const char c : name)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      refuse("name", "the name must be one line without control characters (tabs, line breaks)");
   try {
     robot::Modules::parse(modules);
   } catch (const std::invalid_argument& e) {

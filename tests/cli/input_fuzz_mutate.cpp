@@ -82,7 +82,7 @@ YAML::Node nasty_value(const std::string& type, const YAML::Node& current, Rng& 
   if (type == "enum" && rng.bernoulli(0.5)) return YAML::Node(rng.bernoulli(0.5) ? "maze" : "bogus");
   if (type == "string" && rng.bernoulli(0.5)) {
     static const std::vector<std::string> words = {"", "none", "lh,lh", "mh,,sh", "crazyflie2", "firefly",
-                                                   "blimp", "LH,MH,SH", "lh,mh,sh,xx", "\xff\xfe"};
+                                                   "blimp", "LH,MH,SH", "lh,mh,sh,xx", "\xff\xfe", "two\nlines", "tab\there"};
     return YAML::Node(pick(words, rng));
   }
   return other_type(rng);

@@ -59,6 +59,11 @@ TEST(ScenarioCheck, TheIssueCasesNameTheirKeys) {
             "script[0].goals[1]");
 }
 
+TEST(ScenarioCheck, NamesAreOneLine) {
+  EXPECT_EQ(refused_key("name: \"a\\nb\"\n"), "name");  // it would break the event log's header
+  EXPECT_EQ(refused_key("name: \"a b/c\"\nrobots: 2\n"), "");
+}
+
 TEST(ScenarioCheck, GeneratorInputsThatCannotMakeAWorld) {
   EXPECT_EQ(refused_key("world:\n  forest:\n    num_pillars: 1000\n"), "world.forest.num_pillars");
   EXPECT_EQ(refused_key("world:\n  forest:\n    min_width_m: 40\n    max_width_m: 40\n"), "world.forest.max_width_m");
