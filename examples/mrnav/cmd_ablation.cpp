@@ -81,13 +81,23 @@ void write_reports(const fs::path& out, const std::vector<RunRecord>& records) {
   write_file_atomic((out / "ablation.csv").string(), render_csv(records));
 }
 
+constexpr int kMaxJobs = 256;
+constexpr double kMaxRuns = 20000;
+
 int ablation_command(const AblationArgs& a) {
   const auto combos = parse_combinations(a.combinations);
   // Empty: each scenario's own seed (parse_seeds never returns an empty list).
   const std::vector<std::uint64_t> seeds = a.seeds ? parse_seeds(*a.seeds) : std::vector<std::uint64_t>{};
-  if (a.jobs < 1) throw std::invalid_argument("--jobs: expected a number >= 1");
+  // Each job is a process of its own, and the plan keeps each run's scenario text: both are bounded.
+  if (a.jobs < 1 || a.jobs > kMaxJobs)
+    throw std::invalid_argument("--jobs: expected a number in [1, " + std::to_string(kMaxJobs) + "]");
   const fs::path out = fs::absolute(a.out).lexically_normal();
   const std::vector<std::string> scenario_files = a.scenarios.empty() ? default_scenarios() : a.scenarios;
+  const double runs = static_cast<double>(scenario_files.size()) * static_cast<double>(combos.size()) *
+                      static_cast<double>(std::max<std::size_t>(1, seeds.size()));
+  if (runs > kMaxRuns)
+    throw std::invalid_argument("ablation: " + format_double(runs) + " runs (scenarios x combinations x seeds); at most " +
+                                format_double(kMaxRuns) + " in one study: split it (--seeds, or --emit-jobs and merge)");
 
   // Load every scenario first: bad input stops everything before anything runs.
   std::vector<PlannedRun> plan;
@@ -147,6 +157,7 @@ int ablation_command(const AblationArgs& a) {
               << " finished run(s) skipped; then: mrnav merge " << shell_quote(out.string()) << "\n";
     return 0;
   }
+  require_writable_dir(out.string(), "--out");
 
   std::cerr << "ablation: " << plan.size() << " run(s) (" << names.size() << " scenario(s) x " << combos.size()
             << " combination(s) x " << (plan.size() / std::max<std::size_t>(1, names.size() * combos.size()))
@@ -226,16 +237,17 @@ int merge_command(const MergeArgs& a) {
       }
       std::cerr << "merge: " << it->second.second.string() << " and " << f.string() << " are both "
                 << run_label(r) << " but differ (log_hash, duration or robots); merge them separately\n";
-      return 1;
+      return 2;
     }
     seen.emplace(key, std::make_pair(records.size(), f));
     records.push_back(std::move(r));
   }
   if (records.empty()) {
-    std::cerr << "merge: no run summary (summary.json) found under the given directories\n";
-    return 1;
+    std::cerr << "merge: no complete run summary (summary.json) found under the given directories\n";
+    return 2;
   }
   const fs::path out = a.out.empty() ? fs::path(a.dirs.front()) : fs::path(a.out);
+  require_writable_dir(out.string(), "--out");
   write_reports(out, records);
   std::cerr << "merge: " << records.size() << " run(s) from " << files.size() << " summary file(s)";
   if (duplicates) std::cerr << " (" << duplicates << " identical duplicate(s) ignored)";
