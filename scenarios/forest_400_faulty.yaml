@@ -25,11 +25,3 @@ channel:
   delay_distribution: uniform
   delay_min_s: 0.0
   delay_max_s: 1.0
-# Robots held back for long (the lossy channel delays LH's re-plans and keeps more DSHTs, which
-# stall robots at gaps): the goal waits for a robot more than 2 s behind its schedule, and partial
-# paths are ranked round the walls (issue 8; docs/decisions.md). Off by default: with them on,
-# the six-hour long run had collision episodes it does not have without them.
-robot:
-  max_schedule_lag_s: 2
-  mh:
-    partial_around_walls: true
