@@ -82,20 +82,21 @@ world:
   dynamic: {count: 0}
 )";
 
-TEST(MetricsScenes, ARobotCommandedIntoTheGroundCollidesWithIt) {
-  // No module: the reference is a straight dive at 3 m/s from 5.5 m to a goal at 0.4 m (as low as
-  // the robot's on-board box allows), which stops dead there; the robot overshoots into the ground
-  // just after it arrives, during its next task.
-  const SceneRun r = run_scene(R"(
+const char* kDive = R"(
 world: {kind: forest, workspace_min: [-10, -10, 0], workspace_max: [10, 10, 6], forest: {num_pillars: 0},
         dynamic: {count: 0}}
 duration_s: 12
 robots: 1
-modules: none
 lh: {planner: {desired_speed_mps: 3.0}}
 script:
   - {start: [0, 0, 5.5], goals: [[0.5, 0, 0.4], [4, 0, 1.5]]}
-)", "ground");
+)";
+
+TEST(MetricsScenes, ARobotCommandedIntoTheGroundCollidesWithIt) {
+  // No module: the reference is a straight dive at 3 m/s from 5.5 m to a goal 0.4 m up, which
+  // stops dead there; the robot overshoots into the ground just after it arrives, during its next
+  // task.
+  const SceneRun r = run_scene(std::string(kDive) + "modules: none\n", "ground");
   EXPECT_GE(r.summary.collisions.ground, 1);
   EXPECT_EQ(r.summary.collisions.episodes, r.summary.collisions.ground);
   EXPECT_GT(r.summary.collisions.seconds.ground, 0.1);
@@ -103,6 +104,17 @@ script:
   EXPECT_EQ(r.summary.min_clearance_m, 0.0);
   EXPECT_FALSE(r.summary.clean);
   expect_recount_matches(r, "ground");
+}
+
+TEST(MetricsScenes, TheSafetyFilterHoldsTheSameDiveOffTheGround) {
+  // The same reference with SH on: the ground is a barrier row for the tilted body, so the robot
+  // pulls up short of it and every task ends without an episode.
+  const SceneRun r = run_scene(std::string(kDive) + "modules: sh\n", "ground_sh");
+  EXPECT_EQ(r.summary.collisions.episodes, 0);
+  EXPECT_GT(r.summary.min_clearance_m, 0.0);
+  EXPECT_EQ(r.summary.tasks.tasks_collided, 0);
+  EXPECT_GE(r.summary.tasks.tasks_completed, 1);
+  expect_recount_matches(r, "ground with SH");
 }
 
 const char* kWallWorld = R"(
