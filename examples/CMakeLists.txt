@@ -5,5 +5,5 @@ set_target_properties(mrnav_cli PROPERTIES OUTPUT_NAME mrnav)
 target_link_libraries(mrnav_cli PRIVATE mrnav::sim CLI11::CLI11 nlohmann_json::nlohmann_json mrnav_build_flags)
 install(TARGETS mrnav_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# Pictures, replay and plots (cairo), when the render command is present.
-include(${CMAKE_CURRENT_SOURCE_DIR}/mrnav/render.cmake OPTIONAL)
+# Pictures, replay and plots (cairo): every mrnav program has them (`mrnav run --out` draws render.png).
+include(${CMAKE_CURRENT_SOURCE_DIR}/mrnav/render.cmake)
