@@ -80,6 +80,8 @@ std::string render_markdown(std::vector<RunRecord> records);
 /// ablation.csv: one row per run; the last three columns (wall_time_s, real_time_factor,
 /// peak_rss_mb) are the only ones that depend on the machine.
 std::string render_csv(std::vector<RunRecord> records);
+/// Writes DIR/ablation.md and DIR/ablation.csv of `records` (atomically; `out` created if missing).
+void write_reports(const std::string& out, const std::vector<RunRecord>& records);
 /// Number of CSV columns and of trailing machine-dependent ones.
 int csv_columns();
 constexpr int kCsvMachineColumns = 5;

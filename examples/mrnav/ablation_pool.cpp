@@ -14,7 +14,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "cmd_ablation_common.hpp"
+#include "ablation_common.hpp"
 
 namespace mrnav::cli::ablation {
 

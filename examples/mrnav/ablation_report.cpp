@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -13,7 +14,8 @@
 #include <stdexcept>
 #include <string_view>
 
-#include "cmd_ablation_common.hpp"
+#include "ablation_common.hpp"
+#include "output_files.hpp"
 
 namespace mrnav::cli::ablation {
 
@@ -178,7 +180,7 @@ std::string format_duration(double s) {
   return buf;
 }
 
-// ---- summaries (read and checked in cmd_ablation_summary.cpp) ---------------------------------------
+// ---- summaries (read and checked in ablation_summary.cpp) ---------------------------------------
 
 RunRecord record_from_summary(const json& s) {
   RunRecord r;
@@ -485,6 +487,12 @@ std::string render_csv(std::vector<RunRecord> records) {
     out += row + "\n";
   }
   return out;
+}
+
+void write_reports(const std::string& out, const std::vector<RunRecord>& records) {
+  std::filesystem::create_directories(out);
+  write_file_atomic((std::filesystem::path(out) / "ablation.md").string(), render_markdown(records));
+  write_file_atomic((std::filesystem::path(out) / "ablation.csv").string(), render_csv(records));
 }
 
 }  // namespace mrnav::cli::ablation

@@ -12,7 +12,7 @@
 #include <string>
 #include <system_error>
 
-#include "cmd_ablation_common.hpp"
+#include "ablation_common.hpp"
 
 namespace mrnav::cli::ablation {
 

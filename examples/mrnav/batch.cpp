@@ -1,5 +1,5 @@
-// Batches of `mrnav run` child processes (see cmd_batch.hpp).
-#include "cmd_batch.hpp"
+// Batches of `mrnav run` child processes (see batch.hpp).
+#include "batch.hpp"
 
 #include <chrono>
 #include <cmath>

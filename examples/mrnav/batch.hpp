@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cmd_ablation_common.hpp"
+#include "ablation_common.hpp"
 
 namespace mrnav::cli::ablation {
 

@@ -1,8 +1,7 @@
 // The ablation study and sweeps (the paper's "Evaluation" section, Tables I-IV):
 //   mrnav ablation [SCENARIO...] [--seeds LIST] [--duration S] [--robots N] [--jobs N]
 //                  [--combinations LIST] [--log] [--emit-jobs [--program PATH]] [--quiet] --out DIR
-//   mrnav merge DIR... [--out DIR]
-//   mrnav long-run ... (cmd_ablation_longrun.cpp)
+// (the tables of runs made elsewhere: mrnav merge, cmd_merge.cpp).
 // Every run is a child process `mrnav run ... --out DIR/runs/<scenario>/<combination>/seed<k>`, whose
 // summary.json is written atomically; runs with a matching summary are not run again (resumption).
 #include <algorithm>
@@ -19,15 +18,14 @@
 #include <sstream>
 #include <thread>
 
-#include "cmd_ablation_common.hpp"
-#include "cmd_batch.hpp"
+#include "ablation_common.hpp"
+#include "batch.hpp"
 #include "commands.hpp"
+#include "output_files.hpp"
 #include "mrnav/sim/config.hpp"
 #include "mrnav/sim/scenario.hpp"
 
 namespace mrnav::cli {
-
-void add_long_run_command(CLI::App& app, Commands& commands);  // cmd_ablation_longrun.cpp
 
 namespace {
 
@@ -75,33 +73,16 @@ std::vector<std::string> default_scenarios() {
       "maze_200.yaml, maze_0.yaml) are not in ./scenarios nor next to the program; give the scenario files");
 }
 
-void write_reports(const fs::path& out, const std::vector<RunRecord>& records) {
-  fs::create_directories(out);
-  write_file_atomic((out / "ablation.md").string(), render_markdown(records));
-  write_file_atomic((out / "ablation.csv").string(), render_csv(records));
-}
-
 constexpr int kMaxJobs = 256;
 constexpr double kMaxRuns = 20000;
 
-int ablation_command(const AblationArgs& a) {
-  const auto combos = parse_combinations(a.combinations);
-  // Empty: each scenario's own seed (parse_seeds never returns an empty list).
-  const std::vector<std::uint64_t> seeds = a.seeds ? parse_seeds(*a.seeds) : std::vector<std::uint64_t>{};
-  // Each job is a process of its own, and the plan keeps each run's scenario text: both are bounded.
-  if (a.jobs < 1 || a.jobs > kMaxJobs)
-    throw std::invalid_argument("--jobs: expected a number in [1, " + std::to_string(kMaxJobs) + "]");
-  const fs::path out = fs::absolute(a.out).lexically_normal();
-  const std::vector<std::string> scenario_files = a.scenarios.empty() ? default_scenarios() : a.scenarios;
-  const double runs = static_cast<double>(scenario_files.size()) * static_cast<double>(combos.size()) *
-                      static_cast<double>(std::max<std::size_t>(1, seeds.size()));
-  if (runs > kMaxRuns)
-    throw std::invalid_argument("ablation: " + format_double(runs) + " runs (scenarios x combinations x seeds); at most " +
-                                format_double(kMaxRuns) + " in one study: split it (--seeds, or --emit-jobs and merge)");
-
-  // Load every scenario first: bad input stops everything before anything runs.
+/// Every run of the study, in table order: each scenario file loaded (and checked) once, then one
+/// run per combination and seed. `names` gets each scenario's name and file; two files of one
+/// name are an error, since tables and run directories are per name.
+std::vector<PlannedRun> plan_runs(const AblationArgs& a, const std::vector<std::string>& scenario_files,
+                                  const std::vector<Modules>& combos, const std::vector<std::uint64_t>& seeds,
+                                  const fs::path& out, std::map<std::string, std::string>& names) {
   std::vector<PlannedRun> plan;
-  std::map<std::string, std::string> names;  // scenario name -> file
   for (const auto& file : scenario_files) {
     if (!fs::is_regular_file(file))
       throw std::invalid_argument("ablation: scenario file '" + file + "' does not exist or is not a file");
@@ -139,6 +120,27 @@ int ablation_command(const AblationArgs& a) {
   }
   std::stable_sort(plan.begin(), plan.end(),
                    [](const PlannedRun& x, const PlannedRun& y) { return record_less(x.record, y.record); });
+  return plan;
+}
+
+int ablation_command(const AblationArgs& a) {
+  const auto combos = parse_combinations(a.combinations);
+  // Empty: each scenario's own seed (parse_seeds never returns an empty list).
+  const std::vector<std::uint64_t> seeds = a.seeds ? parse_seeds(*a.seeds) : std::vector<std::uint64_t>{};
+  // Each job is a process of its own, and the plan keeps each run's scenario text: both are bounded.
+  if (a.jobs < 1 || a.jobs > kMaxJobs)
+    throw std::invalid_argument("--jobs: expected a number in [1, " + std::to_string(kMaxJobs) + "]");
+  const fs::path out = fs::absolute(a.out).lexically_normal();
+  const std::vector<std::string> scenario_files = a.scenarios.empty() ? default_scenarios() : a.scenarios;
+  const double runs = static_cast<double>(scenario_files.size()) * static_cast<double>(combos.size()) *
+                      static_cast<double>(std::max<std::size_t>(1, seeds.size()));
+  if (runs > kMaxRuns)
+    throw std::invalid_argument("ablation: " + format_double(runs) + " runs (scenarios x combinations x seeds); at most " +
+                                format_double(kMaxRuns) + " in one study: split it (--seeds, or --emit-jobs and merge)");
+
+  // Load every scenario first: bad input stops everything before anything runs.
+  std::map<std::string, std::string> names;  // scenario name -> file
+  std::vector<PlannedRun> plan = plan_runs(a, scenario_files, combos, seeds, out, names);
 
   // Resumption: a run with a matching summary.json is done.
   const int skipped = mark_done(plan, "ablation");
@@ -174,7 +176,7 @@ int ablation_command(const AblationArgs& a) {
 
   std::vector<RunRecord> records;
   for (const auto& p : plan) records.push_back(p.record);
-  write_reports(out, records);
+  write_reports(out.string(), records);
   const int ok = skipped + ok_now;
   if (failed > 0) {
     std::cerr << "ablation: failed:";
@@ -193,72 +195,9 @@ int ablation_command(const AblationArgs& a) {
   return 0;
 }
 
-struct MergeArgs {
-  std::vector<std::string> dirs;
-  std::string out;
-};
-
-int merge_command(const MergeArgs& a) {
-  std::vector<fs::path> files;
-  for (const auto& d : a.dirs) {
-    if (!fs::is_directory(d)) throw std::invalid_argument("merge: '" + d + "' is not a directory");
-    for (auto it = fs::recursive_directory_iterator(d, fs::directory_options::skip_permission_denied);
-         it != fs::recursive_directory_iterator(); ++it)
-      if (it->is_regular_file() && it->path().filename() == "summary.json") files.push_back(it->path());
-  }
-  std::sort(files.begin(), files.end());
-  std::vector<RunRecord> records;
-  std::map<std::tuple<std::string, std::string, std::uint64_t>, std::pair<std::size_t, fs::path>> seen;
-  int duplicates = 0, unreadable = 0;
-  for (const auto& f : files) {
-    std::string why;
-    const auto s = read_summary(f.string(), &why);
-    if (!s) {
-      std::cerr << "merge: skipping " << f.string() << ": " << why << "\n";
-      ++unreadable;
-      continue;
-    }
-    RunRecord r;
-    try {
-      r = record_from_summary(*s);
-    } catch (const std::exception& e) {
-      std::cerr << "merge: skipping " << f.string() << ": " << e.what() << "\n";
-      ++unreadable;
-      continue;
-    }
-    const auto key = std::make_tuple(r.scenario, r.modules.to_string(), r.seed);
-    const auto it = seen.find(key);
-    if (it != seen.end()) {
-      const json& o = records[it->second.first].summary;
-      if (o["log_hash"] == r.summary["log_hash"] && o["sim_time_s"] == r.summary["sim_time_s"] &&
-          o["robots"] == r.summary["robots"]) {
-        ++duplicates;
-        continue;
-      }
-      std::cerr << "merge: " << it->second.second.string() << " and " << f.string() << " are both "
-                << run_label(r) << " but differ (log_hash, duration or robots); merge them separately\n";
-      return 2;
-    }
-    seen.emplace(key, std::make_pair(records.size(), f));
-    records.push_back(std::move(r));
-  }
-  if (records.empty()) {
-    std::cerr << "merge: no complete run summary (summary.json) found under the given directories\n";
-    return 2;
-  }
-  const fs::path out = a.out.empty() ? fs::path(a.dirs.front()) : fs::path(a.out);
-  require_writable_dir(out.string(), "--out");
-  write_reports(out, records);
-  std::cerr << "merge: " << records.size() << " run(s) from " << files.size() << " summary file(s)";
-  if (duplicates) std::cerr << " (" << duplicates << " identical duplicate(s) ignored)";
-  if (unreadable) std::cerr << " (" << unreadable << " unreadable skipped)";
-  std::cerr << "; wrote " << (out / "ablation.md").string() << " and " << (out / "ablation.csv").string() << "\n";
-  return 0;
-}
-
 }  // namespace
 
-void add_ablation_commands(CLI::App& app, Commands& commands) {
+Command add_ablation_command(CLI::App& app) {
   auto a = std::make_shared<AblationArgs>();
   CLI::App* cmd = app.add_subcommand(
       "ablation",
@@ -285,17 +224,7 @@ void add_ablation_commands(CLI::App& app, Commands& commands) {
   cmd->add_option("--program", a->program, "with --emit-jobs: path of the mrnav program in the commands "
                                            "(default: this program's absolute path)");
   cmd->add_flag("--quiet", a->quiet, "no progress lines (failures and the final line are still printed)");
-  commands.push_back({cmd, [a] { return ablation_command(*a); }});
-
-  auto m = std::make_shared<MergeArgs>();
-  CLI::App* merge = app.add_subcommand(
-      "merge", "build ablation.md and ablation.csv from the summary.json files under DIR... (e.g. written by the "
-               "jobs of 'mrnav ablation --emit-jobs'); scenario, modules and seed are read from the summaries");
-  merge->add_option("dirs", m->dirs, "directories searched recursively for summary.json")->required();
-  merge->add_option("--out", m->out, "where to write ablation.md and ablation.csv (default: the first DIR)");
-  commands.push_back({merge, [m] { return merge_command(*m); }});
-
-  add_long_run_command(app, commands);
+  return {cmd, [a] { return ablation_command(*a); }};
 }
 
 }  // namespace mrnav::cli

@@ -18,8 +18,10 @@
 #include <optional>
 #include <sstream>
 
-#include "cmd_ablation_common.hpp"
+#include "ablation_common.hpp"
 #include "commands.hpp"
+#include "output_files.hpp"
+#include "scenario_input.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/sim/config.hpp"
 #include "mrnav/sim/progress.hpp"
@@ -171,7 +173,7 @@ int long_run_command(const LongRunArgs& a) {
 
 }  // namespace
 
-void add_long_run_command(CLI::App& app, Commands& commands) {
+Command add_long_run_command(CLI::App& app) {
   auto a = std::make_shared<LongRunArgs>();
   CLI::App* cmd = app.add_subcommand(
       "long-run", "the paper's long-term execution: one run in simulated chunks; after each chunk DIR/summary.json is "
@@ -185,7 +187,7 @@ void add_long_run_command(CLI::App& app, Commands& commands) {
       ->capture_default_str();
   cmd->add_flag("--no-log", a->no_log, "do not write events.log (its hash is still computed)");
   cmd->add_flag("--quiet", a->quiet, "print nothing but errors");
-  commands.push_back({cmd, [a] { return long_run_command(*a); }});
+  return {cmd, [a] { return long_run_command(*a); }};
 }
 
 }  // namespace mrnav::cli

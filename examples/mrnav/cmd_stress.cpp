@@ -7,9 +7,10 @@
 #include <sstream>
 #include <thread>
 
-#include "cmd_ablation_common.hpp"
-#include "cmd_batch.hpp"
+#include "ablation_common.hpp"
+#include "batch.hpp"
 #include "commands.hpp"
+#include "output_files.hpp"
 #include "mrnav/sim/config.hpp"
 #include "mrnav/sim/variants.hpp"
 
@@ -171,7 +172,7 @@ int stress_command(const StressArgs& a) {
 
 }  // namespace
 
-void add_stress_command(CLI::App& app, Commands& commands) {
+Command add_stress_command(CLI::App& app) {
   auto a = std::make_shared<StressArgs>();
   CLI::App* cmd = app.add_subcommand(
       "stress",
@@ -189,7 +190,7 @@ void add_stress_command(CLI::App& app, Commands& commands) {
   cmd->add_option("--out", a->out, "output directory (variants/, runs/, stress.md, stress.csv)")->required();
   cmd->add_flag("--log", a->log, "keep each run's events.log (default: --no-log; the log hash is computed anyway)");
   cmd->add_flag("--quiet", a->quiet, "no progress lines (failures and the final line are still printed)");
-  commands.push_back({cmd, [a] { return stress_command(*a); }});
+  return {cmd, [a] { return stress_command(*a); }};
 }
 
 }  // namespace mrnav::cli

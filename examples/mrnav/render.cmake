@@ -1,6 +1,6 @@
-# Pictures, replay and plots of a run (examples/mrnav/cmd_render.cpp, render_*.cpp): cairo, libpng
-# (small indexed-colour PNGs), fontconfig, and the replay page (replay_template.html, three.js inlined)
-# embedded into the program as a string. Included from examples/CMakeLists.txt after mrnav_cli is defined.
+# Pictures, replay and plots of a run (examples/mrnav/cmd_render.cpp, cmd_replay.cpp, cmd_plot*.cpp,
+# render_*.cpp): cairo, libpng (small indexed-colour PNGs), fontconfig, and the replay page
+# (replay_template.html, three.js inlined) embedded into the program as a string. Included from examples/CMakeLists.txt after mrnav_cli is defined.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # libcairo2-dev depends on libpng-dev and libfontconfig-dev: no further Debian package needed.

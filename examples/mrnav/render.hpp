@@ -44,4 +44,11 @@ namespace mrnav::cli {
 /// failure is reported on stderr as a warning, since the run itself succeeded.
 void render_run_dir(const std::string& dir);
 
+/// Throws std::invalid_argument (bad input) unless `dir` is a directory, naming how to write one
+/// (render_options.cpp, shared by the render, replay and plot commands).
+void require_run_dir(const std::string& dir);
+/// The output format of a picture: `format` (--format) if given, else the extension of `out`
+/// (--out), else PNG. @throws std::invalid_argument when they disagree.
+render::Format pick_format(const std::string& format, const std::string& out);
+
 }  // namespace mrnav::cli

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "commands.hpp"
+#include "output_files.hpp"
 #include "render.hpp"
 #include "render_log.hpp"
 

@@ -49,7 +49,7 @@ head -c 100 "$cut_summary" > "$tmp/cut.json" && mv "$tmp/cut.json" "$cut_summary
 expect resume-broken 0 "tiny_a SH seed 1: summary.json is not a complete summary \(not a JSON object.*running it again" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations SH --duration 1 --quiet --out "$tmp/resume"
 
 # Every module is in this build: MH combinations run and report figures (the "n/a" path of
-# cmd_ablation.cpp remains for a build without a module; nothing here can trigger it).
+# batch.cpp remains for a build without a module; nothing here can trigger it).
 expect mh-runs 0 "2 ok" -- "$mrnav" ablation "$tmp/tiny_a.yaml" --combinations SH,MH --duration 1 --jobs 2 --out "$tmp/mh"
 if grep -q '^tiny_a,MH,mh,1,ok,' "$tmp/mh/ablation.csv"; then
   ok "MH row in ablation.csv"

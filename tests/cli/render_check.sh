@@ -38,11 +38,11 @@ red='#d90d0d'
 # The full stack (the scenario's default modules, lh,mh,sh), for the MH plan-time plot.
 "$mrnav" run "$src/scenarios/demo.yaml" --duration 8 --robots 3 --out "$tmp/mh" --quiet || fail "mrnav run (lh,mh,sh)"
 
-# mrnav run --out DIR draws DIR/render.png itself (main.cpp calls mrnav::cli::render_run_dir), and
+# mrnav run --out DIR draws DIR/render.png itself (cmd_run.cpp calls mrnav::cli::render_run_dir), and
 # nothing without a log.
 if [[ -s $tmp/run/render.png ]]; then ok "mrnav run --out wrote render.png"
-elif ! grep -q 'render_run_dir' "$src/examples/mrnav/main.cpp"; then
-  echo "note: main.cpp does not call mrnav::cli::render_run_dir yet: mrnav run --out writes no picture"
+elif ! grep -q 'render_run_dir' "$src/examples/mrnav/cmd_run.cpp"; then
+  echo "note: cmd_run.cpp does not call mrnav::cli::render_run_dir: mrnav run --out writes no picture"
 else fail "mrnav run --out DIR wrote no DIR/render.png"; fi
 "$mrnav" run "$src/scenarios/demo.yaml" --duration 1 --robots 2 --out "$tmp/nolog" --quiet --no-log || fail "mrnav run --no-log"
 [[ ! -e $tmp/nolog/render.png ]] && ok "no render.png without events.log" || fail "render.png written without events.log"
