@@ -10,6 +10,8 @@
 #include <set>
 #include <sstream>
 
+#include "commands.hpp"
+
 namespace mrnav::cli::ablation {
 
 namespace {
@@ -158,7 +160,7 @@ BatchResult run_batch(std::vector<PlannedRun>& plan, const std::string& command,
     if (r.exit_code == 0 && check_done(p, &why)) {
       ++out.ok_now;
       state = "ok";
-    } else if (r.exit_code == 2 && err_text.find("not available") != std::string::npos) {
+    } else if (r.exit_code == kExitModuleUnavailable) {
       ++out.unavailable;
       p.record.status = RunStatus::Unavailable;
       unavailable_combos.insert(p.record.modules.to_string());

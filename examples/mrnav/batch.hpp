@@ -42,7 +42,7 @@ struct BatchResult {
 /// Runs the runs not done with at most `jobs` at once (this very program, as its children),
 /// printing a progress line per finished run to stderr (unless `quiet`; failures always),
 /// prefixed by `command`. Records get status Ok (with their summary), Failed or Unavailable (a
-/// module not in this build).
+/// module not in this build: the child exited kExitModuleUnavailable, commands.hpp).
 BatchResult run_batch(std::vector<PlannedRun>& plan, const std::string& command, int jobs, bool keep_log, bool quiet);
 
 }  // namespace mrnav::cli::ablation

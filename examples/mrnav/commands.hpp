@@ -10,10 +10,12 @@
 
 namespace mrnav::cli {
 
-/// Exit statuses of the program (given in `mrnav --help`).
+/// Exit statuses of the program (given in `mrnav --help`). A run asking for a module this build
+/// does not have exits kExitModuleUnavailable, which the experiment commands report as "n/a".
 constexpr int kExitOk = 0;
-constexpr int kExitFailure = 1;   ///< a run failed (an error while running or writing)
-constexpr int kExitBadInput = 2;  ///< bad input: scenario file, options, output path
+constexpr int kExitFailure = 1;            ///< a run failed (an error while running or writing)
+constexpr int kExitBadInput = 2;           ///< bad input: scenario file, options, output path
+constexpr int kExitModuleUnavailable = 3;  ///< mrnav::ModuleUnavailable: a module not in this build
 
 /// A sub-command and what to do when it is chosen (returns the exit status).
 struct Command {

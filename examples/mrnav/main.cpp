@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
   using namespace mrnav::cli;
   std::set_new_handler(out_of_memory);
   CLI::App app{"mrnav: multi-robot navigation (LH / MH / SH decision making) in a deterministic simulator.\n"
-               "Exit status: 0 success, 1 run failure, 2 bad input (scenario file, options)."};
+               "Exit status: 0 success, 1 run failure, 2 bad input (scenario file, options), 3 a module not in "
+               "this build."};
   app.set_version_flag("--version", std::string("mrnav ") + mrnav::sim::version());
   app.require_subcommand(1);
   std::vector<Command> commands;
@@ -51,6 +52,9 @@ int main(int argc, char** argv) {
   try {
     for (const Command& c : commands)
       if (c.app->parsed()) return c.run();
+  } catch (const mrnav::ModuleUnavailable& e) {
+    std::cerr << "mrnav: " << e.what() << "\n";
+    return kExitModuleUnavailable;
   } catch (const mrnav::ConfigError& e) {
     std::cerr << "mrnav: " << e.what() << "\n";
     return kExitBadInput;

@@ -1,4 +1,4 @@
-// Exception type of the configuration stage: parameter loading and checking (see fields.hpp and
+// Exception types of the configuration stage: parameter loading and checking (see fields.hpp and
 // mrnav/sim/config.hpp). Inside the simulation loop nothing throws (status codes instead).
 #pragma once
 
@@ -45,6 +45,14 @@ class ConfigError : public std::runtime_error {
   std::string key_;
   int line_;
   int column_;
+};
+
+/// A scenario asks for a module that this build does not have. what() names the module and says
+/// it is "not available". `mrnav run` exits with a status of its own for it (3), which the
+/// experiment commands report as "n/a" rather than as a failure.
+class ModuleUnavailable : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
 };
 
 }  // namespace mrnav

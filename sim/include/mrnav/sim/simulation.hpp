@@ -30,7 +30,8 @@ struct RunOptions {
 class Simulation {
  public:
   /// Builds the world, the robots and the coordinator. @throws mrnav::ConfigError or
-  /// std::invalid_argument for a scenario that cannot be run (e.g. a module not available).
+  /// std::invalid_argument for a scenario that cannot be run, mrnav::ModuleUnavailable (an
+  /// std::invalid_argument) for a module not in this build.
   explicit Simulation(const ScenarioParams& scenario, const RunOptions& options = {});
   ~Simulation();
   Simulation(const Simulation&) = delete;
