@@ -343,29 +343,22 @@ double replan_period_of(const std::filesystem::path& dir) {
   }
 }
 
-/// MH plan times: per stage the p50, mean, p99 and max wall time of summary.json's `timing` (a log
-/// scale, with the re-planning period as the real-time limit), and below it the failed plans (the
-/// "P … mh failed" lines) per time bin of simulated time, stacked by the stage that failed. Plan
-/// times are wall-clock figures and so are kept out of the hashed event log: summary.json holds their
-/// histogram, not one value per plan.
-std::string mh_plan_time_plot(const std::string& path, Format format, const PlotData& d,
-                              const std::map<std::string, std::string>& summary, double replan_period_s) {
-  const int width = 1100, height = 760;
-  Canvas canvas(path, format, width, height);
-  cairo_t* cr = canvas.cr();
-  auto number = [&](const std::string& key) {
-    const auto it = summary.find(key);
-    if (it == summary.end()) return kNaN;
-    try {
-      return std::stod(it->second);
-    } catch (const std::exception&) {
-      return kNaN;
-    }
-  };
-  const bool mh_on = d.h.modules.find("mh") != std::string::npos;
-  const double plans = number("mh.plans"), failures = number("mh.failures");
+/// A figure of summary.json as a number (NaN when missing or not a number).
+double summary_number(const std::map<std::string, std::string>& summary, const std::string& key) {
+  const auto it = summary.find(key);
+  if (it == summary.end()) return kNaN;
+  try {
+    return std::stod(it->second);
+  } catch (const std::exception&) {
+    return kNaN;
+  }
+}
 
-  // ---- top: wall time per stage (log scale) ----
+/// The MH plan-time figure's top panel: wall time per stage (log scale); returns its width.
+double plan_time_panel(cairo_t* cr, int width, const PlotData& d, const std::map<std::string, std::string>& summary,
+                       double replan_period_s) {
+  const bool mh_on = d.h.modules.find("mh") != std::string::npos;
+  const double plans = summary_number(summary, "mh.plans"), failures = summary_number(summary, "mh.failures");
   struct Stat {
     const char* key;
     const char* label;
@@ -384,7 +377,7 @@ std::string mh_plan_time_plot(const std::string& path, Format format, const Plot
   bool any = false;
   for (int g = 0; g < 4; ++g)
     for (int k = 0; k < 4; ++k) {
-      v[g][k] = number(std::string("timing.") + groups[g].key + "." + stats[k].key);
+      v[g][k] = summary_number(summary, std::string("timing.") + groups[g].key + "." + stats[k].key);
       if (std::isfinite(v[g][k]) && v[g][k] > 0) lo = std::min(lo, v[g][k]), hi = std::max(hi, v[g][k]), any = true;
     }
   const double period_ms = replan_period_s * 1000.0;
@@ -451,7 +444,7 @@ std::string mh_plan_time_plot(const std::string& path, Format format, const Plot
     }
     cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, a.px(g + 0.5), a.y0 + a.h + 18, groups[g].label, 12, Align::centre, true);
-    const double n = number(std::string("timing.") + groups[g].key + ".count");
+    const double n = summary_number(summary, std::string("timing.") + groups[g].key + ".count");
     cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
     text(cr, a.px(g + 0.5), a.y0 + a.h + 34, std::isfinite(n) ? fmt_fixed(n, 0) + " calls" : "", 11, Align::centre);
   }
@@ -483,13 +476,18 @@ std::string mh_plan_time_plot(const std::string& path, Format format, const Plot
     text(cr, a.x0 + a.w + 20, ly + 34,
          (std::isfinite(failures) ? fmt_fixed(failures, 0) : std::string("?")) + " failed", 12, Align::left, true);
   }
+  return a.w;
+}
 
-  // ---- bottom: failed plans per time bin, stacked by stage ----
+/// The MH plan-time figure's bottom panel, `w` wide: failed plans per time bin, stacked by stage;
+/// and the figure's footnote, at the bottom of the `height` pixels.
+void plan_failure_panel(cairo_t* cr, double w, int height, const PlotData& d) {
+  const bool mh_on = d.h.modules.find("mh") != std::string::npos;
   const std::pair<const char*, Rgb> stages[] = {{"goal", {0.549, 0.337, 0.294}},
                                                 {"search", {0.890, 0.467, 0.761}},
                                                 {"optimize", {0.090, 0.745, 0.812}},
                                                 {"dsht_check", {0.737, 0.741, 0.133}}};
-  Axes b{80, 470, a.w, 210};
+  Axes b{80, 470, w, 210};
   b.xmin = 0;
   b.xmax = std::max(d.t_end, 1e-3);
   const double bin = std::max(nice_step(b.xmax, 60), 0.2);
@@ -530,7 +528,7 @@ std::string mh_plan_time_plot(const std::string& path, Format format, const Plot
     text(cr, b.x0 + b.w / 2, b.y0 + b.h / 2, mh_on ? "no MH plan failed" : "MH is off in this run", 14, Align::centre,
          false, true);
   }
-  ly = b.y0 + 4;
+  double ly = b.y0 + 4;
   for (int k = 0; k < 5; ++k) {
     if (k == 4 && !total[4]) continue;
     if (k < 4) set(cr, stages[k].second);
@@ -547,6 +545,20 @@ std::string mh_plan_time_plot(const std::string& path, Format format, const Plot
        "Plan times are wall-clock, so they are not in the hashed event log: summary.json keeps their histogram "
        "(p50/p99/max/mean), not one value per plan.",
        11);
+}
+
+/// MH plan times: per stage the p50, mean, p99 and max wall time of summary.json's `timing` (a log
+/// scale, with the re-planning period as the real-time limit), and below it the failed plans (the
+/// "P … mh failed" lines) per time bin of simulated time, stacked by the stage that failed. Plan
+/// times are wall-clock figures and so are kept out of the hashed event log: summary.json holds their
+/// histogram, not one value per plan.
+std::string mh_plan_time_plot(const std::string& path, Format format, const PlotData& d,
+                              const std::map<std::string, std::string>& summary, double replan_period_s) {
+  const int width = 1100, height = 760;
+  Canvas canvas(path, format, width, height);
+  cairo_t* cr = canvas.cr();
+  const double w = plan_time_panel(cr, width, d, summary, replan_period_s);
+  plan_failure_panel(cr, w, height, d);
   canvas.finish();
   return path;
 }

@@ -207,12 +207,9 @@ void goal_marker(cairo_t* cr, double x, double y, Rgb c) {
   cairo_stroke(cr);
 }
 
-void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::string, std::string>& summary,
-          double panel_x, const std::string& run_dir) {
-  cairo_t* cr = canvas.cr();
+/// The workspace, the grid with its labels and the axis titles.
+void draw_grid(cairo_t* cr, const Map& m, const WorldData& d) {
   const bool top = m.view == View::top;
-
-  // Workspace and grid.
   cairo_set_source_rgb(cr, 0.93, 0.93, 0.93);
   cairo_rectangle(cr, m.ox, m.oy, m.width(), m.height());
   cairo_fill(cr);
@@ -244,12 +241,11 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
   cairo_set_source_rgb(cr, 0.25, 0.25, 0.25);
   text(cr, m.ox + m.width() / 2, m.oy + m.height() + 32, "x [m]", 12, Align::centre);
   text(cr, m.ox - 40, m.oy + m.height() / 2, top ? "y [m]" : "z [m]", 12, Align::centre, false, true);
+}
 
-  // Clip the world drawing to the map area.
-  cairo_save(cr);
-  cairo_rectangle(cr, m.ox, m.oy, m.width(), m.height());
-  cairo_clip(cr);
-
+/// Static boxes and dynamic obstacles (paths and where they were at the end).
+void draw_obstacles(cairo_t* cr, const Map& m, const WorldData& d) {
+  const bool top = m.view == View::top;
   // Static boxes: solid from above; from the side they overlap, so translucent (darker = more boxes).
   for (const Box& b : d.statics) {
     box(cr, m, b);
@@ -280,6 +276,9 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
     cairo_set_line_width(cr, 0.8);
     cairo_stroke(cr);
   }
+}
+
+void draw_robots(cairo_t* cr, const Map& m, const WorldData& d) {
   // Goals, then the robots' paths, start and end.
   for (const Goal& g : d.goals) goal_marker(cr, m.px(g.p), m.py(g.p), robot_colour(g.robot));
   for (std::size_t i = 0; i < d.robots.size(); ++i) {
@@ -311,6 +310,9 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
     text(cr, m.px(p) + 7, m.py(p) - 7, std::to_string(i), 12, Align::left, true);
   }
   for (const V3& p : d.deadlock_reports) deadlock_marker(cr, m.px(p), m.py(p));
+}
+
+void draw_collisions(cairo_t* cr, const Map& m, const WorldData& d) {
   // Collisions; repeated contact episodes at one place get a count ("3×") next to their marker.
   struct Cluster {
     double x, y;
@@ -335,38 +337,28 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
     set(cr, {0.55, 0.0, 0.0});
     text(cr, k.x + 11, k.y + 10, label, 12, Align::left, true);
   }
-  cairo_restore(cr);
-  cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
-  cairo_set_line_width(cr, 1);
-  cairo_rectangle(cr, m.ox + 0.5, m.oy + 0.5, m.width(), m.height());
-  cairo_stroke(cr);
+}
 
-  // Scale bar, bottom left inside the map.
-  {
-    const double target = (m.u1 - m.u0) / 6;
-    const double len = nice_step(target, 1);
-    const double x = m.ox + 14, y = m.oy + m.height() - 16, w = len * m.s;
-    cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
-    cairo_rectangle(cr, x - 6, y - 20, w + 12, 28);
-    cairo_fill(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_rectangle(cr, x, y - 3, w / 2, 6);
-    cairo_fill(cr);
-    cairo_rectangle(cr, x + 0.5, y - 2.5, w, 6);
-    cairo_set_line_width(cr, 1);
-    cairo_stroke(cr);
-    text(cr, x + w / 2, y - 7, fmt(len, len) + " m", 12, Align::centre, true);
-  }
-
-  // Title.
+/// Scale bar, bottom left inside the map.
+void draw_scale_bar(cairo_t* cr, const Map& m) {
+  const double target = (m.u1 - m.u0) / 6;
+  const double len = nice_step(target, 1);
+  const double x = m.ox + 14, y = m.oy + m.height() - 16, w = len * m.s;
+  cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+  cairo_rectangle(cr, x - 6, y - 20, w + 12, 28);
+  cairo_fill(cr);
   cairo_set_source_rgb(cr, 0, 0, 0);
-  const std::string scenario = summary.count("scenario") ? get(summary, "scenario") : d.h.scenario;
-  text(cr, m.ox, 26, scenario + (top ? " — top view (x–y)" : " — side view (x–z)"), 18, Align::left, true);
-  text(cr, m.ox + m.width(), 26, "t = 0 … " + fmt_fixed(d.t_end_s, 1) + " s", 13, Align::right);
+  cairo_rectangle(cr, x, y - 3, w / 2, 6);
+  cairo_fill(cr);
+  cairo_rectangle(cr, x + 0.5, y - 2.5, w, 6);
+  cairo_set_line_width(cr, 1);
+  cairo_stroke(cr);
+  text(cr, x + w / 2, y - 7, fmt(len, len) + " m", 12, Align::centre, true);
+}
 
-  // Legend panel: the run's metrics, then the symbols.
-  double y = m.oy + 4;
-  const double x = panel_x;
+/// The legend panel's "Run" rows from y on (the run's metrics); returns the y below them.
+double draw_run_rows(cairo_t* cr, const WorldData& d, const std::map<std::string, std::string>& summary,
+                     const std::string& scenario, double x, double y) {
   auto row = [&](const std::string& key, const std::string& value) {
     cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
     text(cr, x, y, key, 12.5);
@@ -415,6 +407,11 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
     text(cr, x, y, "(no summary.json: counts from events.log)", 11);
     y += 19;
   }
+  return y;
+}
+
+/// The legend panel's symbols and robot colours from y on; returns the y below them.
+double draw_legend(cairo_t* cr, const WorldData& d, double x, double y) {
   y += 14;
   cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, x, y, "Legend", 15, Align::left, true);
@@ -488,6 +485,43 @@ void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::
     text(cr, x, y, "… and " + std::to_string(n - shown) + " more", 12);
     y += 19;
   }
+  return y;
+}
+
+void draw(Canvas& canvas, const Map& m, const WorldData& d, const std::map<std::string, std::string>& summary,
+          double panel_x, const std::string& run_dir) {
+  cairo_t* cr = canvas.cr();
+  const bool top = m.view == View::top;
+
+  draw_grid(cr, m, d);
+
+  // Clip the world drawing to the map area.
+  cairo_save(cr);
+  cairo_rectangle(cr, m.ox, m.oy, m.width(), m.height());
+  cairo_clip(cr);
+
+  draw_obstacles(cr, m, d);
+  draw_robots(cr, m, d);
+  draw_collisions(cr, m, d);
+  cairo_restore(cr);
+  cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, m.ox + 0.5, m.oy + 0.5, m.width(), m.height());
+  cairo_stroke(cr);
+
+  draw_scale_bar(cr, m);
+
+  // Title.
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  const std::string scenario = summary.count("scenario") ? get(summary, "scenario") : d.h.scenario;
+  text(cr, m.ox, 26, scenario + (top ? " — top view (x–y)" : " — side view (x–z)"), 18, Align::left, true);
+  text(cr, m.ox + m.width(), 26, "t = 0 … " + fmt_fixed(d.t_end_s, 1) + " s", 13, Align::right);
+
+  // Legend panel: the run's metrics, then the symbols.
+  double y = m.oy + 4;
+  const double x = panel_x;
+  y = draw_run_rows(cr, d, summary, scenario, x, y);
+  y = draw_legend(cr, d, x, y);
   y += 6;
   cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
   std::string source = "from " + (std::filesystem::path(run_dir) / "events.log").string();
