@@ -212,7 +212,10 @@ TEST(MetricsRecount, SummaryMatchesTheEventLogForEveryCombination) {
     expect_recount_matches(r, modules);
     with_collisions += r.summary.collisions.episodes > 0;
   }
-  EXPECT_GE(with_collisions, 3);  // the recount was tested on runs with collisions
+  // The recount was tested on runs with collisions: in this world the combinations without SH
+  // collide (with SH the ground and the faces are rows too), at least two of them within the
+  // sanitizer build's 8 s.
+  EXPECT_GE(with_collisions, 2);
 }
 
 }  // namespace
