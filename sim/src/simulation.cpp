@@ -159,6 +159,7 @@ struct Simulation::Impl {
 
   Impl(const ScenarioParams& s, const RunOptions& o);
   void start();
+  void record_header();
   void run_until(TimeNs t);
   void step_once();
   void deliver(TimeNs now);
@@ -234,14 +235,13 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
   start();
 }
 
-void Simulation::Impl::start() {
-  const int n = sc.robots;
-  // Header: the scenario in short, the world's boxes.
+// The event log's header: the scenario in short, the world's boxes.
+void Simulation::Impl::record_header() {
   recorder.comment("mrnav event log v1");
   recorder.comment("scenario " + sc.name);
   recorder.comment("seed " + std::to_string(sc.seed));
   recorder.comment("modules " + modules.to_string());
-  recorder.comment("robots " + std::to_string(n));
+  recorder.comment("robots " + std::to_string(sc.robots));
   {
     std::ostringstream ws;
     ws.precision(17);
@@ -268,6 +268,11 @@ void Simulation::Impl::start() {
     for (int k = 0; k < 3; ++k) recorder.add(b.max[k]);
     recorder.end();
   }
+}
+
+void Simulation::Impl::start() {
+  const int n = sc.robots;
+  record_header();
 
   validate_script(sc, world);
   std::vector<Eigen::Vector3d> starts;

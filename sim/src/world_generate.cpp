@@ -286,95 +286,100 @@ int find_root(std::vector<int>& parent, int x) {
   return x;
 }
 
-void generate_maze(const WorldParams& wp, const Box3& ws, const Rng& rng, World& world) {
-  const MazeParams& mp = wp.maze;
-  const double res = wp.static_resolution_m;
-  const double t = mp.wall_thickness_m;
-  const int nx = std::max(1, static_cast<int>(std::lround((ws.max.x() - ws.min.x()) / mp.cell_size_m)));
-  const int ny = std::max(1, static_cast<int>(std::lround((ws.max.y() - ws.min.y()) / mp.cell_size_m)));
-  const double cx = (ws.max.x() - ws.min.x()) / nx, cy = (ws.max.y() - ws.min.y()) / ny;
-  const int ncells = nx * ny;
-  auto cell_x = [&](int i) { return ws.min.x() + i * cx; };
-  auto cell_y = [&](int j) { return ws.min.y() + j * cy; };
-
+/// The maze as a graph: the grid's cells, the walls between neighbours (edges), which have a door
+/// (open) and each cell's number of doors.
+struct MazeGraph {
+  int nx = 1, ny = 1;
+  double cx = 0, cy = 0;  ///< cell edge lengths [m]
   std::vector<Edge> edges;
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i + 1 < nx; ++i) edges.push_back({j * nx + i, j * nx + i + 1, true});
-  for (int j = 0; j + 1 < ny; ++j)
-    for (int i = 0; i < nx; ++i) edges.push_back({j * nx + i, (j + 1) * nx + i, false});
-  const std::size_t ne = edges.size();
+  std::vector<char> open;
+  std::vector<int> degree;
+};
 
-  std::vector<char> open(ne, 0);
-  std::vector<int> degree(static_cast<std::size_t>(ncells), 0);
-  std::vector<char> is_protected(static_cast<std::size_t>(ncells), 0);
-  Rng r = rng.stream("maze");
-  bool found = false;
-  for (int attempt = 0; attempt < mp.max_attempts && !found; ++attempt) {
-    r = rng.stream("maze", static_cast<std::uint64_t>(attempt));
-    // Randomised Kruskal: a uniform-looking spanning tree with many dead ends.
-    std::vector<std::size_t> order(ne);
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    shuffle(order, r);
-    std::vector<int> parent(static_cast<std::size_t>(ncells));
-    std::iota(parent.begin(), parent.end(), 0);
-    std::fill(open.begin(), open.end(), 0);
-    std::fill(degree.begin(), degree.end(), 0);
-    std::fill(is_protected.begin(), is_protected.end(), 0);
-    std::vector<std::size_t> closed;
-    for (std::size_t e : order) {
-      const int ra = find_root(parent, edges[e].a), rb = find_root(parent, edges[e].b);
-      if (ra != rb) {
-        parent[static_cast<std::size_t>(ra)] = rb;
-        open[e] = 1;
-        ++degree[static_cast<std::size_t>(edges[e].a)];
-        ++degree[static_cast<std::size_t>(edges[e].b)];
-      } else {
-        closed.push_back(e);
-      }
+MazeGraph maze_grid(const MazeParams& mp, const Box3& ws) {
+  MazeGraph g;
+  g.nx = std::max(1, static_cast<int>(std::lround((ws.max.x() - ws.min.x()) / mp.cell_size_m)));
+  g.ny = std::max(1, static_cast<int>(std::lround((ws.max.y() - ws.min.y()) / mp.cell_size_m)));
+  g.cx = (ws.max.x() - ws.min.x()) / g.nx;
+  g.cy = (ws.max.y() - ws.min.y()) / g.ny;
+  for (int j = 0; j < g.ny; ++j)
+    for (int i = 0; i + 1 < g.nx; ++i) g.edges.push_back({j * g.nx + i, j * g.nx + i + 1, true});
+  for (int j = 0; j + 1 < g.ny; ++j)
+    for (int i = 0; i < g.nx; ++i) g.edges.push_back({j * g.nx + i, (j + 1) * g.nx + i, false});
+  g.open.assign(g.edges.size(), 0);
+  g.degree.assign(static_cast<std::size_t>(g.nx * g.ny), 0);
+  return g;
+}
+
+void open_door(MazeGraph& g, std::size_t e) {
+  g.open[e] = 1;
+  ++g.degree[static_cast<std::size_t>(g.edges[e].a)];
+  ++g.degree[static_cast<std::size_t>(g.edges[e].b)];
+}
+
+/// One attempt at the doors: a randomised Kruskal spanning tree (a uniform-looking tree with many
+/// dead ends), min_u_traps of its dead ends kept closed, extra doors (loops) elsewhere. False when
+/// the tree has too few dead ends.
+bool try_maze_doors(const MazeParams& mp, MazeGraph& g, Rng& r) {
+  const std::size_t ne = g.edges.size();
+  const int ncells = g.nx * g.ny;
+  std::vector<std::size_t> order(ne);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  shuffle(order, r);
+  std::vector<int> parent(static_cast<std::size_t>(ncells));
+  std::iota(parent.begin(), parent.end(), 0);
+  std::fill(g.open.begin(), g.open.end(), 0);
+  std::fill(g.degree.begin(), g.degree.end(), 0);
+  std::vector<std::size_t> closed;
+  for (std::size_t e : order) {
+    const int ra = find_root(parent, g.edges[e].a), rb = find_root(parent, g.edges[e].b);
+    if (ra != rb) {
+      parent[static_cast<std::size_t>(ra)] = rb;
+      open_door(g, e);
+    } else {
+      closed.push_back(e);
     }
-    std::vector<int> dead_ends;
-    for (int c = 0; c < ncells; ++c)
-      if (degree[static_cast<std::size_t>(c)] == 1) dead_ends.push_back(c);
-    if (static_cast<int>(dead_ends.size()) < mp.min_u_traps) continue;
-    shuffle(dead_ends, r);
-    for (int k = 0; k < mp.min_u_traps; ++k) is_protected[static_cast<std::size_t>(dead_ends[static_cast<std::size_t>(k)])] = 1;
-    // Extra doors (loops), never into a protected dead end.
-    const auto extra = static_cast<std::size_t>(std::lround(mp.extra_door_fraction * static_cast<double>(closed.size())));
-    std::size_t opened = 0;
-    for (std::size_t e : closed) {
-      if (opened >= extra) break;
-      if (is_protected[static_cast<std::size_t>(edges[e].a)] || is_protected[static_cast<std::size_t>(edges[e].b)]) continue;
-      open[e] = 1;
-      ++degree[static_cast<std::size_t>(edges[e].a)];
-      ++degree[static_cast<std::size_t>(edges[e].b)];
-      ++opened;
-    }
-    found = true;
   }
-  if (!found)
-    throw ConfigError("no spanning tree with min_u_traps " + std::to_string(mp.min_u_traps) + " dead ends in " +
-                          "max_attempts " + std::to_string(mp.max_attempts) + " attempts on a " + std::to_string(nx) +
-                          " x " + std::to_string(ny) + " grid; lower min_u_traps or cell_size_m",
-                      {}, 0, 0, "maze.min_u_traps");
+  std::vector<int> dead_ends;
+  for (int c = 0; c < ncells; ++c)
+    if (g.degree[static_cast<std::size_t>(c)] == 1) dead_ends.push_back(c);
+  if (static_cast<int>(dead_ends.size()) < mp.min_u_traps) return false;
+  shuffle(dead_ends, r);
+  std::vector<char> is_protected(static_cast<std::size_t>(ncells), 0);
+  for (int k = 0; k < mp.min_u_traps; ++k) is_protected[static_cast<std::size_t>(dead_ends[static_cast<std::size_t>(k)])] = 1;
+  const auto extra = static_cast<std::size_t>(std::lround(mp.extra_door_fraction * static_cast<double>(closed.size())));
+  std::size_t opened = 0;
+  for (std::size_t e : closed) {
+    if (opened >= extra) break;
+    if (is_protected[static_cast<std::size_t>(g.edges[e].a)] || is_protected[static_cast<std::size_t>(g.edges[e].b)]) continue;
+    open_door(g, e);
+    ++opened;
+  }
+  return true;
+}
 
-  // Geometry. A wall runs along its edge, extended by t/2 at both ends to close the corners.
+/// The walls with their door gaps (door positions drawn from `r`); returns each open edge's door.
+std::vector<Box3> add_maze_walls(const WorldParams& wp, const Box3& ws, const MazeGraph& g, Rng& r, World& world) {
+  const MazeParams& mp = wp.maze;
+  const double res = wp.static_resolution_m, t = mp.wall_thickness_m;
   const double z0 = ws.min.z(), z1 = ws.max.z();
   auto add_box = [&](Box3 b) {
     if (snap_and_clip(b, ws, res)) world.static_boxes.push_back(b);
   };
-  std::vector<Box3> doors(ne);
-  for (std::size_t e = 0; e < ne; ++e) {
-    const Edge& ed = edges[e];
-    const int ia = ed.a % nx, ja = ed.a / nx;
+  // A wall runs along its edge, extended by t/2 at both ends to close the corners.
+  std::vector<Box3> doors(g.edges.size());
+  for (std::size_t e = 0; e < g.edges.size(); ++e) {
+    const Edge& ed = g.edges[e];
+    const int ia = ed.a % g.nx, ja = ed.a / g.nx;
     // Wall line (across) and its extent (along).
-    const double across = ed.vertical ? cell_x(ia + 1) : cell_y(ja + 1);
-    const double along0 = ed.vertical ? cell_y(ja) : cell_x(ia);
-    const double along1 = along0 + (ed.vertical ? cy : cx);
+    const double across = ed.vertical ? ws.min.x() + (ia + 1) * g.cx : ws.min.y() + (ja + 1) * g.cy;
+    const double along0 = ed.vertical ? ws.min.y() + ja * g.cy : ws.min.x() + ia * g.cx;
+    const double along1 = along0 + (ed.vertical ? g.cy : g.cx);
     auto make = [&](double s0, double s1) {
       return ed.vertical ? Box3(Eigen::Vector3d(across - t / 2, s0, z0), Eigen::Vector3d(across + t / 2, s1, z1))
                          : Box3(Eigen::Vector3d(s0, across - t / 2, z0), Eigen::Vector3d(s1, across + t / 2, z1));
     };
-    if (!open[e]) {
+    if (!g.open[e]) {
       add_box(make(along0 - t / 2, along1 + t / 2));
       continue;
     }
@@ -384,9 +389,9 @@ void generate_maze(const WorldParams& wp, const Box3& ws, const Rng& rng, World&
       d0 = along0 + t / 2;
       d1 = along1 - t / 2;
     } else {
-      const double g = r.uniform(g_lo, g_hi);
-      d0 = snap_down(g, res);
-      d1 = snap_up(g + mp.door_width_m, res);
+      const double at = r.uniform(g_lo, g_hi);
+      d0 = snap_down(at, res);
+      d1 = snap_up(at + mp.door_width_m, res);
       add_box(make(along0 - t / 2, d0));
       add_box(make(d1, along1 + t / 2));
     }
@@ -398,25 +403,47 @@ void generate_maze(const WorldParams& wp, const Box3& ws, const Rng& rng, World&
     add_box(Box3(Eigen::Vector3d(ws.min.x(), ws.min.y(), z0), Eigen::Vector3d(ws.max.x(), ws.min.y() + t, z1)));
     add_box(Box3(Eigen::Vector3d(ws.min.x(), ws.max.y() - t, z0), Eigen::Vector3d(ws.max.x(), ws.max.y(), z1)));
   }
+  return doors;
+}
 
-  // U-traps: every cell with a single door (only with outer walls is a border cell closed).
-  for (int c = 0; c < ncells; ++c) {
-    if (degree[static_cast<std::size_t>(c)] != 1) continue;
-    const int i = c % nx, j = c / nx;
-    if (!mp.outer_walls && (i == 0 || j == 0 || i == nx - 1 || j == ny - 1)) continue;
+/// U-traps: every cell with a single door (only with outer walls is a border cell closed).
+void add_u_traps(const MazeParams& mp, const Box3& ws, const MazeGraph& g, const std::vector<Box3>& doors, World& world) {
+  const double t = mp.wall_thickness_m, z0 = ws.min.z(), z1 = ws.max.z();
+  for (int c = 0; c < g.nx * g.ny; ++c) {
+    if (g.degree[static_cast<std::size_t>(c)] != 1) continue;
+    const int i = c % g.nx, j = c / g.nx;
+    if (!mp.outer_walls && (i == 0 || j == 0 || i == g.nx - 1 || j == g.ny - 1)) continue;
     UTrap trap;
-    const double lx = i == 0 ? t : t / 2, hx = i == nx - 1 ? t : t / 2;
-    const double ly = j == 0 ? t : t / 2, hy = j == ny - 1 ? t : t / 2;
-    trap.region = Box3(Eigen::Vector3d(cell_x(i) + lx, cell_y(j) + ly, z0),
-                       Eigen::Vector3d(cell_x(i + 1) - hx, cell_y(j + 1) - hy, z1));
-    for (std::size_t e = 0; e < ne; ++e) {
-      if (!open[e] || (edges[e].a != c && edges[e].b != c)) continue;
+    const double lx = i == 0 ? t : t / 2, hx = i == g.nx - 1 ? t : t / 2;
+    const double ly = j == 0 ? t : t / 2, hy = j == g.ny - 1 ? t : t / 2;
+    trap.region = Box3(Eigen::Vector3d(ws.min.x() + i * g.cx + lx, ws.min.y() + j * g.cy + ly, z0),
+                       Eigen::Vector3d(ws.min.x() + (i + 1) * g.cx - hx, ws.min.y() + (j + 1) * g.cy - hy, z1));
+    for (std::size_t e = 0; e < g.edges.size(); ++e) {
+      if (!g.open[e] || (g.edges[e].a != c && g.edges[e].b != c)) continue;
       trap.door = doors[e];
-      const double sgn = edges[e].a == c ? 1.0 : -1.0;
-      trap.opening = edges[e].vertical ? Eigen::Vector3d(sgn, 0, 0) : Eigen::Vector3d(0, sgn, 0);
+      const double sgn = g.edges[e].a == c ? 1.0 : -1.0;
+      trap.opening = g.edges[e].vertical ? Eigen::Vector3d(sgn, 0, 0) : Eigen::Vector3d(0, sgn, 0);
     }
     world.u_traps.push_back(trap);
   }
+}
+
+void generate_maze(const WorldParams& wp, const Box3& ws, const Rng& rng, World& world) {
+  const MazeParams& mp = wp.maze;
+  MazeGraph g = maze_grid(mp, ws);
+  Rng r = rng.stream("maze");
+  bool found = false;
+  for (int attempt = 0; attempt < mp.max_attempts && !found; ++attempt) {
+    r = rng.stream("maze", static_cast<std::uint64_t>(attempt));
+    found = try_maze_doors(mp, g, r);
+  }
+  if (!found)
+    throw ConfigError("no spanning tree with min_u_traps " + std::to_string(mp.min_u_traps) + " dead ends in " +
+                          "max_attempts " + std::to_string(mp.max_attempts) + " attempts on a " + std::to_string(g.nx) +
+                          " x " + std::to_string(g.ny) + " grid; lower min_u_traps or cell_size_m",
+                      {}, 0, 0, "maze.min_u_traps");
+  const std::vector<Box3> doors = add_maze_walls(wp, ws, g, r, world);
+  add_u_traps(mp, ws, g, doors, world);
 }
 
 // ---- dynamic obstacles ------------------------------------------------------------------------
