@@ -48,18 +48,9 @@ namespace {
 /// A teammate contact is one episode of the pair; it is tallied on the side of the lower id.
 bool tallied(const Contact& c) { return c.kind != ContactKind::Teammate || c.robot < c.other; }
 
-int& count_of(CollisionSummary& s, ContactKind k) {
-  switch (k) {
-    case ContactKind::Static: return s.static_boxes;
-    case ContactKind::Dynamic: return s.dynamic;
-    case ContactKind::Teammate: return s.teammate;
-    case ContactKind::Ground: return s.ground;
-    case ContactKind::Boundary: break;
-  }
-  return s.boundary;
-}
-
-double& seconds_of(CollisionSeconds& s, ContactKind k) {
+/// The member of `s` (the episode counts or their seconds, which name their kinds alike) for kind k.
+template <class PerKind>
+auto& of_kind(PerKind& s, ContactKind k) {
   switch (k) {
     case ContactKind::Static: return s.static_boxes;
     case ContactKind::Dynamic: return s.dynamic;
@@ -79,7 +70,7 @@ void RunMetrics::episode_begins(TimeNs now, const Contact& c, const RobotBody& b
   const Eigen::Vector3d& p = body.position;
   if (tallied(c)) {
     ++collisions_.episodes;
-    ++count_of(collisions_, c.kind);
+    ++of_kind(collisions_, c.kind);
     if (collisions_.first.size() < kListedEpisodes)
       collisions_.first.push_back({ns_to_seconds(now), robot, to_string(c.kind), static_cast<std::int64_t>(c.other), p});
   }
@@ -89,7 +80,7 @@ void RunMetrics::episode_begins(TimeNs now, const Contact& c, const RobotBody& b
 
 void RunMetrics::episode_ends(const EndedContact& e) {
   const double duration_s = ns_to_seconds(e.end_ns - e.begin_ns);
-  if (tallied(e.contact)) seconds_of(collisions_.seconds, e.contact.kind) += duration_s;
+  if (tallied(e.contact)) of_kind(collisions_.seconds, e.contact.kind) += duration_s;
   recorder_.begin('X').add(e.end_ns).add(static_cast<std::int64_t>(e.contact.robot)).add(to_string(e.contact.kind))
       .add(static_cast<std::int64_t>(e.contact.other)).add(duration_s).end();
 }
@@ -136,7 +127,7 @@ void RunMetrics::fill(TimeNs now, RunSummary& s) const {
   const auto& active = tracker_.active();
   for (std::size_t k = 0; k < active.size(); ++k)
     if (tallied(active[k]))
-      seconds_of(s.collisions.seconds, active[k].kind) += ns_to_seconds(now - tracker_.active_since()[k]);
+      of_kind(s.collisions.seconds, active[k].kind) += ns_to_seconds(now - tracker_.active_since()[k]);
   s.min_clearance_m = min_clearance_;
   s.per_robot.assign(streaks_.size(), RobotSummary{});
   for (std::size_t i = 0; i < streaks_.size(); ++i) {
