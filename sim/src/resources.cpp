@@ -111,7 +111,7 @@ void static_world(const ScenarioParams& sc, Inputs& in) {
 Inputs inputs_of(const ScenarioParams& sc) {
   Inputs in{};
   in.robots = std::max(0, sc.robots);
-  in.obstacles = std::max(0, sc.world.dynamic.count);
+  in.obstacles = std::max(0, sc.world.dynamic.count) + static_cast<double>(sc.world.dynamic.trefoils.size());
   in.steps_per_s = 1.0 / std::max(positive(sc.timing.physics_step_s), 1e-9);
   in.ticks_per_s = 1.0 / std::max(positive(sc.timing.control_period_s), 1e-9);
   in.plans_per_s = 1.0 / std::max(positive(sc.robot.mh.replan_period_s), 1e-9);

@@ -1,6 +1,6 @@
 // World generators (DESIGN §5): forest pillars by spaced rejection sampling, a maze from a random
-// spanning tree of grid cells with doors (dead-end cells are the U-traps), and dynamic obstacles
-// rotating at constant speed about a vertical axis.
+// spanning tree of grid cells with doors (dead-end cells are the U-traps); the dynamic obstacles
+// are drawn in world_motions.cpp.
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -36,6 +36,7 @@ void DynamicObstacleParams::validate() const {
   if (max_diagonal_m < min_diagonal_m)
     throw ConfigError("max_diagonal_m < min_diagonal_m", {}, 0, 0, "max_diagonal_m");
   if (max_speed_mps < min_speed_mps) throw ConfigError("max_speed_mps < min_speed_mps", {}, 0, 0, "max_speed_mps");
+  check_motion_shares(motions);
 }
 
 namespace {
@@ -113,6 +114,7 @@ void check_maze(const WorldParams& wp) {
 
 void check_dynamic(const WorldParams& wp) {
   const DynamicObstacleParams& dp = wp.dynamic;
+  check_dynamic_motions(wp);
   if (dp.count == 0) return;
   const Eigen::Vector3d extent = wp.workspace_max - wp.workspace_min;
   if (dp.max_diagonal_m > extent.minCoeff())
@@ -147,8 +149,6 @@ void WorldParams::validate() const {
 }
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// Rounds x to the nearest multiple of res (res = 0: unchanged).
 double snap(double x, double res) { return res > 0.0 ? std::round(x / res) * res : x; }
@@ -446,49 +446,6 @@ void generate_maze(const WorldParams& wp, const Box3& ws, const Rng& rng, World&
   add_u_traps(mp, ws, g, doors, world);
 }
 
-// ---- dynamic obstacles ------------------------------------------------------------------------
-
-std::vector<DynamicObstacle> generate_dynamic(const DynamicObstacleParams& dp, const Box3& ws, const Rng& rng) {
-  Rng r = rng.stream("dynamic");
-  std::vector<DynamicObstacle> out;
-  out.reserve(static_cast<std::size_t>(dp.count));
-  const Eigen::Vector3d axis(dp.rotation_center_xy.x(), dp.rotation_center_xy.y(), 0.0);
-  for (int k = 0; k < dp.count; ++k) {
-    const double diag = r.uniform(dp.min_diagonal_m, dp.max_diagonal_m);
-    Eigen::Vector3d e = Eigen::Vector3d::Ones();
-    if (dp.aspect_jitter > 0.0)
-      for (int a = 0; a < 3; ++a) e[a] = r.uniform(1.0 - dp.aspect_jitter, 1.0 + dp.aspect_jitter);
-    const Eigen::Vector3d size = diag * e / e.norm();
-    const Eigen::Vector3d h = size / 2;
-    const double speed = r.uniform(dp.min_speed_mps, dp.max_speed_mps);
-    const bool cw = dp.direction == RotationDirection::Clockwise ||
-                    (dp.direction == RotationDirection::Random && r.bernoulli(0.5));
-    Eigen::Vector3d c;
-    c.z() = ws.max.z() - ws.min.z() > size.z() ? r.uniform(ws.min.z() + h.z(), ws.max.z() - h.z())
-                                               : 0.5 * (ws.min.z() + ws.max.z());
-    if (dp.keep_inside_workspace) {
-      // The box's footprint reaches at most |h_xy| from its centre, so orbits of radius up to
-      // R stay inside the xy extent. Uniform by area in the disc of radius R.
-      double R = std::min({axis.x() - ws.min.x(), ws.max.x() - axis.x(), axis.y() - ws.min.y(),
-                           ws.max.y() - axis.y()}) -
-                 std::hypot(h.x(), h.y());
-      R = std::max(0.0, R);
-      const double rad = R * std::sqrt(r.uniform01());
-      const double th = r.uniform(0.0, 2.0 * kPi);
-      c.x() = axis.x() + rad * std::cos(th);
-      c.y() = axis.y() + rad * std::sin(th);
-    } else {
-      c.x() = r.uniform(ws.min.x() + h.x(), ws.max.x() - h.x());
-      c.y() = r.uniform(ws.min.y() + h.y(), ws.max.y() - h.y());
-    }
-    DynamicObstacle o;
-    o.box = Box3::from_center_size(c, size);
-    o.behavior = BehaviorModel3(mh::MovementModel<double, 3>::rotation(axis, speed, cw));
-    out.push_back(o);
-  }
-  return out;
-}
-
 }  // namespace
 
 World generate_world(const WorldParams& params, const Rng& rng) {
@@ -501,7 +458,7 @@ World generate_world(const WorldParams& params, const Rng& rng) {
     case WorldKind::Forest: w.static_boxes = generate_forest(params, w.workspace, rng); break;
     case WorldKind::Maze: generate_maze(params, w.workspace, rng, w); break;
   }
-  w.dynamic_obstacles = generate_dynamic(params.dynamic, w.workspace, rng);
+  w.dynamic_obstacles = generate_dynamic_obstacles(params.dynamic, w, rng);
   return w;
 }
 

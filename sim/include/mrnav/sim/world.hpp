@@ -35,6 +35,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -42,10 +43,10 @@
 #include "mrnav/core/fields.hpp"
 #include "mrnav/core/rng.hpp"
 #include "mrnav/mh/behavior_models.hpp"
+#include "mrnav/sim/obstacle_motion.hpp"
 
 namespace mrnav::sim {
 
-using Box3 = AlignedBox<double, 3>;
 using BehaviorModel3 = mh::BehaviorModel<double, 3>;
 
 enum class WorldKind { Forest, Maze };
@@ -108,7 +109,8 @@ struct MazeParams {
   }
 };
 
-/// Dynamic obstacles: boxes rotating at constant speed about a vertical axis.
+/// Dynamic obstacles: boxes rotating at constant speed about a vertical axis, or moving in the
+/// other ways `motions` lists (obstacle_motion.hpp), plus hand-placed trefoils.
 struct DynamicObstacleParams {
   int count = 0;                    ///< number of dynamic obstacles, in [0, 1e6]
   double min_diagonal_m = 1.2;      ///< smallest box diagonal [m], > 0
@@ -119,6 +121,8 @@ struct DynamicObstacleParams {
   RotationDirection direction = RotationDirection::CounterClockwise;  ///< rotation sense (random: per obstacle)
   Eigen::Vector2d rotation_center_xy = Eigen::Vector2d::Zero();       ///< x, y of the vertical rotation axis [m]
   bool keep_inside_workspace = true;  ///< start on circles whose whole orbit stays inside the workspace
+  std::vector<MotionParams> motions;  ///< kinds and shares of the `count` obstacles; empty: all rotate
+  std::vector<ScriptedTrefoil> trefoils;  ///< trefoil obstacles placed by hand, after the drawn ones
 
   template <class V>
   void visit_fields(V& v) {
@@ -133,6 +137,8 @@ struct DynamicObstacleParams {
     v.field("rotation_center_xy", rotation_center_xy, "x, y of the vertical rotation axis [m]");
     v.field("keep_inside_workspace", keep_inside_workspace,
             "start on orbits that stay inside the workspace");
+    v.field("motions", motions, "motion kinds with their shares of count (empty = all rotate)");
+    v.field("trefoils", trefoils, "trefoil obstacles placed by hand, after the drawn ones");
   }
   void validate() const;
 };
@@ -173,10 +179,12 @@ struct WorldParams {
   void validate() const;
 };
 
-/// A dynamic obstacle at t = 0: its box and its (true) behaviour model.
+/// A dynamic obstacle at t = 0: its box, its (true) behaviour model and, for motions outside the
+/// behaviour models, its script (motion.kind tells which of the two moves it).
 struct DynamicObstacle {
   Box3 box;
-  BehaviorModel3 behavior;
+  BehaviorModel3 behavior;  ///< zero for a scripted motion
+  ScriptedMotion motion;
 };
 
 /// A concave dead end of the maze: a cell with one door.
@@ -198,6 +206,15 @@ struct World {
 
 /// The edge a pillar drawn `w` wide gets on a static grid of `res` (0: none) [m].
 double snapped_pillar_width(const ForestParams& fp, double res, double w);
+
+/// The dynamic obstacles of `world`, whose workspace and static boxes are built: `count` split
+/// between dp.motions, then dp.trefoils (world_motions.cpp; streams "dynamic", "dynamic.<kind>").
+std::vector<DynamicObstacle> generate_dynamic_obstacles(const DynamicObstacleParams& dp, const World& world,
+                                                        const Rng& rng);
+/// Throws ConfigError (key "motions") unless a non-empty list's shares sum to 1 (within 1e-6).
+void check_motion_shares(const std::vector<MotionParams>& motions);
+/// Throws ConfigError for motion entries that cannot exist in the workspace (cubes too large).
+void check_dynamic_motions(const WorldParams& wp);
 
 /// Builds the world described by `params`, deterministically from `rng`'s seed (streams "forest",
 /// "maze", "dynamic"). Throws ConfigError for invalid parameters or when a generator cannot
@@ -246,11 +263,15 @@ std::vector<Eigen::Vector3d> sample_goals(const World& world, std::size_t n, con
 // ---- kinematic dynamic obstacles --------------------------------------------------------------
 
 /// The dynamic obstacles as kinematic axis-aligned boxes, moved each physics step by their
-/// behaviour models (Euler, exactly BehaviorModel::step). Stepping allocates nothing.
+/// behaviour models (Euler, exactly BehaviorModel::step) or their scripts (obstacle_motion.hpp).
+/// Stepping allocates nothing.
 class DynamicObstacleSet {
  public:
   DynamicObstacleSet() = default;
+  /// Obstacles with no workspace faces or static boxes to reflect off.
   explicit DynamicObstacleSet(const std::vector<DynamicObstacle>& obstacles);
+  /// The world's obstacles; constant-velocity ones reflect off its workspace faces and static boxes.
+  explicit DynamicObstacleSet(const World& world);
 
   std::size_t size() const { return centers_.size(); }
   bool empty() const { return centers_.empty(); }
@@ -261,7 +282,7 @@ class DynamicObstacleSet {
   /// centre (lowest index on ties). Robots' positions and velocities, same length.
   void step(double dt, const std::vector<Eigen::Vector3d>& robot_positions,
             const std::vector<Eigen::Vector3d>& robot_velocities);
-  /// Back to the initial boxes.
+  /// Back to the initial boxes and scripts, at time 0.
   void reset();
 
   /// Box centres [m], current boxes, half extents [m], in creation order.
@@ -271,18 +292,38 @@ class DynamicObstacleSet {
   /// Velocity of each obstacle at its current position [m/s] (for interactive ones, with the
   /// robots of the last step).
   const std::vector<Eigen::Vector3d>& velocities() const { return velocities_; }
-  /// The true behaviour model (the simulator's, never given to a robot).
+  /// True when a behaviour model moves obstacle i (rotation, interactive); a scripted motion is
+  /// outside the estimator's hypothesis family.
+  bool has_behavior_model(std::size_t i) const { return !scripted_[i]; }
+  /// The true behaviour model (the simulator's, never given to a robot); zero for a scripted one.
   const BehaviorModel3& behavior(std::size_t i) const { return models_[i]; }
+  /// How obstacle i moves, and the current state of its script.
+  MotionKind motion_kind(std::size_t i) const { return motions_[i].kind; }
+  const ScriptedMotion& script(std::size_t i) const { return motions_[i]; }
+  /// True when some obstacle reacts to robots (then the simulator steps with their states).
+  bool any_interactive() const { return any_interactive_; }
+  /// Simulated time since the start (or reset) [s].
+  double time_s() const { return time_s_; }
 
  private:
   void refresh_velocity(std::size_t i, const std::vector<Eigen::Vector3d>* rp,
                         const std::vector<Eigen::Vector3d>* rv);
+  void advance_scripted(std::size_t i, double dt);
+  void refresh_scripted_velocity(std::size_t i);
   std::vector<Eigen::Vector3d> initial_centers_;
   std::vector<Eigen::Vector3d> centers_;
   std::vector<Eigen::Vector3d> half_extents_;
   std::vector<Eigen::Vector3d> velocities_;
   std::vector<Box3> boxes_;
   std::vector<BehaviorModel3> models_;
+  std::vector<ScriptedMotion> initial_motions_;
+  std::vector<ScriptedMotion> motions_;
+  std::vector<char> scripted_;
+  bool any_interactive_ = false;
+  double time_s_ = 0.0;
+  Box3 workspace_ = Box3(Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity()),
+                         Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()));
+  StaticBoxGrid statics_;
 };
 
 }  // namespace mrnav::sim
