@@ -118,6 +118,7 @@ struct Simulation::Impl {
   std::vector<model::QuadState> states;  ///< robot states read once per control tick
   std::vector<RobotBody> bodies;
   std::vector<robot::ControlTick> last_tick;
+  std::vector<Eigen::Vector3d> obstacle_robot_p, obstacle_robot_v;  ///< robot states interactive obstacles react to
   int coordinator_id = 0;
 
   // scratch
@@ -207,7 +208,7 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
       true_map(build_true_map(world)),
       prior_map(true_map.resolution()),
       dynamics(QuadrotorDynamicsParams{}),
-      obstacles(world.dynamic_obstacles),
+      obstacles(world),
       sensor(s.sensing, static_cast<std::size_t>(s.robots), rng.stream("sensing")),
       checker(world.static_boxes.empty() ? nullptr : &true_map.octree(), s.collision),
       lh_channel(s.channel, rng.stream("lh_channel")),
@@ -286,6 +287,8 @@ void Simulation::Impl::start() {
   states.resize(static_cast<std::size_t>(n));
   bodies.resize(static_cast<std::size_t>(n));
   last_tick.resize(static_cast<std::size_t>(n));
+  obstacle_robot_p.resize(static_cast<std::size_t>(n));
+  obstacle_robot_v.resize(static_cast<std::size_t>(n));
   mh_scratch_kept.assign(static_cast<std::size_t>(n), 0);
   next_state_report.assign(static_cast<std::size_t>(n), 0);
   next_done_resend.assign(static_cast<std::size_t>(n), std::numeric_limits<TimeNs>::max());
@@ -492,13 +495,15 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
       if (o.hypotheses[static_cast<std::size_t>(h)].probability > o.hypotheses[static_cast<std::size_t>(top)].probability) top = h;
     const auto& guess = o.hypotheses[static_cast<std::size_t>(top)].model;
     const auto& truth = obstacles.behavior(o.id);
-    ++est_predictions;
-    if (guess.movement.kind == truth.movement.kind && guess.interaction.kind == truth.interaction.kind) ++est_top_correct;
+    // A scripted motion has no true hypothesis to name: only its position prediction is scored.
+    const bool modelled = obstacles.has_behavior_model(o.id);
+    est_predictions += modelled;
+    if (modelled && guess.movement.kind == truth.movement.kind && guess.interaction.kind == truth.interaction.kind) ++est_top_correct;
     // The same model rolled forward with the robot held where it is (what the model predicts for
     // a hovering robot; exact for the non-interactive ones).
     est_pending.push_back({now + seconds_to_ns(kPredictionCheckHorizon_s), o.id,
                            guess.rollout(o.position, kPredictionCheckHorizon_s)});
-    if (guess.movement.kind == mh::MovementKind::Rotation && truth.movement.kind == mh::MovementKind::Rotation) {
+    if (modelled && guess.movement.kind == mh::MovementKind::Rotation && truth.movement.kind == mh::MovementKind::Rotation) {
       ++est_rotation_fits;
       est_center_error_sum += (guess.movement.center - truth.movement.center).head<2>().norm();
     }
@@ -561,8 +566,17 @@ void Simulation::Impl::step_once() {
   deliver(now);
   if (step % control_every == 0) control_tick(now);
   const auto t0 = Clock::now();
+  // Interactive obstacles react to the robots' states at the step's start.
+  const bool interactive = obstacles.any_interactive();
+  if (interactive)
+    for (int i = 0; i < sc.robots; ++i) {
+      const model::QuadState q = dynamics.state(i);
+      obstacle_robot_p[static_cast<std::size_t>(i)] = q.p;
+      obstacle_robot_v[static_cast<std::size_t>(i)] = q.v;
+    }
   dynamics.step(sc.timing.physics_step_s);
-  obstacles.step(sc.timing.physics_step_s);
+  if (interactive) obstacles.step(sc.timing.physics_step_s, obstacle_robot_p, obstacle_robot_v);
+  else obstacles.step(sc.timing.physics_step_s);
   if (sc.timing.ideal_tracking) {
     const TimeNs t = (step + 1) * dt_ns;
     for (int i = 0; i < sc.robots; ++i) {

@@ -167,13 +167,13 @@ struct EstimationSummary {
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("predictions", predictions, "predicted obstacles over all plans");
+    v.field("predictions", predictions, "predicted obstacles moved by a behaviour model (rotation, interactive), over all plans");
     v.field("top_hypothesis_correct", top_hypothesis_correct, "of which the most probable hypothesis has the true kinds");
     v.field("top_hypothesis_accuracy", top_hypothesis_accuracy, "top_hypothesis_correct / predictions");
     v.field("rotation_fits", rotation_fits, "rotation hypotheses on rotating obstacles");
     v.field("rotation_center_error_mean_m", rotation_center_error_mean_m, "their mean horizontal centre error [m]");
     v.field("prediction_horizon_s", prediction_horizon_s, "horizon of the prediction check [s]");
-    v.field("prediction_errors", prediction_errors, "predictions scored (those due before the end)");
+    v.field("prediction_errors", prediction_errors, "predictions of every obstacle scored (those due before the end)");
     v.field("prediction_error_mean_m", prediction_error_mean_m, "mean position error of the top hypothesis [m]");
     v.field("prediction_error_p50_m", prediction_error_p50_m, "its median [m]");
     v.field("prediction_error_p95_m", prediction_error_p95_m, "its 95th percentile [m]");
