@@ -27,7 +27,9 @@
 //   (keep_inside_workspace), else uniform in the workspace. Obstacles may overlap each other and
 //   pass through static obstacles (they are kinematic). Forward Euler at the physics step grows
 //   an orbit's r^2 by s^2 dt per second (0.04 m^2 in 300 s, 2.6 m^2 in 6 h at 1 ms), so orbits
-//   drift outwards by millimetres in a 300 s run.
+//   drift outwards by millimetres in a 300 s run. `motions` mixes in other kinds (reflecting
+//   constant velocity, waypoint loops, trefoils, goal seeking, robot-pushed stations;
+//   obstacle_motion.hpp), each entry from its own stream.
 // - Static boxes are snapped to the static_resolution_m grid (0.2 m) so that an octree of that
 //   resolution (map::StaticMap) represents them exactly.
 #pragma once
