@@ -34,6 +34,7 @@ find_package(yaml-cpp REQUIRED)         # target 'yaml-cpp'
 find_package(nlohmann_json 3 REQUIRED)  # run summaries (summary.json)
 find_package(CLI11 REQUIRED)            # command line of the mrnav program
 find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)          # the simulator's worker pool
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)   # ODE ships no CMake config
 pkg_get_variable(ODE_PRECISION ode precision)
 if(NOT ODE_PRECISION STREQUAL "dDOUBLE")
@@ -74,7 +75,7 @@ set_target_properties(mrnav_sim PROPERTIES EXPORT_NAME sim OUTPUT_NAME mrnav_sim
 target_include_directories(mrnav_sim PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/sim/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(mrnav_sim PUBLIC mrnav_core yaml-cpp
+target_link_libraries(mrnav_sim PUBLIC mrnav_core yaml-cpp Threads::Threads
   PRIVATE fcl ccd PkgConfig::ODE nlohmann_json::nlohmann_json $<BUILD_INTERFACE:mrnav_build_flags>)
 
 # ---- install and package config ---------------------------------------------------------------

@@ -1,6 +1,7 @@
 // Batches of `mrnav run` child processes (see batch.hpp).
 #include "batch.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "mrnav/sim/worker_pool.hpp"
 
 namespace mrnav::cli::ablation {
 
@@ -100,9 +102,11 @@ bool check_done(PlannedRun& p, std::string* why) {
   return true;
 }
 
-std::vector<std::string> run_argv(const std::string& program, const PlannedRun& p, bool keep_log) {
+std::vector<std::string> run_argv(const std::string& program, const PlannedRun& p, bool keep_log, int threads) {
   std::vector<std::string> argv = {program};
   argv.insert(argv.end(), p.args.begin(), p.args.end());
+  argv.push_back("--threads");
+  argv.push_back(std::to_string(threads));
   argv.push_back("--out");
   argv.push_back(p.run_dir);
   argv.push_back("--quiet");
@@ -133,13 +137,15 @@ BatchResult run_batch(std::vector<PlannedRun>& plan, const std::string& command,
     if (!plan[i].done) todo.push_back(i);
   const int skipped = static_cast<int>(plan.size() - todo.size());
   std::vector<Job> pool_jobs;
+  // The cores are shared among the runs at once: a run gets its share as threads.
+  const int threads = std::max(1, sim::WorkerPool::hardware_threads() / std::max(1, jobs));
   for (const std::size_t i : todo) {
     const fs::path dir(plan[i].run_dir);
     fs::create_directories(dir);
     std::error_code ec;
     fs::remove(dir / "summary.json", ec);  // a stale summary must not survive a failed re-run
     // This very program (/proc/self/exe stays valid if the file is rebuilt meanwhile), named as itself.
-    pool_jobs.push_back({run_argv(self_exe(), plan[i], keep_log), (dir / "run.stderr").string(), "/proc/self/exe"});
+    pool_jobs.push_back({run_argv(self_exe(), plan[i], keep_log, threads), (dir / "run.stderr").string(), "/proc/self/exe"});
   }
 
   const auto start = Clock::now();

@@ -28,7 +28,7 @@ std::string run_label(const RunRecord& r);
 bool check_done(PlannedRun& p, std::string* why);
 
 /// The full command line of `p` for `program`.
-std::vector<std::string> run_argv(const std::string& program, const PlannedRun& p, bool keep_log);
+std::vector<std::string> run_argv(const std::string& program, const PlannedRun& p, bool keep_log, int threads);
 
 /// Marks the runs that are done (resumption); says on stderr why a run that has a summary.json
 /// will run again. Returns how many are done.

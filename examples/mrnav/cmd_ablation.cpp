@@ -152,7 +152,7 @@ int ablation_command(const AblationArgs& a) {
   if (a.emit_jobs) {
     for (const std::size_t i : todo) {
       std::string line;
-      for (const auto& w : run_argv(program, plan[i], a.log)) line += (line.empty() ? "" : " ") + shell_quote(w);
+      for (const auto& w : run_argv(program, plan[i], a.log, 1)) line += (line.empty() ? "" : " ") + shell_quote(w);
       std::cout << line << "\n";
     }
     std::cerr << "ablation: " << todo.size() << " job(s) to run, " << skipped

@@ -3,10 +3,8 @@
 // at most one chunk) and a line is appended to DIR/progress.csv (time, real-time factor, memory,
 // tasks, collisions, deadlocks), so memory and safety can be followed over hours.
 //   mrnav long-run [SCENARIO=scenarios/long_run.yaml] --out DIR [--duration S] [--seed N]
-//                  [--modules M] [--robots N] [--chunk S] [--no-log] [--quiet]
+//                  [--modules M] [--robots N] [--threads N] [--chunk S] [--no-log] [--quiet]
 #include <malloc.h>
-#include <sys/resource.h>
-#include <sys/time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -27,6 +25,7 @@
 #include "mrnav/sim/progress.hpp"
 #include "mrnav/sim/scenario.hpp"
 #include "mrnav/sim/simulation.hpp"
+#include "mrnav/sim/worker_pool.hpp"
 
 namespace mrnav::cli {
 
@@ -42,6 +41,7 @@ struct LongRunArgs {
   double chunk_s = 600.0;
   bool no_log = false;
   bool quiet = false;
+  int threads = sim::WorkerPool::hardware_threads();
 };
 
 /// Current resident set size of this process [MB] (VmRSS; 0 if unknown).
@@ -66,14 +66,6 @@ double heap_in_use_mb() {
   return static_cast<double>(mi.uordblks + mi.hblkhd) / (1024.0 * 1024.0);
 }
 
-/// CPU time this process has used (user + system) [s].
-double cpu_time_s() {
-  struct rusage ru {};
-  if (getrusage(RUSAGE_SELF, &ru) != 0) return 0.0;
-  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
-  return sec(ru.ru_utime) + sec(ru.ru_stime);
-}
-
 /// scenarios/long_run.yaml in ./ or next to the program (build/bin/../../scenarios).
 std::string default_long_run_scenario() {
   const fs::path exe_dir = fs::path(self_exe()).parent_path();
@@ -95,6 +87,7 @@ int long_run_command(const LongRunArgs& a) {
   sim::RunOptions options;
   options.out_dir = out.string();
   options.write_log = !a.no_log;
+  options.threads = a.threads;
   sim::Simulation sim(sc, options);
 
   const fs::path csv_path = out / "progress.csv";
@@ -108,7 +101,7 @@ int long_run_command(const LongRunArgs& a) {
   const double total_s = ns_to_seconds(sim.end_time());
   sim::ProgressReporter progress(sc.name + " [" + sc.modules + "]", !a.quiet, 2.0, 5.0);
   const auto start = Clock::now();
-  const double cpu_start = cpu_time_s();
+  const double cpu_start = sim::process_cpu_s();
   auto chunk_start = start;
   TimeNs chunk_begin_ns = sim.now();
   double peak_heap = heap_in_use_mb();
@@ -142,7 +135,7 @@ int long_run_command(const LongRunArgs& a) {
     const double chunk_rtf = chunk_wall > 0 ? chunk_sim / chunk_wall : 0.0;
     const int collisions = summary.collisions.episodes;
     const double peak = sim::peak_rss_mb(), rss = current_rss_mb(), heap = heap_in_use_mb();
-    const double cpu = cpu_time_s() - cpu_start;
+    const double cpu = sim::process_cpu_s() - cpu_start;
     const double cpu_rtf = cpu > 0 ? sim_s / cpu : 0.0;  // what one unloaded core would reach
     char line[512];
     std::snprintf(line, sizeof line, "%s,%.3f,%.3f,%.3f,%.1f,%.1f,%d,%d,%d,%d,%d,%d,%.1f,%.3f,%.3f,%.1f\n",
@@ -182,6 +175,7 @@ Command add_long_run_command(CLI::App& app) {
   cmd->add_option("scenario", a->scenario, "scenario file (default: scenarios/long_run.yaml)");
   cmd->add_option("--out", a->out, "directory for summary.json, progress.csv, events.log, scenario.yaml")->required();
   add_scenario_options(cmd, a->overrides);
+  add_threads_option(cmd, a->threads);
   cmd->add_option("--chunk", a->chunk_s, "simulated seconds between summary flushes")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

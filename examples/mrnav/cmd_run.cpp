@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "mrnav/sim/progress.hpp"
 #include "mrnav/sim/simulation.hpp"
+#include "mrnav/sim/worker_pool.hpp"
 #include "output_files.hpp"
 #include "render.hpp"
 #include "scenario_input.hpp"
@@ -26,6 +27,7 @@ struct RunArgs {
   std::string mh_record;
   int mh_record_every = 10;
   int mh_record_first = 0;
+  int threads = mrnav::sim::WorkerPool::hardware_threads();
 };
 
 int run_command(const RunArgs& args) {
@@ -38,6 +40,7 @@ int run_command(const RunArgs& args) {
   options.mh_record_path = args.mh_record;
   options.mh_record_every = args.mh_record_every;
   options.mh_record_first = args.mh_record_first;
+  options.threads = args.threads;
   if (!args.mh_record.empty()) mrnav::cli::require_writable_file(args.mh_record, "--mh-record");
   if (!args.out.empty()) mrnav::cli::prepare_run_dir(args.out, sc);
   mrnav::sim::Simulation sim(sc, options);
@@ -63,6 +66,7 @@ Command add_run_command(CLI::App& app) {
   run_cmd->add_option("scenario", run->scenario, "scenario file (YAML), e.g. scenarios/demo.yaml")->required();
   mrnav::cli::add_scenario_options(run_cmd, run->overrides);
   run_cmd->add_option("--out", run->out, "directory for summary.json, events.log and scenario.yaml");
+  mrnav::cli::add_threads_option(run_cmd, run->threads);
   run_cmd->add_flag("--quiet", run->quiet, "print nothing but errors");
   run_cmd->add_flag("--no-log", run->no_log, "do not write events.log (its hash is still computed)");
   run_cmd->add_option("--mh-record", run->mh_record,

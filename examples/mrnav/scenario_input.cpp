@@ -46,6 +46,14 @@ void add_scenario_options(CLI::App* cmd, ScenarioArgs& args) {
       ->check(CLI::PositiveNumber);
 }
 
+void add_threads_option(CLI::App* cmd, int& threads) {
+  cmd->add_option("--threads", threads,
+                  "threads for the robots' work in each control tick (default: the machine's cores); the event log "
+                  "is the same for every count")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+}
+
 CheckedScenario load_checked_scenario(const std::string& path, const ScenarioArgs& args) {
   const YAML::Node doc = sim::parse_yaml_file(path);
   CheckedScenario out;

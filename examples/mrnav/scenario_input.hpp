@@ -21,6 +21,8 @@ struct ScenarioArgs {
   sim::ResourceLimits limits;
 };
 void add_scenario_options(CLI::App* cmd, ScenarioArgs& args);
+/// --threads (the simulator's worker threads; `threads` holds the default on entry).
+void add_threads_option(CLI::App* cmd, int& threads);
 
 /// A scenario file loaded, overridden by `args` and passed through every check of a run.
 struct CheckedScenario {

@@ -1,6 +1,7 @@
 // Event log writer and hash (see recorder.hpp for the format).
 #include "mrnav/sim/recorder.hpp"
 
+#include <algorithm>
 #include <cinttypes>
 #include <stdexcept>
 
@@ -63,10 +64,21 @@ void Recorder::comment(std::string_view text) {
 }
 
 void Recorder::put(std::string_view s) {
+  if (held_) {
+    held_->append(s);
+    return;
+  }
   hash_.update(s);
   ++lines_;
   bytes_ += s.size();
   if (file_) std::fwrite(s.data(), 1, s.size(), file_);
+}
+
+void Recorder::splice(std::string_view held) {
+  hash_.update(held);
+  lines_ += static_cast<std::uint64_t>(std::count(held.begin(), held.end(), '\n'));
+  bytes_ += held.size();
+  if (file_) std::fwrite(held.data(), 1, held.size(), file_);
 }
 
 void Recorder::flush() {

@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <variant>
 
+#include <sys/resource.h>
+
 #include "mrnav/comm/messages.hpp"
 #include "mrnav/lh/coordinator.hpp"
 #include "mrnav/map/static_map.hpp"
@@ -24,6 +26,7 @@
 #include "mrnav/sim/recorder.hpp"
 #include "mrnav/sim/run_metrics.hpp"
 #include "mrnav/sim/sensing.hpp"
+#include "mrnav/sim/worker_pool.hpp"
 
 namespace mrnav::sim {
 namespace {
@@ -98,7 +101,6 @@ struct Simulation::Impl {
   CollisionChecker checker;
   Channel<LhMessage> lh_channel;
   Channel<comm::PlanBroadcast3d> mh_channel;  ///< robot-to-robot plan broadcasts (DSHTs)
-  comm::PlanBroadcast3d mh_msg;
   std::unique_ptr<lh::Coordinator> coordinator;
   std::vector<robot::OnboardStack> stacks;
   Recorder recorder;
@@ -120,11 +122,28 @@ struct Simulation::Impl {
   std::vector<robot::ControlTick> last_tick;
   int coordinator_id = 0;
 
+  // One robot's part of a control tick. The robots' work in a tick runs on the worker pool, each
+  // robot writing only its own RobotWork; what the work produced is logged, sent and counted
+  // afterwards in robot order (control_tick), so the log does not depend on the thread count.
+  struct RobotWork {
+    SensedScene scene;
+    robot::Perception perception;
+    std::vector<AlignedBox<double, 3>> mh_boxes;
+    std::vector<mh::Teammate<double, 3>> mh_teammates;
+    std::string held_log;             ///< the records of the robot's side of the LH protocol this tick
+    bool planned = false;             ///< an MH plan ran this tick ...
+    Status plan_status = Status::Ok;  ///< ... with this result
+    bool send_plan = false;           ///< plan_msg goes to every teammate
+    comm::PlanBroadcast3d plan_msg;
+    double mh_ms = 0, control_us = 0;
+    LatencyHistogram h_sh_us, h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms;
+    ShTimer sh_timer{h_sh_us};
+    MhTimer mh_timer{h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms};
+  };
+  std::unique_ptr<RobotWork[]> work;  ///< per robot; never moved (the timers point into it)
+  std::unique_ptr<WorkerPool> pool;
+
   // scratch
-  SensedScene scene;
-  robot::Perception perception;
-  std::vector<AlignedBox<double, 3>> mh_boxes;
-  std::vector<mh::Teammate<double, 3>> mh_teammates;
   mh::MediumHorizonInput<double, 3> mh_record_in;
   mh::MediumHorizonParams mh_record_params;  ///< the robots' planner parameters, as recorded with each input
   std::uint64_t mh_recorded = 0;
@@ -150,12 +169,9 @@ struct Simulation::Impl {
 
   // metrics
   std::uint64_t deadlock_reports = 0;
-  LatencyHistogram h_lh_ms, h_sh_us, h_control_us, h_physics_us, h_collision_us;
-  LatencyHistogram h_mh_ms, h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms;
+  LatencyHistogram h_lh_ms, h_control_us, h_physics_us, h_collision_us, h_mh_ms;
   LhTimer lh_timer{h_lh_ms};
-  ShTimer sh_timer{h_sh_us};
-  MhTimer mh_timer{h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms};
-  double wall_s = 0;
+  double wall_s = 0, cpu_s = 0;
 
   Impl(const ScenarioParams& s, const RunOptions& o);
   void start();
@@ -164,7 +180,13 @@ struct Simulation::Impl {
   void step_once();
   void deliver(TimeNs now);
   void control_tick(TimeNs now);
+  void lh_protocol(TimeNs now, int i);
+  void robot_work(TimeNs now, int i);
   void medium_horizon(TimeNs now, int i, const model::QuadState& s);
+  void record_plan_input(TimeNs now, int i, const model::QuadState& s, const robot::MhPerception& mp);
+  void commit_robot(TimeNs now, int i);
+  void score_estimator(TimeNs now, int i);
+  TimeNs replan_phase(int i) const;
   void check_collisions(TimeNs now);
   void record_states(TimeNs now);
   void record_obstacles(TimeNs now);
@@ -282,6 +304,9 @@ void Simulation::Impl::start() {
     for (const auto& r : sc.script) starts.push_back(r.start);
   }
   stacks.reserve(static_cast<std::size_t>(n));
+  work = std::make_unique<RobotWork[]>(static_cast<std::size_t>(n));
+  // Recording writes plan inputs to one file as the plans run: one thread keeps them in order.
+  pool = std::make_unique<WorkerPool>(options.mh_record_path.empty() ? std::min(options.threads, n) : 1);
   kinematics.resize(static_cast<std::size_t>(n));
   states.resize(static_cast<std::size_t>(n));
   bodies.resize(static_cast<std::size_t>(n));
@@ -300,19 +325,21 @@ void Simulation::Impl::start() {
     dynamics.set_rotor_commands(i, hover);
     stacks.emplace_back(i, vehicle, sc.robot, modules, sc.timing.control_period_s, dynamics.gravity_mps2());
     stacks.back().hold(starts[static_cast<std::size_t>(i)], 0);
-    stacks.back().set_filter_observer(&sh_timer);
-    stacks.back().set_plan_observer(&mh_timer);
-    // Each robot re-plans on its own clock: phases spread evenly over one period.
-    stacks.back().set_replan_phase(seconds_to_ns(sc.robot.mh.replan_period_s * static_cast<double>(i) / n));
+    stacks.back().set_filter_observer(&work[static_cast<std::size_t>(i)].sh_timer);
+    stacks.back().set_plan_observer(&work[static_cast<std::size_t>(i)].mh_timer);
+    stacks.back().set_replan_phase(replan_phase(i));
     // Stagger the periodic reports so that robots do not all talk in the same tick.
     next_state_report[static_cast<std::size_t>(i)] =
         seconds_to_ns(sc.robot.state_report_period_s * (1.0 + static_cast<double>(i) / n));
   }
-  scene.reserve(static_cast<std::size_t>(n), obstacles.size());
-  perception.teammates.reserve(static_cast<std::size_t>(n));
-  perception.dynamic_obstacles.reserve(obstacles.size());
-  perception.static_boxes.reserve(static_cast<std::size_t>(std::max(16, sc.robot.sh.max_static_boxes)));
-  mh_teammates.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    RobotWork& w = work[static_cast<std::size_t>(i)];
+    w.scene.reserve(static_cast<std::size_t>(n), obstacles.size());
+    w.perception.teammates.reserve(static_cast<std::size_t>(n));
+    w.perception.dynamic_obstacles.reserve(obstacles.size());
+    w.perception.static_boxes.reserve(static_cast<std::size_t>(std::max(16, sc.robot.sh.max_static_boxes)));
+    w.mh_teammates.reserve(static_cast<std::size_t>(n));
+  }
   if (modules.mh && !options.mh_record_path.empty()) {
     std::ofstream(options.mh_record_path, std::ios::trunc);  // a fresh file; records are appended
     // As OnboardStack builds its planner's.
@@ -339,6 +366,14 @@ void Simulation::Impl::start() {
   }
   record_states(0);
   if (obstacle_period_ns > 0) record_obstacles(0);
+}
+
+// The first MH planning instant of robot i (timing.mh_phase_slots).
+TimeNs Simulation::Impl::replan_phase(int i) const {
+  const double period = sc.robot.mh.replan_period_s;
+  const int slots = sc.timing.mh_phase_slots;
+  if (slots == 0) return seconds_to_ns(period * static_cast<double>(i) / sc.robots);
+  return seconds_to_ns(period * static_cast<double>(i % slots) / slots);
 }
 
 void Simulation::Impl::send(TimeNs now, int from, int to, LhMessage m) {
@@ -385,6 +420,12 @@ void Simulation::Impl::deliver(TimeNs now) {
   }
 }
 
+// A control tick in three passes. The robots' sides of the LH protocol first, in robot order
+// (they send to the coordinator; each robot's records are held). Then every robot's own work —
+// sensing, MH, SH and the controller — on the worker pool: it reads the tick's shared inputs
+// (states, obstacles, maps) and writes only the robot's stack and RobotWork. Last, in robot order,
+// each robot's held records and what its work produced go to the log, the channels and the
+// metrics: the log is the one a single thread writes robot by robot.
 void Simulation::Impl::control_tick(TimeNs now) {
   const int n = sc.robots;
   for (int i = 0; i < n; ++i) {
@@ -393,56 +434,69 @@ void Simulation::Impl::control_tick(TimeNs now) {
     kinematics[iu] = RobotKinematics{states[iu].p, states[iu].v, vehicle.box_size_m};
   }
   for (int i = 0; i < n; ++i) {
-    const auto iu = static_cast<std::size_t>(i);
-    auto& stack = stacks[iu];
-    const model::QuadState& s = states[iu];
-
-    // Robot side of the LH protocol.
-    if (stack.check_arrival(s.p, sc.tasks.goal_tolerance_m)) {
-      metrics.task_reached(now, i, static_cast<int>(stack.task_id()), s.p);
-      send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
-      next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
-    } else if (stack.reached() && now >= next_done_resend[iu]) {
-      send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
-      next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
-    }
-    if (stack.check_deadlock(now, s.p)) {
-      ++deadlock_reports;
-      recorder.begin('P').add(now).add(i).add("robot").add("deadlock_report")
-          .add(static_cast<std::int64_t>(stack.task_id())).add(static_cast<std::int64_t>(stack.plan_id())).end();
-      send(now, i, coordinator_id, comm::DeadlockReport{i, stack.task_id(), stack.plan_id(), s.p, now});
-    }
-    if (now >= next_state_report[iu]) {
-      send(now, i, coordinator_id, comm::StateReport{i, stack.task_id(), stack.plan_id(), s.p, s.v, now});
-      next_state_report[iu] += seconds_to_ns(sc.robot.state_report_period_s);
-    }
-
-    // Perception (SH and MH read it).
-    perception.clear();
-    const bool plan_now = stack.replan_due(now);
-    const bool observe_now = modules.mh && !obstacles.empty() && now % observe_period_ns == 0;
-    if (modules.sh || plan_now || observe_now) sensor.sense(iu, kinematics, obstacles, scene);
-    if (observe_now)
-      for (const auto& o : scene.obstacles) stack.observe_obstacle(now, o.id, o.position, o.velocity, o.box.half_extents(), s);
-    if (plan_now) medium_horizon(now, i, s);
-    if (modules.sh) {
-      for (const auto& t : scene.teammates)
-        perception.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle.max_accel_mps2});
-      for (const auto& o : scene.obstacles)
-        perception.dynamic_obstacles.push_back({o.position, o.velocity, o.box.half_extents(), 0.0});
-      const double radius = sh::static_query_radius<double, 3>(stack.sh_params(), s.v.norm(), stack.half_extents());
-      true_map.nearest_boxes(s.p, radius, static_cast<std::size_t>(stack.sh_params().max_static_boxes),
-                             perception.static_boxes);
-      perception.workspace = world.workspace;
-    }
-
-    const auto t0 = Clock::now();
-    const robot::ControlTick& tick = stack.control(now, s, perception);
-    const double us = elapsed_us(t0);
-    h_control_us.add(us);
-    last_tick[iu] = tick;
-    dynamics.set_rotor_commands(i, tick.output.rotor_speed_cmd);
+    RobotWork& w = work[static_cast<std::size_t>(i)];
+    w.held_log.clear();
+    recorder.hold(&w.held_log);
+    lh_protocol(now, i);
   }
+  recorder.hold(nullptr);
+  auto task = [this, now](std::size_t i) { robot_work(now, static_cast<int>(i)); };
+  pool->run(static_cast<std::size_t>(n), task);
+  for (int i = 0; i < n; ++i) commit_robot(now, i);
+}
+
+// Robot side of the LH protocol: arrival, deadlock and state reports to the coordinator.
+void Simulation::Impl::lh_protocol(TimeNs now, int i) {
+  const auto iu = static_cast<std::size_t>(i);
+  auto& stack = stacks[iu];
+  const model::QuadState& s = states[iu];
+  if (stack.check_arrival(s.p, sc.tasks.goal_tolerance_m)) {
+    metrics.task_reached(now, i, static_cast<int>(stack.task_id()), s.p);
+    send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
+    next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
+  } else if (stack.reached() && now >= next_done_resend[iu]) {
+    send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
+    next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
+  }
+  if (stack.check_deadlock(now, s.p)) {
+    ++deadlock_reports;
+    recorder.begin('P').add(now).add(i).add("robot").add("deadlock_report")
+        .add(static_cast<std::int64_t>(stack.task_id())).add(static_cast<std::int64_t>(stack.plan_id())).end();
+    send(now, i, coordinator_id, comm::DeadlockReport{i, stack.task_id(), stack.plan_id(), s.p, now});
+  }
+  if (now >= next_state_report[iu]) {
+    send(now, i, coordinator_id, comm::StateReport{i, stack.task_id(), stack.plan_id(), s.p, s.v, now});
+    next_state_report[iu] += seconds_to_ns(sc.robot.state_report_period_s);
+  }
+}
+
+// Robot i's own work in a tick (runs on the pool): it senses, observes the moving obstacles,
+// plans when its MH clock is due, and runs SH and the controller.
+void Simulation::Impl::robot_work(TimeNs now, int i) {
+  const auto iu = static_cast<std::size_t>(i);
+  auto& stack = stacks[iu];
+  RobotWork& w = work[iu];
+  const model::QuadState& s = states[iu];
+  w.perception.clear();
+  w.planned = stack.replan_due(now);
+  const bool observe_now = modules.mh && !obstacles.empty() && now % observe_period_ns == 0;
+  if (modules.sh || w.planned || observe_now) sensor.sense(iu, kinematics, obstacles, w.scene);
+  if (observe_now)
+    for (const auto& o : w.scene.obstacles) stack.observe_obstacle(now, o.id, o.position, o.velocity, o.box.half_extents(), s);
+  if (w.planned) medium_horizon(now, i, s);
+  if (modules.sh) {
+    for (const auto& t : w.scene.teammates)
+      w.perception.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle.max_accel_mps2});
+    for (const auto& o : w.scene.obstacles)
+      w.perception.dynamic_obstacles.push_back({o.position, o.velocity, o.box.half_extents(), 0.0});
+    const double radius = sh::static_query_radius<double, 3>(stack.sh_params(), s.v.norm(), stack.half_extents());
+    true_map.nearest_boxes(s.p, radius, static_cast<std::size_t>(stack.sh_params().max_static_boxes),
+                           w.perception.static_boxes);
+    w.perception.workspace = world.workspace;
+  }
+  const auto t0 = Clock::now();
+  last_tick[iu] = stack.control(now, s, w.perception);
+  w.control_us = elapsed_us(t0);
 }
 
 // One MH plan of robot i (its re-planning clock is due): the local static map is the true map's
@@ -450,42 +504,79 @@ void Simulation::Impl::control_tick(TimeNs now) {
 // teammates are the sensed ones (obstacle boxes for MH unless it keeps clear of them by DSHTs).
 void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState& s) {
   auto& stack = stacks[static_cast<std::size_t>(i)];
-  true_map.boxes_in(stack.mh_region(s.p, world.workspace), mh_boxes);
-  mh_teammates.clear();
-  for (const auto& t : scene.teammates) mh_teammates.push_back({t.position, t.velocity, t.box.half_extents()});
+  RobotWork& w = work[static_cast<std::size_t>(i)];
+  true_map.boxes_in(stack.mh_region(s.p, world.workspace), w.mh_boxes);
+  w.mh_teammates.clear();
+  for (const auto& t : w.scene.teammates) w.mh_teammates.push_back({t.position, t.velocity, t.box.half_extents()});
   robot::MhPerception mp;
-  mp.static_boxes = View<AlignedBox<double, 3>>(mh_boxes);
-  mp.teammates = View<mh::Teammate<double, 3>>(mh_teammates);
+  mp.static_boxes = View<AlignedBox<double, 3>>(w.mh_boxes);
+  mp.teammates = View<mh::Teammate<double, 3>>(w.mh_teammates);
   mp.workspace = world.workspace;
+  record_plan_input(now, i, s, mp);
+  const auto t0 = Clock::now();
+  w.plan_status = stack.replan(now, s, mp);
+  w.mh_ms = elapsed_us(t0) / 1000.0;
+  // Every planning instant, successful or not, the robot tells its teammates what it executes and
+  // which DSHTs it holds (docs/dsht-protocol.md: a robot that stops talking pins old DSHTs).
+  w.send_plan = stack.make_plan_message(w.plan_msg, now);
+}
+
+// With --mh-record, every n-th plan input of the robot goes to the recording file. The pool then
+// has one thread (see start()), so the file's order is the robots' order.
+void Simulation::Impl::record_plan_input(TimeNs now, int i, const model::QuadState& s, const robot::MhPerception& mp) {
+  auto& stack = stacks[static_cast<std::size_t>(i)];
   const std::uint64_t plan_number = stack.mh_counters().plans;
   const std::uint64_t record_first = static_cast<std::uint64_t>(std::max(0, options.mh_record_first));
-  if (!options.mh_record_path.empty() && options.mh_record_every > 0 && plan_number >= record_first &&
-      (plan_number - record_first) % static_cast<std::uint64_t>(options.mh_record_every) == 0) {
-    // mh_input() is the one replan() calls next (same result); the counters it bumps are taken
-    // back out of the summary, so that recording does not change it.
-    const std::uint64_t resets = stack.mh_counters().reference_resets;
-    const std::uint64_t rows = stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0;
-    stack.mh_input(now, s, mp, mh_record_in);
-    mh_record_extra_resets += stack.mh_counters().reference_resets - resets;
-    mh_record_extra_rows += (stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0) - rows;
-    mh::write_plan_input(options.mh_record_path, mh_record_in,
-                         sc.name + "_r" + std::to_string(i) + "_t" + std::to_string(now / 1000000), true,
-                         &mh_record_params);
-    ++mh_recorded;
+  if (options.mh_record_path.empty() || options.mh_record_every <= 0 || plan_number < record_first ||
+      (plan_number - record_first) % static_cast<std::uint64_t>(options.mh_record_every) != 0)
+    return;
+  // mh_input() is the one replan() calls next (same result); the counters it bumps are taken
+  // back out of the summary, so that recording does not change it.
+  const std::uint64_t resets = stack.mh_counters().reference_resets;
+  const std::uint64_t rows = stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0;
+  stack.mh_input(now, s, mp, mh_record_in);
+  mh_record_extra_resets += stack.mh_counters().reference_resets - resets;
+  mh_record_extra_rows += (stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0) - rows;
+  mh::write_plan_input(options.mh_record_path, mh_record_in,
+                       sc.name + "_r" + std::to_string(i) + "_t" + std::to_string(now / 1000000), true,
+                       &mh_record_params);
+  ++mh_recorded;
+}
+
+// The ordered part of robot i's tick: its held LH records, then its plan's outcome (metrics,
+// scoring, failure record, broadcast), then its rotor commands.
+void Simulation::Impl::commit_robot(TimeNs now, int i) {
+  const auto iu = static_cast<std::size_t>(i);
+  RobotWork& w = work[iu];
+  recorder.splice(w.held_log);
+  if (w.planned) {
+    auto& stack = stacks[iu];
+    h_mh_ms.add(w.mh_ms);
+    metrics.mh_plan(now, i, w.plan_status == Status::Ok);
+    if (const auto* out = stack.last_plan()) {
+      mh_scratch_released += static_cast<std::uint64_t>(out->scratch_released);
+      auto& kept = mh_scratch_kept[iu];
+      mh_scratch_kept_sum += out->scratch_kept_bytes - kept;
+      kept = out->scratch_kept_bytes;
+      mh_scratch_kept_max = std::max(mh_scratch_kept_max, mh_scratch_kept_sum);
+    }
+    score_estimator(now, i);
+    if (w.plan_status != Status::Ok) {
+      const auto* out = stack.last_plan();
+      const char* stage = out->status == Status::Ok ? "dsht_check" : mh::to_string(out->failed_stage);
+      recorder.begin('P').add(now).add(i).add("mh").add("failed").add(stage).add(to_string(w.plan_status)).end();
+    }
+    if (w.send_plan)
+      for (int j = 0; j < sc.robots; ++j)
+        if (j != i) mh_channel.send(now, i, j, w.plan_msg);
   }
-  const auto t0 = Clock::now();
-  const Status st = stack.replan(now, s, mp);
-  h_mh_ms.add(elapsed_us(t0) / 1000.0);
-  metrics.mh_plan(now, i, st == Status::Ok);
-  if (const auto* out = stack.last_plan()) {
-    mh_scratch_released += static_cast<std::uint64_t>(out->scratch_released);
-    auto& kept = mh_scratch_kept[static_cast<std::size_t>(i)];
-    mh_scratch_kept_sum += out->scratch_kept_bytes - kept;
-    kept = out->scratch_kept_bytes;
-    mh_scratch_kept_max = std::max(mh_scratch_kept_max, mh_scratch_kept_sum);
-  }
-  // Estimator accuracy against the simulator's ground truth (the robot never reads it).
-  for (const auto& o : stack.predicted_obstacles()) {
+  h_control_us.add(w.control_us);
+  dynamics.set_rotor_commands(i, last_tick[iu].output.rotor_speed_cmd);
+}
+
+// Estimator accuracy against the simulator's ground truth (the robot never reads it).
+void Simulation::Impl::score_estimator(TimeNs now, int i) {
+  for (const auto& o : stacks[static_cast<std::size_t>(i)].predicted_obstacles()) {
     if (o.num_hypotheses == 0 || o.id >= obstacles.size()) continue;
     int top = 0;
     for (int h = 1; h < o.num_hypotheses; ++h)
@@ -503,16 +594,6 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
       est_center_error_sum += (guess.movement.center - truth.movement.center).head<2>().norm();
     }
   }
-  if (st != Status::Ok) {
-    const auto* out = stack.last_plan();
-    const char* stage = out->status == Status::Ok ? "dsht_check" : mh::to_string(out->failed_stage);
-    recorder.begin('P').add(now).add(i).add("mh").add("failed").add(stage).add(to_string(st)).end();
-  }
-  // Every planning instant, successful or not, the robot tells its teammates what it executes and
-  // which DSHTs it holds (docs/dsht-protocol.md: a robot that stops talking pins old DSHTs).
-  if (stack.make_plan_message(mh_msg, now))
-    for (int j = 0; j < sc.robots; ++j)
-      if (j != i) mh_channel.send(now, i, j, mh_msg);
 }
 
 void Simulation::Impl::check_collisions(TimeNs now) {
@@ -588,11 +669,13 @@ void Simulation::Impl::step_once() {
 
 void Simulation::Impl::run_until(TimeNs t) {
   const auto t0 = Clock::now();
+  const double cpu0 = process_cpu_s();
   const TimeNs until = std::min(t, end_ns);
   while (step * dt_ns < until) step_once();
   if (step * dt_ns >= end_ns) metrics.finish(step * dt_ns);
   recorder.flush();
   wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
+  cpu_s += process_cpu_s() - cpu0;
 }
 
 // ---- Simulation -------------------------------------------------------------------------------
@@ -681,9 +764,19 @@ RunSummary Simulation::summary() const {
   m.metrics.fill(now(), s);
   s.log_hash = m.recorder.hash_hex();
   s.log_lines = m.recorder.lines();
-  s.timing = {timing_of(m.h_lh_ms),      timing_of(m.h_sh_us),        timing_of(m.h_control_us),
+  LatencyHistogram sh_us, goal_ms, search_ms, opt_ms;
+  for (int i = 0; i < m.sc.robots; ++i) {
+    const auto& w = m.work[static_cast<std::size_t>(i)];
+    sh_us.merge(w.h_sh_us);
+    goal_ms.merge(w.h_mh_goal_ms);
+    search_ms.merge(w.h_mh_search_ms);
+    opt_ms.merge(w.h_mh_opt_ms);
+  }
+  s.timing = {timing_of(m.h_lh_ms),      timing_of(sh_us),            timing_of(m.h_control_us),
               timing_of(m.h_physics_us), timing_of(m.h_collision_us), timing_of(m.h_mh_ms),
-              timing_of(m.h_mh_goal_ms), timing_of(m.h_mh_search_ms), timing_of(m.h_mh_opt_ms)};
+              timing_of(goal_ms),        timing_of(search_ms),        timing_of(opt_ms)};
+  s.threads = m.pool->threads();
+  s.cpu_time_s = m.cpu_s;
   s.messages = message_counts(m.lh_channel.stats());
   s.sh = sh_summary(m.stacks);
   add_mh_counters(m.stacks, s.mh);
@@ -708,6 +801,13 @@ RunSummary Simulation::summary() const {
           ls.resends, m.deadlock_reports};
   s.peak_rss_mb = peak_rss_mb();
   return s;
+}
+
+double process_cpu_s() {
+  struct rusage ru {};
+  if (getrusage(RUSAGE_SELF, &ru) != 0) return 0.0;
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return sec(ru.ru_utime) + sec(ru.ru_stime);
 }
 
 double peak_rss_mb() {

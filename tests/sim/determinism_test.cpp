@@ -35,10 +35,12 @@ sensing:
   velocity_noise_std_mps: 0.01
 )";
 
-std::string run_hash(const std::string& text, const std::string& modules = {}) {
+std::string run_hash(const std::string& text, const std::string& modules = {}, int threads = 1) {
   ScenarioParams sc = load_yaml_string<ScenarioParams>(text, "golden");
   if (!modules.empty()) sc.modules = modules;
-  Simulation sim(sc);
+  RunOptions options;
+  options.threads = threads;
+  Simulation sim(sc, options);
   sim.run();
   return sim.log_hash();
 }
@@ -66,6 +68,24 @@ TEST(Determinism, GoldenHash) {
 // the others: the Release build is -O3, the sanitizer build -O1.
 TEST(Determinism, GoldenHashFullStack) {
   EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "f817e393e1e83ecd");
+}
+
+// The robots' work in a control tick runs on a pool of threads; the log must not depend on how
+// many (1, 2, 4 and more threads than the scene's four robots).
+TEST(Determinism, GoldenHashesAtEveryThreadCount) {
+  for (int threads : {2, 4, 6}) {
+    EXPECT_EQ(run_hash(kScenario, {}, threads), "d672323136ee5039") << threads << " threads";
+    EXPECT_EQ(run_hash(kScenario, "lh,mh,sh", threads), "f817e393e1e83ecd") << threads << " threads";
+  }
+}
+
+// Every robot in one MH phase: the four plans of a planning tick run at once on the threads.
+TEST(Determinism, OnePhaseGivesTheSameLogAtEveryThreadCount) {
+  std::string one_phase = kScenario;
+  one_phase += "timing: {mh_phase_slots: 1}\n";
+  const std::string at_one = run_hash(one_phase, "lh,mh,sh", 1);
+  EXPECT_NE(at_one, "f817e393e1e83ecd");  // the phases moved, so the plans did
+  for (int threads : {2, 4}) EXPECT_EQ(run_hash(one_phase, "lh,mh,sh", threads), at_one) << threads << " threads";
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {

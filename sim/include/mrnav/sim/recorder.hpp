@@ -59,6 +59,13 @@ class Recorder {
   void comment(std::string_view text);
   void flush();
 
+  /// While `held` is set, records are appended to *held instead of being logged (nullptr: log
+  /// again). A caller that lets work run out of order holds each part's records and splices them
+  /// into the log in its own order afterwards.
+  void hold(std::string* held) { held_ = held; }
+  /// Logs records held earlier (whole lines), as if they were written now.
+  void splice(std::string_view held);
+
   std::string hash_hex() const { return hash_.hex(); }
   std::uint64_t lines() const { return lines_; }
   std::uint64_t bytes() const { return bytes_; }
@@ -68,6 +75,7 @@ class Recorder {
   std::FILE* file_ = nullptr;
   LogHash hash_;
   std::string line_;
+  std::string* held_ = nullptr;
   std::uint64_t lines_ = 0;
   std::uint64_t bytes_ = 0;
 };

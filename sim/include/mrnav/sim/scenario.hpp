@@ -28,6 +28,11 @@ struct TimingParams {
   /// without the controller's tracking error. The controller and SH still run; their output only
   /// shows in the log.
   bool ideal_tracking = false;
+  /// MH re-planning phases. 0: each robot its own phase, spread evenly over the re-planning
+  /// period (the robots plan asynchronously, rarely two in one control tick). k >= 1: the robots
+  /// are dealt round-robin into k phases spread evenly over the period; the robots of one phase
+  /// plan in the same control tick, so their plans run in parallel on the simulator's threads.
+  int mh_phase_slots = 0;
 
   template <class V>
   void visit_fields(V& v) {
@@ -38,6 +43,9 @@ struct TimingParams {
     v.field("clearance_cutoff_m", clearance_cutoff_m, "clearances are clipped at this distance [m]", range::in_open_closed(0.0, 1e3));
     v.field("ideal_tracking", ideal_tracking, "robots follow their reference trajectory exactly (tests the "
                                               "planners without tracking error)");
+    v.field("mh_phase_slots", mh_phase_slots, "MH re-planning phases: 0 = one per robot, spread over the period; "
+                                              "k = the robots dealt into k phases (a phase's plans run in parallel)",
+            range::in(0, 1e6));
   }
 };
 

@@ -25,6 +25,9 @@ struct RunOptions {
   std::string mh_record_path;  ///< when set (and MH is on): write MH plan inputs to this file (mh/recording.hpp)
   int mh_record_every = 10;    ///< record every n-th plan of each robot, >= 1 ...
   int mh_record_first = 0;     ///< ... from its plan number mh_record_first on (0: its first plan), >= 0
+  /// Threads for the robots' work in each control tick (sensing, MH, SH, control), >= 1. Any
+  /// value gives the same event log; more than the robots are not used. Recording MH inputs uses 1.
+  int threads = 1;
 };
 
 class Simulation {
@@ -78,5 +81,7 @@ class Simulation {
 
 /// Peak resident set size of this process [MB] (from /proc/self/status; 0 if unknown).
 double peak_rss_mb();
+/// CPU time this process has used so far, all threads, user + system [s] (0 if unknown).
+double process_cpu_s();
 
 }  // namespace mrnav::sim
