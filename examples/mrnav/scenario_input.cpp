@@ -10,6 +10,7 @@
 #include "mrnav/core/error.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/sim/config.hpp"
+#include "mrnav/sim/world_files.hpp"
 #include "output_files.hpp"
 
 namespace mrnav::cli {
@@ -51,6 +52,7 @@ CheckedScenario load_checked_scenario(const std::string& path, const ScenarioArg
   CheckedScenario out;
   sim::load_yaml(doc, out.scenario, path);
   sim::ScenarioParams& sc = out.scenario;
+  sim::resolve_world_files(sc.world, path);
   if (args.modules) sc.modules = robot::Modules::parse(*args.modules).to_string();
   if (args.seed) sc.seed = *args.seed;
   if (args.duration_s) sc.duration_s = *args.duration_s;

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -16,6 +17,7 @@
 #include "mrnav/core/error.hpp"
 #include "mrnav/core/fields.hpp"
 #include "mrnav/robot/modules.hpp"
+#include "mrnav/sim/world_files.hpp"
 
 namespace mrnav::sim {
 namespace {
@@ -85,12 +87,37 @@ struct Inputs {
 
 double positive(double x) { return std::isfinite(x) && x > 0.0 ? x : 0.0; }
 
+double file_bytes(const std::string& path) {
+  std::error_code ec;
+  const std::uintmax_t n = std::filesystem::file_size(path, ec);
+  return ec ? 0.0 : static_cast<double>(n);
+}
+
+/// A world read from files is not read here: its size is bounded from the files' sizes (a CSV line
+/// has at least 12 bytes; a .bt byte describes four children, at most 4 leaves) and, for the
+/// voxels, by the workspace's cells (at most the merge limit for an octree).
+void given_world(const WorldParams& w, Inputs& in, double res, double layers) {
+  const double cells = std::ceil(in.extent.x() / res + 1.0) * std::ceil(in.extent.y() / res + 1.0) * layers;
+  if (w.kind == WorldKind::Boxes) {
+    in.static_boxes = static_cast<double>(w.boxes.size()) + (w.boxes_file.empty() ? 0.0 : file_bytes(w.boxes_file) / 12.0);
+    in.voxels = cells;
+    in.static_key = w.boxes_file.empty() ? "world.boxes" : "world.boxes_file";
+  } else {
+    const double bytes = file_bytes(w.octomap_file);
+    in.voxels = std::min(kMaxOctomapVoxels, 32.0 * bytes);
+    in.static_boxes = std::min(in.voxels, 4.0 * bytes);
+    in.static_key = "world.octomap_file";
+  }
+}
+
 /// Occupied voxels and boxes of the static world at its resolution.
 void static_world(const ScenarioParams& sc, Inputs& in) {
   const WorldParams& w = sc.world;
   const double res = w.static_resolution_m > 0.0 ? w.static_resolution_m : kDefaultMapResolution_m;
   const double layers = std::ceil(in.extent.z() / res) + 1.0;
-  if (w.kind == WorldKind::Forest) {
+  if (w.kind == WorldKind::Boxes || w.kind == WorldKind::Octomap) {
+    given_world(w, in, res, layers);
+  } else if (w.kind == WorldKind::Forest) {
     const double side = std::ceil(w.forest.max_width_m / res) + 1.0;
     in.static_boxes = w.forest.num_pillars;
     in.voxels = in.static_boxes * side * side * layers;
@@ -201,7 +228,7 @@ void map_items(const ScenarioParams& sc, const Inputs& in, std::vector<ResourceI
   double generate_s = 0.0;
   if (sc.world.kind == WorldKind::Forest) {
     generate_s = sc.world.forest.max_attempts * kAttemptS;
-  } else {
+  } else if (sc.world.kind == WorldKind::Maze) {
     const double cells = in.static_boxes / 2.0;
     generate_s = sc.world.maze.max_attempts * cells * kMazeCellS;
   }

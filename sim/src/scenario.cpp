@@ -8,6 +8,7 @@
 #include "mrnav/model/vehicle.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/sim/config.hpp"
+#include "mrnav/sim/world_files.hpp"
 
 namespace mrnav::sim {
 
@@ -139,6 +140,10 @@ void validate_script(const ScenarioParams& sc, const World& world) {
   }
 }
 
-ScenarioParams load_scenario(const std::string& path) { return load_yaml_file<ScenarioParams>(path); }
+ScenarioParams load_scenario(const std::string& path) {
+  ScenarioParams sc = load_yaml_file<ScenarioParams>(path);
+  resolve_world_files(sc.world, path);
+  return sc;
+}
 
 }  // namespace mrnav::sim

@@ -8,6 +8,7 @@
 
 #include "mrnav/core/error.hpp"
 #include "mrnav/sim/world.hpp"
+#include "mrnav/sim/world_files.hpp"
 
 namespace mrnav::sim {
 
@@ -15,6 +16,8 @@ const char* to_string(WorldKind k) {
   switch (k) {
     case WorldKind::Forest: return "forest";
     case WorldKind::Maze: return "maze";
+    case WorldKind::Boxes: return "boxes";
+    case WorldKind::Octomap: return "octomap";
   }
   return "unknown";
 }
@@ -30,6 +33,14 @@ const char* to_string(RotationDirection d) {
 
 void ForestParams::validate() const {
   if (max_width_m < min_width_m) throw ConfigError("max_width_m < min_width_m", {}, 0, 0, "max_width_m");
+}
+
+void BoxSpec::validate() const {
+  for (int k = 0; k < 3; ++k)
+    if (!(max[k] > min[k]))
+      throw ConfigError(std::string("max[") + std::to_string(k) + "] " + fields::format_number(max[k]) +
+                            " must be above min[" + std::to_string(k) + "] " + fields::format_number(min[k]),
+                        {}, 0, 0, "max");
 }
 
 void DynamicObstacleParams::validate() const {
@@ -111,6 +122,28 @@ void check_maze(const WorldParams& wp) {
                                    num(ny) + " maze: at most " + num(most));
 }
 
+/// The keys of the user-given worlds: each read by its kind only (a key another kind ignores would
+/// hide a mistake), inline boxes inside the workspace.
+void check_given(const WorldParams& wp) {
+  if (wp.kind != WorldKind::Boxes && !wp.boxes.empty()) refuse("boxes", "world.boxes is read only with kind boxes");
+  if (wp.kind != WorldKind::Boxes && !wp.boxes_file.empty())
+    refuse("boxes_file", "world.boxes_file is read only with kind boxes");
+  if (wp.kind != WorldKind::Octomap && !wp.octomap_file.empty())
+    refuse("octomap_file", "world.octomap_file is read only with kind octomap");
+  if (wp.kind == WorldKind::Boxes && wp.boxes.empty() && wp.boxes_file.empty())
+    refuse("kind", "kind boxes needs world.boxes or world.boxes_file (or both)");
+  if (wp.kind == WorldKind::Octomap && wp.octomap_file.empty())
+    refuse("kind", "kind octomap needs world.octomap_file");
+  const Box3 ws(wp.workspace_min, wp.workspace_max);
+  for (std::size_t i = 0; i < wp.boxes.size(); ++i) {
+    const BoxSpec& b = wp.boxes[i];
+    if (!ws.contains(Box3(b.min, b.max)))
+      refuse(fields::index_key("boxes", i), "box [" + num(b.min.x()) + ", " + num(b.min.y()) + ", " + num(b.min.z()) +
+                                                "] .. [" + num(b.max.x()) + ", " + num(b.max.y()) + ", " +
+                                                num(b.max.z()) + "] is not inside the workspace");
+  }
+}
+
 void check_dynamic(const WorldParams& wp) {
   const DynamicObstacleParams& dp = wp.dynamic;
   if (dp.count == 0) return;
@@ -142,7 +175,8 @@ void WorldParams::validate() const {
     throw ConfigError("workspace_max must exceed workspace_min on every axis", {}, 0, 0, "workspace_max");
   check_octree_range(*this);
   if (kind == WorldKind::Forest) check_forest(*this);
-  else check_maze(*this);
+  if (kind == WorldKind::Maze) check_maze(*this);
+  check_given(*this);
   check_dynamic(*this);
 }
 
@@ -500,6 +534,8 @@ World generate_world(const WorldParams& params, const Rng& rng) {
   switch (params.kind) {
     case WorldKind::Forest: w.static_boxes = generate_forest(params, w.workspace, rng); break;
     case WorldKind::Maze: generate_maze(params, w.workspace, rng, w); break;
+    case WorldKind::Boxes:
+    case WorldKind::Octomap: w.static_boxes = load_world_boxes(params, w.workspace, w.static_resolution_m); break;
   }
   w.dynamic_obstacles = generate_dynamic(params.dynamic, w.workspace, rng);
   return w;

@@ -28,6 +28,8 @@
 //   pass through static obstacles (they are kinematic). Forward Euler at the physics step grows
 //   an orbit's r^2 by s^2 dt per second (0.04 m^2 in 300 s, 2.6 m^2 in 6 h at 1 ms), so orbits
 //   drift outwards by millimetres in a 300 s run.
+// - Given boxes ("boxes") and OctoMap files ("octomap"): read, not generated (world_files.hpp,
+//   docs/own-world.md); they draw nothing from the "world" streams but "dynamic".
 // - Static boxes are snapped to the static_resolution_m grid (0.2 m) so that an octree of that
 //   resolution (map::StaticMap) represents them exactly.
 #pragma once
@@ -36,6 +38,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "mrnav/core/box.hpp"
@@ -48,12 +51,15 @@ namespace mrnav::sim {
 using Box3 = AlignedBox<double, 3>;
 using BehaviorModel3 = mh::BehaviorModel<double, 3>;
 
-enum class WorldKind { Forest, Maze };
+enum class WorldKind { Forest, Maze, Boxes, Octomap };
 /// Direction of the dynamic obstacles' rotation, seen from above (+z).
 enum class RotationDirection { CounterClockwise, Clockwise, Random };
 
 inline EnumNames<WorldKind> world_kind_names() {
-  return enum_names<WorldKind>({{WorldKind::Forest, "forest"}, {WorldKind::Maze, "maze"}});
+  return enum_names<WorldKind>({{WorldKind::Forest, "forest"},
+                                {WorldKind::Maze, "maze"},
+                                {WorldKind::Boxes, "boxes"},
+                                {WorldKind::Octomap, "octomap"}});
 }
 inline EnumNames<RotationDirection> rotation_direction_names() {
   return enum_names<RotationDirection>({{RotationDirection::CounterClockwise, "ccw"},
@@ -137,6 +143,19 @@ struct DynamicObstacleParams {
   void validate() const;
 };
 
+/// One static box given by the user (world.kind boxes): two opposite corners.
+struct BoxSpec {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();  ///< lower corner [m]
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();  ///< upper corner [m], > min on every axis
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("min", min, "lower corner [m]");
+    v.field("max", max, "upper corner [m]");
+  }
+  void validate() const;
+};
+
 /// Resolution of the static map when static_resolution_m is 0 (no snapping) [m].
 inline constexpr double kDefaultMapResolution_m = 0.2;
 /// Voxels either side of the origin, per axis, that the static map's octree (32768) holds with room
@@ -150,24 +169,35 @@ inline constexpr double kMaxMazeCells = 1.0e6;
 /// forest whose pillar count cannot fit with its spacing, maze cells that cannot hold a door, more
 /// dead ends than a maze of that size can have, obstacles larger than the workspace.
 struct WorldParams {
-  WorldKind kind = WorldKind::Forest;                                 ///< forest | maze
+  WorldKind kind = WorldKind::Forest;                                 ///< forest | maze | boxes | octomap
   Eigen::Vector3d workspace_min = Eigen::Vector3d(-15.0, -15.0, 0.0);  ///< lower workspace corner [m]
   Eigen::Vector3d workspace_max = Eigen::Vector3d(15.0, 15.0, 6.0);    ///< upper workspace corner [m], > min
   double static_resolution_m = 0.2;  ///< static boxes are snapped to this grid so that an octree of
                                      ///< this resolution holds them exactly [m]; 0 = no snapping
   ForestParams forest;
   MazeParams maze;
+  std::vector<BoxSpec> boxes;  ///< kind boxes: the static boxes, inside the workspace
+  std::string boxes_file;      ///< kind boxes: CSV of more boxes (minx,miny,minz,maxx,maxy,maxz a line)
+  std::string octomap_file;    ///< kind octomap: OctoMap file (.bt or .ot) whose occupied voxels are the world
   DynamicObstacleParams dynamic;
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("kind", kind, "static world: forest or maze", world_kind_names());
+    v.field("kind", kind, "static world: forest, maze, boxes (given) or octomap (from a file)", world_kind_names());
     v.field("workspace_min", workspace_min, "lower workspace corner [m]");
     v.field("workspace_max", workspace_max, "upper workspace corner [m]");
     v.field("static_resolution_m", static_resolution_m,
-            "grid the static boxes are snapped to (0 = none) [m]", range::in(0.0, 10.0));
+            "grid the static boxes are snapped to (0 = none; an octomap world takes its tree's resolution) [m]",
+            range::in(0.0, 10.0));
     v.field("forest", forest, "forest generator");
     v.field("maze", maze, "maze generator");
+    v.field("boxes", boxes, "kind boxes: static boxes, each {min: [x, y, z], max: [x, y, z]} [m]");
+    v.field("boxes_file", boxes_file,
+            "kind boxes: CSV file of static boxes, a line minx,miny,minz,maxx,maxy,maxz [m] (relative to the "
+            "scenario file)");
+    v.field("octomap_file", octomap_file,
+            "kind octomap: OctoMap file (.bt or .ot; relative to the scenario file) whose occupied voxels are the "
+            "static world");
     v.field("dynamic", dynamic, "dynamic obstacles");
   }
   void validate() const;
@@ -191,7 +221,7 @@ struct World {
   WorldKind kind = WorldKind::Forest;
   Box3 workspace;                                ///< bounds of the flyable space
   double static_resolution_m = 0.0;              ///< grid the static boxes were snapped to (0: none)
-  std::vector<Box3> static_boxes;                ///< pillars or wall segments, inside the workspace
+  std::vector<Box3> static_boxes;                ///< pillars, wall segments or given boxes, inside the workspace
   std::vector<DynamicObstacle> dynamic_obstacles;  ///< creation order = obstacle id
   std::vector<UTrap> u_traps;                    ///< maze dead ends (empty for a forest)
 };
