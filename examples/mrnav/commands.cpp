@@ -5,6 +5,7 @@ namespace mrnav::cli {
 
 Command add_run_command(CLI::App& app);            // cmd_run.cpp
 Command add_check_command(CLI::App& app);          // cmd_check.cpp
+Command add_export_map_command(CLI::App& app);     // cmd_export_map.cpp
 Command add_reference_command(CLI::App& app);      // cmd_reference.cpp
 Command add_ablation_command(CLI::App& app);       // cmd_ablation.cpp
 Command add_merge_command(CLI::App& app);          // cmd_merge.cpp
@@ -17,7 +18,7 @@ Command add_stress_command(CLI::App& app);         // cmd_stress.cpp
 
 const std::vector<AddCommand>& all_commands() {
   static const std::vector<AddCommand> commands = {
-      add_run_command,    add_check_command,  add_reference_command, add_ablation_command,
+      add_run_command,    add_check_command,  add_export_map_command, add_reference_command, add_ablation_command,
       add_merge_command,  add_long_run_command, add_render_command,  add_replay_command,
       add_plot_command,   add_plot_ablation_command, add_stress_command,
   };
