@@ -36,6 +36,7 @@ std::string refused_key(const std::string& yaml, std::string* message = nullptr)
 
 TEST(ScenarioCheck, ShippedScenariosPass) {
   for (const auto& e : std::filesystem::directory_iterator(std::string(MRNAV_SOURCE_DIR) + "/scenarios")) {
+    if (e.path().extension() != ".yaml") continue;  // scenarios/worlds/ holds the files of given worlds
     const ScenarioParams sc = load_scenario(e.path().string());
     const ScenarioCheck c = check_scenario(sc, limits());
     EXPECT_LT(c.estimate.memory_bytes(), 0.5 * 1024 * 1024 * 1024) << e.path();
