@@ -10,6 +10,7 @@
 #include "mrnav/core/error.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/sim/config.hpp"
+#include "mrnav/sim/world_files.hpp"
 #include "output_files.hpp"
 
 namespace mrnav::cli {
@@ -46,11 +47,20 @@ void add_scenario_options(CLI::App* cmd, ScenarioArgs& args) {
       ->check(CLI::PositiveNumber);
 }
 
+void add_threads_option(CLI::App* cmd, int& threads) {
+  cmd->add_option("--threads", threads,
+                  "threads for the robots' work in each control tick (default: the machine's cores); the event log "
+                  "is the same for every count")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+}
+
 CheckedScenario load_checked_scenario(const std::string& path, const ScenarioArgs& args) {
   const YAML::Node doc = sim::parse_yaml_file(path);
   CheckedScenario out;
   sim::load_yaml(doc, out.scenario, path);
   sim::ScenarioParams& sc = out.scenario;
+  sim::resolve_world_files(sc.world, path);
   if (args.modules) sc.modules = robot::Modules::parse(*args.modules).to_string();
   if (args.seed) sc.seed = *args.seed;
   if (args.duration_s) sc.duration_s = *args.duration_s;
