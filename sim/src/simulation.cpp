@@ -444,7 +444,15 @@ void Simulation::Impl::control_tick(TimeNs now) {
   }
   recorder.hold(nullptr);
   auto task = [this, now](std::size_t i) { robot_work(now, static_cast<int>(i)); };
-  pool->run(static_cast<std::size_t>(n), task);
+  // Without two MH plans in the tick the robots' work is a few microseconds each, less than
+  // waking the workers costs: it runs on this thread (the result is the same either way).
+  int plans = 0;
+  for (const auto& stack : stacks) plans += stack.replan_due(now) ? 1 : 0;
+  if (plans >= 2) {
+    pool->run(static_cast<std::size_t>(n), task);
+  } else {
+    for (int i = 0; i < n; ++i) task(static_cast<std::size_t>(i));
+  }
   for (int i = 0; i < n; ++i) commit_robot(now, i);
 }
 
