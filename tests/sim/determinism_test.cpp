@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "mrnav/sim/config.hpp"
 #include "mrnav/sim/scenario.hpp"
 #include "mrnav/sim/simulation.hpp"
+#include "support/volume.hpp"
 
 namespace mrnav::sim {
 namespace {
@@ -71,9 +73,10 @@ TEST(Determinism, GoldenHashFullStack) {
 }
 
 // The robots' work in a control tick runs on a pool of threads; the log must not depend on how
-// many (1, 2, 4 and more threads than the scene's four robots).
+// many (1, 2, 4 and more threads than the scene's four robots; the sanitizer build checks 2).
 TEST(Determinism, GoldenHashesAtEveryThreadCount) {
-  for (int threads : {2, 4, 6}) {
+  const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4, 6};
+  for (int threads : counts) {
     EXPECT_EQ(run_hash(kScenario, {}, threads), "d672323136ee5039") << threads << " threads";
     EXPECT_EQ(run_hash(kScenario, "lh,mh,sh", threads), "f817e393e1e83ecd") << threads << " threads";
   }
@@ -85,7 +88,8 @@ TEST(Determinism, OnePhaseGivesTheSameLogAtEveryThreadCount) {
   one_phase += "timing: {mh_phase_slots: 1}\n";
   const std::string at_one = run_hash(one_phase, "lh,mh,sh", 1);
   EXPECT_NE(at_one, "f817e393e1e83ecd");  // the phases moved, so the plans did
-  for (int threads : {2, 4}) EXPECT_EQ(run_hash(one_phase, "lh,mh,sh", threads), at_one) << threads << " threads";
+  const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4};
+  for (int threads : counts) EXPECT_EQ(run_hash(one_phase, "lh,mh,sh", threads), at_one) << threads << " threads";
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {
