@@ -14,7 +14,6 @@
 #include <iostream>
 #include <memory>
 #include <optional>
-#include <sstream>
 
 #include "ablation_common.hpp"
 #include "commands.hpp"
@@ -43,20 +42,6 @@ struct LongRunArgs {
   bool quiet = false;
   int threads = sim::WorkerPool::hardware_threads();
 };
-
-/// Current resident set size of this process [MB] (VmRSS; 0 if unknown).
-double current_rss_mb() {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmRSS:", 0) == 0) {
-      std::istringstream is(line.substr(6));
-      double kb = 0;
-      is >> kb;
-      return kb / 1024.0;
-    }
-  return 0.0;
-}
 
 /// Heap bytes the program holds now [MB] (glibc's in-use arena bytes plus mmapped blocks): unlike
 /// the RSS, it does not count memory the allocator keeps after a free, so a growth in it is the
@@ -134,7 +119,7 @@ int long_run_command(const LongRunArgs& a) {
     const double rtf = wall > 0 ? sim_s / wall : 0.0;
     const double chunk_rtf = chunk_wall > 0 ? chunk_sim / chunk_wall : 0.0;
     const int collisions = summary.collisions.episodes;
-    const double peak = sim::peak_rss_mb(), rss = current_rss_mb(), heap = heap_in_use_mb();
+    const double peak = sim::peak_rss_mb(), rss = sim::current_rss_mb(), heap = heap_in_use_mb();
     const double cpu = sim::process_cpu_s() - cpu_start;
     const double cpu_rtf = cpu > 0 ? sim_s / cpu : 0.0;  // what one unloaded core would reach
     char line[512];

@@ -832,12 +832,15 @@ double process_cpu_s() {
   return sec(ru.ru_utime) + sec(ru.ru_stime);
 }
 
-double peak_rss_mb() {
+namespace {
+
+/// A "Key:   N kB" line of /proc/self/status in MB (0 if absent).
+double proc_status_mb(const std::string& key) {
   std::ifstream f("/proc/self/status");
   std::string line;
   while (std::getline(f, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) {
-      std::istringstream is(line.substr(6));
+    if (line.rfind(key, 0) == 0) {
+      std::istringstream is(line.substr(key.size()));
       double kb = 0;
       is >> kb;
       return kb / 1024.0;
@@ -845,5 +848,10 @@ double peak_rss_mb() {
   }
   return 0.0;
 }
+
+}  // namespace
+
+double peak_rss_mb() { return proc_status_mb("VmHWM:"); }
+double current_rss_mb() { return proc_status_mb("VmRSS:"); }
 
 }  // namespace mrnav::sim

@@ -81,6 +81,8 @@ class Simulation {
 
 /// Peak resident set size of this process [MB] (from /proc/self/status; 0 if unknown).
 double peak_rss_mb();
+/// Current resident set size of this process [MB] (0 if unknown).
+double current_rss_mb();
 /// CPU time this process has used so far, all threads, user + system [s] (0 if unknown).
 double process_cpu_s();
 
