@@ -466,7 +466,7 @@ void BM_PlanDynamicForest(benchmark::State& state) {
 // Part 3: the cost of DSHT rows and of the search's DSHT term. Plan inputs are recorded from a
 // closed loop of 4 robots swapping through the centre (MH only, ideal tracking, perfect channel,
 // 200 ms periods with random phases, 12 s) with the DSHT protocol on; each is then planned
-// (range 0 = 1) with its DSHT rows and held DSHTs (teammates_as_obstacles = false), or
+// (range 0 = 1) with its DSHT rows and held DSHTs (no teammate boxes), or
 // (range 0 = 0) from the same state with the part-1 teammate boxes instead.
 struct DshtInstance {
   std::size_t robot = 0;
@@ -497,7 +497,6 @@ const DshtRecording& dsht_recording() {
       r.desired.push_back(PiecewiseCurve<double, 3>::piecewise_linear_at_speed({team[i].start_position, -team[i].start_position + V(0, 0, 2)}, 1.0));
     }
     mh::MediumHorizonParams prm;
-    prm.teammates_as_obstacles = false;
     std::vector<mh::DshtAgent<double, 3>> agents;
     std::vector<std::unique_ptr<mh::MediumHorizonPlanner<double, 3>>> planners;
     for (int i = 0; i < n; ++i) {
@@ -560,9 +559,7 @@ void BM_PlanDsht(benchmark::State& state) {
   using V = Eigen::Vector3d;
   const DshtRecording& rec = dsht_recording();
   const bool dsht = state.range(0) != 0;
-  mh::MediumHorizonParams params;
-  params.teammates_as_obstacles = !dsht;
-  mh::MediumHorizonPlanner<double, 3> planner(params);
+  mh::MediumHorizonPlanner<double, 3> planner(mh::MediumHorizonParams{});
   StageTimer timer;
   planner.set_observer(&timer);
   mh::MediumHorizonOutput<double, 3> out;

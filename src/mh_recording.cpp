@@ -570,7 +570,7 @@ void read_hypothesis(Reader& in, BehaviorHypothesis<double, 3>& hy) {
 
 void write_plan(std::ostream& out, const MediumHorizonInput<double, 3>& in, std::string_view name,
                 const MediumHorizonParams* params) {
-  out << "mrnav_plan 2 " << name << '\n';
+  out << "mrnav_plan 3 " << name << '\n';
   const auto& d = *in.desired;
   out << "desired " << d.num_pieces() << '\n';
   for (std::size_t i = 0; i < d.num_pieces(); ++i) {
@@ -607,7 +607,6 @@ void write_plan(std::ostream& out, const MediumHorizonInput<double, 3>& in, std:
   out << "\nteammates " << in.teammates.size << '\n';
   for (const auto& t : in.teammates) {
     put_vec(out, t.position);
-    put_vec(out, t.velocity);
     put_vec(out, t.half_extents);
     out << '\n';
   }
@@ -715,7 +714,7 @@ void read_teammates(Reader& in, RecordedPlanInput& r) {
   r.teammates.resize(static_cast<std::size_t>(nt));
   for (auto& t : r.teammates) {
     t.position = in.vec("a teammate position coordinate");
-    t.velocity = in.vec("a teammate velocity coordinate");
+    if (r.version < 3) in.vec("a teammate velocity coordinate");  // not read by the planner
     t.half_extents = in.vec("a teammate half extent");
   }
 }
@@ -780,12 +779,18 @@ void read_dshts(Reader& in, RecordedPlanInput& r) {
 void read_params(Reader& in, RecordedPlanInput& r) {
   in.expect("params");
   const MediumHorizonParams defaults;
-  const long npar = static_cast<long>(in.integer("the number of params lines", 0, static_cast<long long>(params_count(defaults))));
+  const bool retired_key = r.version < 3;  // teammates_as_obstacles
+  const long npar = static_cast<long>(
+      in.integer("the number of params lines", 0, static_cast<long long>(params_count(defaults) + retired_key)));
   if (npar == 0) return;
   MediumHorizonParams p;
   for (long q = 0; q < npar; ++q) {
     ParamsReader pr{&in, in.word("a params key"), {}, false};
     pr.value = in.word("a value of params." + pr.key);
+    if (retired_key && pr.key == "teammates_as_obstacles") {
+      if (pr.value == "false") r.teammates.clear();
+      continue;
+    }
     p.visit_fields(pr);
     if (!pr.found) in.expected("a MediumHorizonParams key", pr.key);
   }
@@ -824,7 +829,7 @@ std::vector<RecordedPlanInput> read_plan_inputs(std::istream& stream, std::strin
     in.begin_record(out.size() + 1);
     if (w != "mrnav_plan") in.expected("'mrnav_plan' (a record)", w);
     RecordedPlanInput r;
-    r.version = static_cast<int>(in.integer("the plan record version", 1, 2));
+    r.version = static_cast<int>(in.integer("the plan record version", 1, 3));
     r.name = in.word("a record name");
     in.set_name(r.name);
     read_desired(in, r);

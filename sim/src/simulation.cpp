@@ -345,9 +345,7 @@ void Simulation::Impl::start() {
   }
   if (modules.mh && !options.mh_record_path.empty()) {
     std::ofstream(options.mh_record_path, std::ios::trunc);  // a fresh file; records are appended
-    // As OnboardStack builds its planner's.
     mh_record_params = sc.robot.mh;
-    if (sc.robot.teammates == robot::TeammateMode::Dsht) mh_record_params.teammates_as_obstacles = false;
   }
   lh_channel.reserve(static_cast<std::size_t>(4 * n + 16));
 
@@ -518,7 +516,7 @@ void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState&
   RobotWork& w = work[static_cast<std::size_t>(i)];
   true_map.boxes_in(stack.mh_region(s.p, world.workspace), w.mh_boxes);
   w.mh_teammates.clear();
-  for (const auto& t : w.scene.teammates) w.mh_teammates.push_back({t.position, t.velocity, t.box.half_extents()});
+  for (const auto& t : w.scene.teammates) w.mh_teammates.push_back({t.position, t.box.half_extents()});
   robot::MhPerception mp;
   mp.static_boxes = View<AlignedBox<double, 3>>(w.mh_boxes);
   mp.teammates = View<mh::Teammate<double, 3>>(w.mh_teammates);

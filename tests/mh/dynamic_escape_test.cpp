@@ -125,6 +125,9 @@ TEST(Dodge, HoveringRobotGetsOutOfTheWayOfAnIncomingBox) {
   std::vector<PlanningObstacle<double, 3>> none;
   statics.reset(none, in.half_extents);
   DynamicObstacleSettings ds;
+  ds.min_probability = 0.01;
+  ds.interactive_max_speed_mps = 3.0;
+  ds.horizon_s = 10.0;
   ds.hold_s = 2.0;
   ds.goal_hold_s = 1.0;
   DynamicObstacleEvaluator<double, 3> ev;

@@ -61,6 +61,10 @@ DynamicObstacleSettings settings() {
   DynamicObstacleSettings s;
   s.margin_m = 0.1;
   s.min_probability = 0.01;
+  s.interactive_max_speed_mps = 3.0;
+  s.horizon_s = 10.0;
+  s.hold_s = 0.0;  // the hold term has tests of its own (dynamic_escape_test.cpp)
+  s.goal_hold_s = 0.0;
   return s;
 }
 

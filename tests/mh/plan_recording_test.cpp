@@ -1,7 +1,7 @@
-// The plan record format, version 2 (mrnav/mh/recording.hpp): moving obstacles with their
+// The plan record format, version 3 (mrnav/mh/recording.hpp): moving obstacles with their
 // behaviour hypotheses (a repulsive one among them), DSHT rows and held DSHTs and the planner's
 // parameters round-trip exactly (write -> read -> write gives the same text), replaying a record
-// gives the same plan as the original call, version 1 records are still read and malformed input
+// gives the same plan as the original call, version 1 and 2 records are still read and malformed input
 // is reported with its source, line, record and what was expected.
 #include <sstream>
 #include <string>
@@ -35,7 +35,7 @@ struct Scene {
     desired = PiecewiseCurve<double, 3>::piecewise_linear_at_speed({V(0, 0, 1), V(8, 0.3, 1.1)}, 1.0);
     boxes = {B(V(1.6, 0.7, 0), V(2.1, 1.3, 6)), B(V(3.4, -1.4, 0), V(3.9, -0.8, 6)), B(V(5.5, 0.9, 0), V(6.1, 1.4, 6))};
     probabilities = {1.0, 0.9, 0.75};
-    teammates.push_back({V(5, -2.5, 1), V(0, 1, 0), half});
+    teammates.push_back({V(5, -2.5, 1), half});
 
     // Moving obstacles: several hypotheses each, a repulsive one (interactive) among them.
     PredictedObstacle<double, 3> a;
@@ -95,7 +95,6 @@ struct Scene {
       held.push_back(&dshts[k]);
     }
 
-    params.teammates_as_obstacles = false;  // (with DSHTs)
     params.dynamic_wait = true;             // not the default: the replay must use the recorded params
     in.desired = &desired;
     in.desired_time = 1.0;
@@ -149,7 +148,7 @@ TEST(PlanRecording, RoundTripWithMovingObstaclesAndDshtsIsExact) {
   const auto back = read_plan_inputs(is);
   ASSERT_EQ(back.size(), 1u);
   const RecordedPlanInput& r = back[0];
-  EXPECT_EQ(r.version, 2);
+  EXPECT_EQ(r.version, 3);
   EXPECT_EQ(r.name, "scene_r0_t1000");
   // Field by field.
   ASSERT_EQ(r.dynamic_obstacles.size(), s.obstacles.size());
@@ -191,7 +190,6 @@ TEST(PlanRecording, RoundTripWithMovingObstaclesAndDshtsIsExact) {
   EXPECT_EQ(r.static_probabilities, s.probabilities);
   ASSERT_TRUE(r.params.has_value());
   EXPECT_EQ(params_to_text(*r.params), params_to_text(s.params));
-  EXPECT_FALSE(r.params->teammates_as_obstacles);
   EXPECT_TRUE(r.params->dynamic_wait);
   // write -> read -> write: the same text (also through the RecordedPlanInput overload).
   EXPECT_EQ(text_of(r.input(), &*r.params), first);
@@ -250,11 +248,42 @@ TEST(PlanRecording, ReadsVersion1) {
   MediumHorizonPlanner<double, 3> planner(MediumHorizonParams{});
   MediumHorizonOutput<double, 3> out;
   EXPECT_EQ(planner.plan(v[0].input(), out), Status::Ok);
-  // Written again it is a version 2 record with empty sections.
+  // Written again it is a version 3 record with empty sections.
   std::ostringstream os;
   write_plan_input(os, v[0]);
-  EXPECT_NE(os.str().find("mrnav_plan 2 old\n"), std::string::npos);
+  EXPECT_NE(os.str().find("mrnav_plan 3 old\n"), std::string::npos);
   EXPECT_NE(os.str().find("dynamic_obstacles 0\n"), std::string::npos);
+}
+
+TEST(PlanRecording, ReadsVersion2) {
+  // Version 2 teammate lines carry a velocity, which is skipped. A record whose planner ignored its
+  // teammates (the retired param teammates_as_obstacles false) reads back without them.
+  const std::string head =
+      "mrnav_plan 2 old\ndesired 1\n4 2 0 0 1 4 0 1\ndesired_time 0\nposition 0 0 1\nvelocity 0 0 0\n"
+      "acceleration 0 0 0\nhalf_extents 0.25 0.25 0.15\nworkspace -15 -15 0 15 15 6\nstatic_boxes 0\n"
+      "probabilities 0\nteammates 1\n 2 0 1 0.5 0 0 0.25 0.25 0.15\ndynamic_obstacles 0\ntimed_planes 0\n"
+      "plan_start_ns 0\ndshts 0\n";
+  for (const char* flag : {"true", "false"}) {
+    std::istringstream is(head + "params 2\nteammates_as_obstacles " + flag + "\nmax_pieces 4\nend\n");
+    const auto v = read_plan_inputs(is);
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].version, 2);
+    ASSERT_TRUE(v[0].params.has_value());
+    EXPECT_EQ(v[0].params->max_pieces, 4);
+    if (std::string(flag) == "true") {
+      ASSERT_EQ(v[0].teammates.size(), 1u);
+      EXPECT_EQ(v[0].teammates[0].position, V(2, 0, 1));
+      EXPECT_EQ(v[0].teammates[0].half_extents, V(0.25, 0.25, 0.15));
+    } else {
+      EXPECT_TRUE(v[0].teammates.empty());
+    }
+  }
+  // In version 3 the retired key is an unknown key.
+  std::string v3 = head + "params 1\nteammates_as_obstacles false\nend\n";
+  v3.replace(v3.find("mrnav_plan 2"), 12, "mrnav_plan 3");
+  v3.replace(v3.find(" 2 0 1 0.5 0 0 "), 15, " 2 0 1 ");
+  std::istringstream is(v3);
+  EXPECT_THROW(read_plan_inputs(is), std::runtime_error);
 }
 
 std::string error_of(const std::string& text) {
@@ -293,7 +322,7 @@ TEST(PlanRecording, MalformedInputNamesSourceLineRecordAndExpectation) {
   k.replace(k.find("lookahead_s"), 11, "lookahead_x");
   EXPECT_NE(error_of(k).find("expected a MediumHorizonParams key, got 'lookahead_x'"), std::string::npos) << error_of(k);
   std::string ver = good;
-  ver.replace(ver.find("mrnav_plan 2"), 12, "mrnav_plan 3");
+  ver.replace(ver.find("mrnav_plan 3"), 12, "mrnav_plan 4");
   EXPECT_NE(error_of(ver).find("rec.txt:1 (record 1): expected the plan record version"), std::string::npos) << error_of(ver);
   // A missing file names the file.
   try {

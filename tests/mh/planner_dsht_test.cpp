@@ -3,7 +3,7 @@
 //    the rest at the path's end, and prefers paths that respect the DSHTs;
 //  - the optimiser refuses attempts whose DSHT rows the initial state breaks (fixed control
 //    points), and keeps skipping (counting) other fixed rows;
-//  - teammates_as_obstacles = false keeps the teammates out of the obstacles;
+//  - a plan without teammates in its input has no teammate obstacles (the DSHT mode);
 //  - closed loop over the real planner with ideal tracking (each new plan starts at the
 //    executing reference's state at `now`) and the DSHT protocol over a faulty channel: every
 //    accepted plan satisfies every held DSHT at 5 ms samples, the agent accepts every plan the
@@ -246,9 +246,8 @@ TEST(PlannerDsht, TeammatesAsObstaclesSwitch) {
     for (const auto& o : out.obstacles) teammates += o.source == ObstacleSource::Teammate;
     EXPECT_EQ(teammates, 1);
   }
-  MediumHorizonParams prm;
-  prm.teammates_as_obstacles = false;
-  MediumHorizonPlanner<double, 3> planner(prm);
+  s.in.teammates = {};
+  MediumHorizonPlanner<double, 3> planner(MediumHorizonParams{});
   ASSERT_EQ(planner.plan(s.in, out), Status::Ok);
   for (const auto& o : out.obstacles) EXPECT_NE(o.source, ObstacleSource::Teammate);
   EXPECT_EQ(out.dsht.held, 0);
@@ -266,9 +265,8 @@ TEST(PlannerDsht, PlanHonoursHeldDshtsThroughSearchAndRows) {
   DshtAgent<double, 3> agent(DshtParams{}, 0, team, 0);
   Scene s;
   scene(s);
-  MediumHorizonParams prm;
-  prm.teammates_as_obstacles = false;
-  MediumHorizonPlanner<double, 3> planner(prm);
+  s.in.teammates = {};
+  MediumHorizonPlanner<double, 3> planner(MediumHorizonParams{});
   const TimeNs now = 100 * kMs;
   std::vector<TimedPlane<double, 3>> rows;
   std::vector<const Dsht<double, 3>*> held;
@@ -319,7 +317,6 @@ TeamRun run_team(int n, double radius, std::uint64_t seed, double drop_p, TimeNs
         Curve::piecewise_linear_at_speed({team[static_cast<std::size_t>(r)].start_position, goal[static_cast<std::size_t>(r)]}, 1.0);
   }
   MediumHorizonParams prm;
-  prm.teammates_as_obstacles = false;
   std::vector<DshtAgent<double, 3>> agents;
   std::vector<std::unique_ptr<MediumHorizonPlanner<double, 3>>> planners;
   for (int r = 0; r < n; ++r) {

@@ -76,7 +76,6 @@ TEST(QpInstances, PlanInputRoundTrip) {
   r.static_probabilities.push_back(0.7);
   Teammate<double, 3> tm;
   tm.position = Eigen::Vector3d(2, 2, 1);
-  tm.velocity = Eigen::Vector3d(0.1, 0, 0);
   tm.half_extents = Eigen::Vector3d(0.25, 0.25, 0.15);
   r.teammates.push_back(tm);
   std::stringstream ss;

@@ -486,6 +486,12 @@ TEST(SafetyFilter, BadParametersThrow) {
   p.max_accel_mps2 = 0.0;
   EXPECT_THROW(Filter{p}, mrnav::ConfigError);
   p = {};
+  p.control_period_s = 0.0;
+  EXPECT_THROW(Filter{p}, mrnav::ConfigError);
+  p = {};
+  p.max_speed_mps = -1.0;
+  EXPECT_THROW(Filter{p}, mrnav::ConfigError);
+  p = {};
   p.min_obstacle_alpha_fraction = 0.0;
   EXPECT_THROW(Filter{p}, mrnav::ConfigError);
 }

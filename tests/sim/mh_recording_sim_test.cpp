@@ -48,7 +48,7 @@ TEST(MhRecordingSimulation, Forest400RecordsReplayAsPlanned) {
   std::unique_ptr<mh::MediumHorizonPlanner<double, 3>> planner;
   mh::MediumHorizonOutput<double, 3> out;
   for (const auto& r : records) {
-    ASSERT_EQ(r.version, 2);
+    ASSERT_EQ(r.version, 3);
     ASSERT_TRUE(r.params.has_value());
     if (!planner) planner = std::make_unique<mh::MediumHorizonPlanner<double, 3>>(*r.params);
     const Status st = planner->plan(r.input(), out);

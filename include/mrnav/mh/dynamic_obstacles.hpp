@@ -24,18 +24,31 @@
 
 namespace mrnav::mh {
 
-/// Settings of the dynamic-obstacle terms (from MediumHorizonParams).
+/// Settings of the dynamic-obstacle terms: the planner's parameters of the same names (their
+/// defaults are the planner's).
 struct DynamicObstacleSettings {
-  double margin_m = 0.1;             ///< obstacle boxes grown by this [m]
-  double min_probability = 0.01;     ///< hypotheses below this are ignored
-  double rollout_step_s = 0.05;      ///< Euler step of the predictions and resolution of the checks [s]
-  double interactive_max_speed_mps = 3.0;  ///< speed bound of interactive hypotheses for the reachability pruning [m/s]
-  double planning_radius_m = 5.0;    ///< obstacles farther than this + their reach from the robot are dropped [m]
-  double horizon_s = 10.0;           ///< predictions stop (hold) after this [s]
-  bool plane_at_obstacle = true;     ///< move planes from the bisector onto the obstacle's swept box
-  int max_window_splits = 3;         ///< a piece window that admits no plane is halved up to this many times
-  double hold_s = 0.0;               ///< extend_hold: the box resting at a path's end is checked this long [s]
-  double goal_hold_s = 0.0;          ///< ... at the goal (set_goal) instead [s]
+  explicit DynamicObstacleSettings(const MediumHorizonParams& p = MediumHorizonParams{})
+      : margin_m(p.dynamic_margin_m),
+        min_probability(p.dynamic_min_probability),
+        rollout_step_s(p.dynamic_rollout_step_s),
+        interactive_max_speed_mps(p.dynamic_interactive_max_speed_mps),
+        planning_radius_m(p.planning_radius_m),
+        horizon_s(p.dynamic_horizon_s),
+        plane_at_obstacle(p.plane_at_obstacle),
+        max_window_splits(p.dynamic_max_window_splits),
+        hold_s(p.dynamic_hold_s),
+        goal_hold_s(p.dynamic_goal_hold_s) {}
+
+  double margin_m;                   ///< obstacle boxes grown by this [m]
+  double min_probability;            ///< hypotheses below this are ignored
+  double rollout_step_s;             ///< Euler step of the predictions and resolution of the checks [s]
+  double interactive_max_speed_mps;  ///< speed bound of interactive hypotheses for the reachability pruning [m/s]
+  double planning_radius_m;          ///< obstacles farther than this + their reach from the robot are dropped [m]
+  double horizon_s;                  ///< predictions stop (hold) after this [s]
+  bool plane_at_obstacle;            ///< move planes from the bisector onto the obstacle's swept box
+  int max_window_splits;             ///< a piece window that admits no plane is halved up to this many times
+  double hold_s;                     ///< extend_hold: the box resting at a path's end is checked this long [s]
+  double goal_hold_s;                ///< ... at the goal (set_goal) instead [s]
 };
 
 /// One (obstacle, hypothesis) pair the planner considers.

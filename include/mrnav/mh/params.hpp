@@ -49,9 +49,6 @@ struct MediumHorizonParams {
   // ---- obstacles ----
   double obstacle_margin_m = 0.1;  ///< clearance kept from static obstacles (boxes grown by this) [m], >= 0
   double teammate_margin_m = 0.2;  ///< clearance kept from teammates' current boxes [m], >= 0
-  /// Sensed teammates become obstacle boxes at their current positions. Set false when the
-  /// teammates come in as DSHTs: the input's teammates are then ignored.
-  bool teammates_as_obstacles = true;
   /// A DSHT row (TimedPlane of source Dsht) on a control point fixed by the initial state
   /// cannot be enforced; a violation larger than this makes the attempt infeasible. DSHT rows
   /// carry DshtParams::plane_margin_m (1 mm) beyond the DSHT itself, so a violation below that
@@ -163,7 +160,6 @@ struct MediumHorizonParams {
     v.field("planning_radius_m", planning_radius_m, "half width of the planning region around the robot (static boxes must cover it) [m]", range::in_open_closed(0.0, 1e3));
     v.field("obstacle_margin_m", obstacle_margin_m, "clearance kept from static obstacles [m]", range::in(0.0, 1e3));
     v.field("teammate_margin_m", teammate_margin_m, "clearance kept from teammates' current boxes [m]", range::in(0.0, 1e3));
-    v.field("teammates_as_obstacles", teammates_as_obstacles, "sensed teammates are obstacle boxes at their current positions (false with DSHTs)");
     v.field("dsht_fixed_row_tolerance_m", dsht_fixed_row_tolerance_m, "violation of a DSHT row on a control point fixed by the initial state that is tolerated [m]", range::in(0.0, 1e3));
     v.field("dsht_sidestep_m", dsht_sidestep_m, "partial paths aim this far right of the goal when DSHTs are relevant [m]", range::in(0.0, 1e3));
     v.field("dsht_min_progress_m", dsht_min_progress_m, "progress a partial path must make towards the sidestep point [m]", range::in(0.0, 1e3));

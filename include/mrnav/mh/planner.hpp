@@ -29,11 +29,10 @@
 
 namespace mrnav::mh {
 
-/// A sensed teammate (with teammates_as_obstacles, an obstacle box at its current position).
+/// A sensed teammate: an obstacle box at its current position (for planners without DSHTs).
 template <typename T, unsigned DIM>
 struct Teammate {
   VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();      ///< box centre [m]
-  VectorDIM<T, DIM> velocity = VectorDIM<T, DIM>::Zero();      ///< [m/s]; recorded with the plan input, not read by the planner
   VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Zero();  ///< [m]
 };
 
@@ -101,7 +100,7 @@ struct MediumHorizonInput {
   View<TimedPlane<T, DIM>> timed_planes;
   /// The DSHTs held with the teammates (DshtAgent::held_dshts) for the search's
   /// dsht_violations term. Empty: no DSHT term, and time stays out of the search's state key
-  /// (unless there are moving obstacles). Set params.teammates_as_obstacles = false with them.
+  /// (unless there are moving obstacles). Leave `teammates` empty with them.
   View<const Dsht<T, DIM>*> dshts;
   /// Absolute time of the new plan's t = 0 [ns] — the `now` given to
   /// constraints_for_new_plan and on_plan_success (the DSHT windows are on an absolute grid).
@@ -383,10 +382,9 @@ class MediumHorizonPlanner {
     if (observer_) observer_->on_stage_end(s, st);
   }
 
-  // Static boxes and teammates (unless teammates_as_obstacles is off) -> planning obstacles,
-  // grown by their margins. An obstacle whose grown box the robot already touches is kept
-  // without the margin; one the robot's own box touches cannot be avoided by any plan and is
-  // ignored (counted).
+  // Static boxes and teammates -> planning obstacles, grown by their margins. An obstacle whose
+  // grown box the robot already touches is kept without the margin; one the robot's own box
+  // touches cannot be avoided by any plan and is ignored (counted).
   void collect_obstacles(const MediumHorizonInput<T, DIM>& in, const Box& region, MediumHorizonOutput<T, DIM>& out) {
     const Box robot(in.position - in.half_extents, in.position + in.half_extents);
     auto add = [&](const Box& raw, T margin, T probability, ObstacleSource src, std::uint32_t index) {
@@ -412,7 +410,7 @@ class MediumHorizonPlanner {
       add(in.static_boxes[i], static_cast<T>(params_.obstacle_margin_m),
           in.static_probabilities.empty() ? T(1) : in.static_probabilities[i], ObstacleSource::Static,
           static_cast<std::uint32_t>(i));
-    for (std::size_t i = 0; params_.teammates_as_obstacles && i < in.teammates.size; ++i) {
+    for (std::size_t i = 0; i < in.teammates.size; ++i) {
       const auto& tm = in.teammates[i];
       add(Box(tm.position - tm.half_extents, tm.position + tm.half_extents), static_cast<T>(params_.teammate_margin_m),
           T(1), ObstacleSource::Teammate, static_cast<std::uint32_t>(i));
@@ -535,18 +533,9 @@ class MediumHorizonPlanner {
   void prepare_dynamic_obstacles(const MediumHorizonInput<T, DIM>& in, MediumHorizonOutput<T, DIM>& out) {
     dynamic_active_ = false;
     if (in.dynamic_obstacles.empty()) return;
-    DynamicObstacleSettings ds;
-    ds.margin_m = params_.dynamic_margin_m;
-    ds.min_probability = params_.dynamic_min_probability;
-    ds.rollout_step_s = params_.dynamic_rollout_step_s;
-    ds.interactive_max_speed_mps = params_.dynamic_interactive_max_speed_mps;
-    ds.planning_radius_m = params_.planning_radius_m;
-    ds.horizon_s = params_.dynamic_horizon_s;
-    ds.plane_at_obstacle = params_.plane_at_obstacle;
-    ds.max_window_splits = params_.dynamic_max_window_splits;
-    ds.hold_s = params_.dynamic_hold_s;
+    DynamicObstacleSettings ds(params_);
     // The robot stops at the desired trajectory's end; elsewhere the next plans carry it on.
-    ds.goal_hold_s = out.goal_selection.at_end ? params_.dynamic_hold_s : params_.dynamic_goal_hold_s;
+    if (out.goal_selection.at_end) ds.goal_hold_s = params_.dynamic_hold_s;
     dynamic_.reset(&evaluator_, in.dynamic_obstacles, in.position, in.half_extents, ds);
     dynamic_active_ = !dynamic_.pairs().empty();
     dynamic_.set_goal(out.goal);

@@ -12,11 +12,13 @@
 //   A_in <k>   then k triplets;               b_in then m_in values
 //   lb <0|n> values;  ub <0|n> values        (inf / -inf allowed)
 //   end
-// Plan record (version 2; version 1 records, which end after "teammates", are still read):
-//   mrnav_plan 2 <name>
+// Plan record (version 3). Older records are still read: version 2 has a velocity in each teammate
+// line and may hold the retired param teammates_as_obstacles (false: its teammates are dropped, as
+// the planner ignored them); version 1 is version 2 ending after "teammates".
+//   mrnav_plan 3 <name>
 //   desired <pieces>, each "<duration> <control points> x y z ..."; desired_time <t>
 //   position / velocity / acceleration / half_extents x y z; workspace min max
-//   static_boxes <k> (min max each); probabilities <0|k> values; teammates <k> (p v h each)
+//   static_boxes <k> (min max each); probabilities <0|k> values; teammates <k> (p h each)
 //   dynamic_obstacles <k>, each "<id> p v h <m>" then m hypothesis lines
 //       "<probability> <movement kind> <its parameters> [<field> <value(s)>]...
 //        <interaction kind> <its parameters> [<field> <value(s)>]..."
@@ -61,7 +63,7 @@ std::vector<RecordedQp> read_qp_instances(const std::string& path);
 /// A plan input with its own storage; input() views it.
 struct RecordedPlanInput {
   std::string name;
-  int version = 2;  ///< format version it was read from (1: no moving obstacles, DSHTs or params)
+  int version = 3;  ///< format version it was read from (1: no moving obstacles, DSHTs or params)
   PiecewiseCurve<double, 3> desired;
   double desired_time = 0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero(),

@@ -96,8 +96,7 @@ struct OnboardParams {
     v.field("max_schedule_lag_s", max_schedule_lag_s, "MH's goal selection treats the robot as at most this far "
                                                       "behind the desired trajectory's schedule [s]; 0 = no cap", range::in(0.0, 1e7));
     v.field("dsht", dsht, "DSHT parameters (teammates = dsht)");
-    v.field("sh", sh, "SH safety filter (max_accel_mps2, max_speed_mps and control_period_s are "
-                      "overwritten by the vehicle's figures and the control period)");
+    v.field("sh", sh, "SH safety filter (α and v_max are the vehicle's, Δt the control period)");
   }
 };
 
@@ -177,10 +176,7 @@ class OnboardStack {
     // reaches further down than the level box's underside.
     tilt_margin_ = (model::attitude_envelope(vehicle, gravity_mps2) - half_extents_).cwiseMax(0.0);
     if (modules_.mh) {
-      mh::MediumHorizonParams mp = params.mh;
-      // With DSHTs the teammates are kept apart by the DSHT rows, not by their current boxes.
-      if (params.teammates == TeammateMode::Dsht) mp.teammates_as_obstacles = false;
-      planner_ = std::make_unique<mh::MediumHorizonPlanner<double, 3>>(mp);
+      planner_ = std::make_unique<mh::MediumHorizonPlanner<double, 3>>(params.mh);
       mh_out_ = std::make_unique<mh::MediumHorizonOutput<double, 3>>();
       estimator_ = std::make_unique<mh::BehaviorEstimator<double, 3>>(params.estimation);
       replan_period_ns_ = seconds_to_ns(params.mh.replan_period_s);
@@ -320,7 +316,8 @@ class OnboardStack {
     // The box keeps MH's static-obstacle margin from the workspace's faces too.
     in.workspace = shrunk(perception.workspace, tilt_margin_ + Eigen::Vector3d::Constant(params_.mh.obstacle_margin_m));
     in.static_boxes = perception.static_boxes;
-    in.teammates = perception.teammates;
+    // With DSHTs the teammates are kept apart by the DSHT rows, not by their current boxes.
+    in.teammates = params_.teammates == TeammateMode::Boxes ? perception.teammates : View<mh::Teammate<double, 3>>();
     in.dynamic_obstacles = View<mh::PredictedObstacle<double, 3>>(predicted_);
     if (dsht_) {
       // The held DSHTs as hard rows (the filter leaves out planes the plan cannot reach).

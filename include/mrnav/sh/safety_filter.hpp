@@ -63,13 +63,12 @@ struct SafetyFilterParams {
   /// moves the robot out; leaving that region does. See docs/safety-filter.md "Pinches".
   bool pinch_escape = true;
 
+  /// The tuning fields. α, v_max and Δt are not among them: they are the vehicle's figures and
+  /// the control loop's period, which the on-board stack sets (robot::OnboardStack::complete).
   template <class V>
   void visit_fields(V& v) {
-    v.field("max_accel_mps2", max_accel_mps2, "per-axis acceleration bound α, also the ego's braking capability [m/s²]", range::in_open_closed(0.0, 1e4));
     v.field("gamma", gamma, "gain γ of the class-K function γh³ [s/m²]", range::in_open_closed(0.0, 1e6));
     v.field("safety_margin_m", safety_margin_m, "clearance δ kept between the Minkowski-summed boxes [m]", range::in(0.0, 1e3));
-    v.field("control_period_s", control_period_s, "filter period Δt (zero-order hold) [s]", range::in_open_closed(0.0, 1.0));
-    v.field("max_speed_mps", max_speed_mps, "speed bound v_max used for the sampled-data inflation [m/s]", range::in(0.0, 1e3));
     v.field("sampled_data_factor", sampled_data_factor, "D_s = δ + factor · v_max · Δt", range::in(0.0, 1e3));
     v.field("teammate_slack_weight", teammate_slack_weight, "penalty ρ on the squared slack of a softened teammate row", range::in_open_closed(0.0, 1e12));
     v.field("max_static_boxes", max_static_boxes, "K: rows for at most this many nearest static boxes", range::in(0, 1000));
@@ -231,11 +230,22 @@ class SafetyFilter {
   explicit SafetyFilter(const SafetyFilterParams& params = {}, qp::Solver* solver = nullptr)
       : params_(params), external_(solver) {
     check_fields(params_, "sh");
+    check_vehicle_fields(params_);
     margin_ = static_cast<T>(safety_distance(params_));
     alpha_ = static_cast<T>(params_.max_accel_mps2);
     options_.feasibility_tol = params_.qp_feasibility_tol;
     options_.max_iterations = params_.qp_max_iterations;
     reserve(8, 16, params_.max_static_boxes);
+  }
+
+  /// α, v_max and Δt are not scenario keys (check_fields does not see them): checked here.
+  static void check_vehicle_fields(const SafetyFilterParams& p) {
+    const auto bad = [](const char* key, const char* want) {
+      throw ConfigError(std::string("expected ") + want, {}, 0, 0, std::string("sh.") + key);
+    };
+    if (!(p.max_accel_mps2 > 0.0 && p.max_accel_mps2 <= 1e4)) bad("max_accel_mps2", "α in (0, 1e4] m/s²");
+    if (!(p.max_speed_mps >= 0.0 && p.max_speed_mps <= 1e3)) bad("max_speed_mps", "v_max in [0, 1e3] m/s");
+    if (!(p.control_period_s > 0.0 && p.control_period_s <= 1.0)) bad("control_period_s", "Δt in (0, 1] s");
   }
 
   /// Pre-sizes the buffers (optional: they also grow on first use).
