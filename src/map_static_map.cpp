@@ -290,9 +290,13 @@ bool StaticMap::segment_free(const Vector3& a, const Vector3& b, const Vector3& 
   return true;
 }
 
-void StaticMap::boxes_in(const Box3& region, std::vector<Box3>& out) const {
-  out.clear();
-  const CellRange q = clamp_to_index(cells_of(region));
+StaticMap::CellRange StaticMap::query_cells(const Vector3& p, double radius) const {
+  const Box3 region = std::isfinite(radius) ? Box3(p, p).inflated(std::max(radius, 0.0)) : bounds_;
+  return clamp_to_index(cells_of(region));
+}
+
+template <class Visit>
+void StaticMap::visit_boxes(const CellRange& q, Visit&& visit) const {
   if (q.empty()) return;
   for (int z = q.lo.z(); z <= q.hi.z(); ++z)
     for (int y = q.lo.y(); y <= q.hi.y(); ++y)
@@ -301,32 +305,69 @@ void StaticMap::boxes_in(const Box3& region, std::vector<Box3>& out) const {
         for (std::uint32_t id : cells_[cell_index(x, y, z)]) {
           // Report each box only in the first query cell it occupies.
           if (box_cells_[id].lo.cwiseMax(q.lo) != cell) continue;
-          if (boxes_[id].intersects(region)) out.push_back(boxes_[id]);
+          visit(id);
         }
       }
 }
 
-void StaticMap::nearest_boxes(const Vector3& p, double radius, std::size_t k, std::vector<Box3>& out) const {
+template <class Keep>
+void StaticMap::collect_in(const Box3& region, Keep&& keep, std::vector<Box3>& out) const {
+  out.clear();
+  visit_boxes(clamp_to_index(cells_of(region)), [&](std::uint32_t id) {
+    if (keep(id) && boxes_[id].intersects(region)) out.push_back(boxes_[id]);
+  });
+}
+
+template <class Keep>
+void StaticMap::collect_nearest(const Vector3& p, double radius, std::size_t k, Keep&& keep,
+                                std::vector<Box3>& out) const {
   out.clear();
   if (k == 0 || boxes_.empty() || !finite(p) || std::isnan(radius)) return;
-  const Box3 region = std::isfinite(radius) ? Box3(p, p).inflated(std::max(radius, 0.0)) : bounds_;
-  const CellRange q = clamp_to_index(cells_of(region));
-  if (q.empty()) return;
   thread_local std::vector<std::pair<double, std::uint32_t>> found;
   found.clear();
-  for (int z = q.lo.z(); z <= q.hi.z(); ++z)
-    for (int y = q.lo.y(); y <= q.hi.y(); ++y)
-      for (int x = q.lo.x(); x <= q.hi.x(); ++x) {
-        const Eigen::Vector3i cell(x, y, z);
-        for (std::uint32_t id : cells_[cell_index(x, y, z)]) {
-          if (box_cells_[id].lo.cwiseMax(q.lo) != cell) continue;
-          const double dist = point_box_distance<double, 3>(p, boxes_[id]).distance;
-          if (dist <= radius) found.emplace_back(dist, id);
-        }
-      }
+  visit_boxes(query_cells(p, radius), [&](std::uint32_t id) {
+    if (!keep(id)) return;
+    const double dist = point_box_distance<double, 3>(p, boxes_[id]).distance;
+    if (dist <= radius) found.emplace_back(dist, id);
+  });
   const std::size_t n = std::min(k, found.size());
   std::partial_sort(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(n), found.end());
   for (std::size_t i = 0; i < n; ++i) out.push_back(boxes_[found[i].second]);
+}
+
+namespace {
+
+/// Membership test of a BoxMask.
+struct InMask {
+  const StaticMap::BoxMask& mask;
+  bool operator()(std::uint32_t id) const { return id < mask.size() && mask[id] != 0; }
+};
+
+}  // namespace
+
+void StaticMap::boxes_in(const Box3& region, std::vector<Box3>& out) const {
+  collect_in(region, [](std::uint32_t) { return true; }, out);
+}
+
+void StaticMap::boxes_in(const Box3& region, const BoxMask& mask, std::vector<Box3>& out) const {
+  collect_in(region, InMask{mask}, out);
+}
+
+void StaticMap::nearest_boxes(const Vector3& p, double radius, std::size_t k, std::vector<Box3>& out) const {
+  collect_nearest(p, radius, k, [](std::uint32_t) { return true; }, out);
+}
+
+void StaticMap::nearest_boxes(const Vector3& p, double radius, std::size_t k, const BoxMask& mask,
+                              std::vector<Box3>& out) const {
+  collect_nearest(p, radius, k, InMask{mask}, out);
+}
+
+void StaticMap::box_ids_near(const Vector3& p, double radius, std::vector<std::uint32_t>& out) const {
+  out.clear();
+  if (boxes_.empty() || !finite(p) || std::isnan(radius)) return;
+  visit_boxes(query_cells(p, radius), [&](std::uint32_t id) {
+    if (point_box_distance<double, 3>(p, boxes_[id]).distance <= radius) out.push_back(id);
+  });
 }
 
 double StaticMap::distance(const Vector3& p, double radius) const {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <set>
 #include <tuple>
 
@@ -310,6 +311,46 @@ TEST(StaticMap, MazeWorldQueriesMatchBruteForce) {
     std::size_t within = 0;
     for (const Box3& s : m.known_boxes()) within += point_box_distance<double, 3>(p, s).distance <= 3.0;
     EXPECT_EQ(out.size(), std::min<std::size_t>(6, within));
+  }
+}
+
+// Masked queries are the unmasked ones with the boxes outside the mask left out (same order), and
+// box_ids_near lists the boxes within the radius.
+TEST(StaticMap, MaskedQueriesAndIdsNearAgainstBruteForce) {
+  Rng rng(21);
+  const std::vector<Box3> boxes = random_boxes(rng, 120, 10.0, 1.5);
+  const StaticMap map = StaticMap::from_boxes(boxes, 0.1);
+  const std::vector<Box3>& snapped = map.known_boxes();
+  StaticMap::BoxMask mask(snapped.size() - 5, 0);  // the last ids are past the mask's end: outside
+  for (auto& m : mask) m = rng.uniform01() < 0.5 ? 1 : 0;
+  auto in_mask = [&](const Box3& b) {
+    const auto id = static_cast<std::size_t>(std::find(snapped.begin(), snapped.end(), b) - snapped.begin());
+    return id < mask.size() && mask[id] != 0;
+  };
+  std::vector<Box3> masked, all, filtered;
+  std::vector<std::uint32_t> ids;
+  for (int i = 0; i < 500; ++i) {
+    const V p = random_point(rng, 12.0);
+    const double radius = rng.uniform(0.0, 6.0);
+    const Box3 region = Box3(p, p).inflated(radius);
+    map.boxes_in(region, mask, masked);
+    map.boxes_in(region, all);
+    filtered.clear();
+    std::copy_if(all.begin(), all.end(), std::back_inserter(filtered), in_mask);
+    EXPECT_EQ(masked, filtered);
+    const std::size_t k = static_cast<std::size_t>(rng.uniform_int(1, 8));
+    map.nearest_boxes(p, radius, k, mask, masked);
+    map.nearest_boxes(p, radius, snapped.size(), all);
+    filtered.clear();
+    std::copy_if(all.begin(), all.end(), std::back_inserter(filtered), in_mask);
+    if (filtered.size() > k) filtered.resize(k);
+    EXPECT_EQ(masked, filtered);
+    map.box_ids_near(p, radius, ids);
+    std::set<std::uint32_t> expected;
+    for (std::uint32_t j = 0; j < snapped.size(); ++j)
+      if (point_box_distance<double, 3>(p, snapped[j]).distance <= radius) expected.insert(j);
+    EXPECT_EQ(std::set<std::uint32_t>(ids.begin(), ids.end()), expected);
+    EXPECT_EQ(ids.size(), expected.size());
   }
 }
 

@@ -71,6 +71,16 @@ class StaticMap {
   /// Up to k boxes whose signed point-box distance to p is <= radius, nearest first; ties by
   /// insertion order. radius may be +inf.
   void nearest_boxes(const Vector3& p, double radius, std::size_t k, std::vector<Box3>& out) const;
+  /// A subset of the known boxes: entry id (the box's position in known_boxes()) non-zero means
+  /// the box belongs to it; ids past the end do not.
+  using BoxMask = std::vector<std::uint8_t>;
+  /// boxes_in restricted to the boxes of `mask` (same order).
+  void boxes_in(const Box3& region, const BoxMask& mask, std::vector<Box3>& out) const;
+  /// nearest_boxes restricted to the boxes of `mask`: the k nearest of them (same order and ties).
+  void nearest_boxes(const Vector3& p, double radius, std::size_t k, const BoxMask& mask,
+                     std::vector<Box3>& out) const;
+  /// The ids of the boxes whose signed point-box distance to p is <= radius, in boxes_in's order.
+  void box_ids_near(const Vector3& p, double radius, std::vector<std::uint32_t>& out) const;
   /// Signed distance from p to the nearest box within `radius` (+inf when there is none).
   double distance(const Vector3& p, double radius) const;
 
@@ -96,6 +106,15 @@ class StaticMap {
   void rebuild_index(const CellRange& must_cover);
   CellRange cells_of(const Box3& b) const;  ///< index cells a closed box touches (unclamped)
   CellRange clamp_to_index(CellRange r) const;
+  /// Index cells of the query box around p reaching `radius` (the bounds for radius +inf).
+  CellRange query_cells(const Vector3& p, double radius) const;
+  /// Calls visit(id) once for each box with a voxel in the cells of q.
+  template <class Visit>
+  void visit_boxes(const CellRange& q, Visit&& visit) const;
+  template <class Keep>
+  void collect_in(const Box3& region, Keep&& keep, std::vector<Box3>& out) const;
+  template <class Keep>
+  void collect_nearest(const Vector3& p, double radius, std::size_t k, Keep&& keep, std::vector<Box3>& out) const;
   std::size_t cell_index(int x, int y, int z) const {
     return (static_cast<std::size_t>(z - index_lo_.z()) * static_cast<std::size_t>(index_dims_.y()) +
             static_cast<std::size_t>(y - index_lo_.y())) *
