@@ -4,7 +4,9 @@
 #include "mrnav/core/fields.hpp"
 #include "mrnav/core/rng.hpp"
 #include "mrnav/model/vehicle.hpp"
+#include "mrnav/robot/modules.hpp"
 #include "mrnav/sim/config.hpp"
+#include "mrnav/sim/world_prior.hpp"
 
 namespace mrnav::sim {
 
@@ -34,13 +36,22 @@ ScenarioCheck check_scenario(const ScenarioParams& sc, const ResourceLimits& lim
   const Rng rng(sc.seed);
   out.world = keyed("world", [&] { return generate_world(sc.world, rng.stream("world")); });
   keyed("", [&] { validate_script(sc, out.world); });
+  const Eigen::Vector3d robot_size = model::preset(sc.vehicle).box_size_m;
+  std::vector<Eigen::Vector3d> starts;
   if (sc.script.empty()) {
     PlacementParams placement = sc.placement;
-    placement.robot_size_m = model::preset(sc.vehicle).box_size_m;
-    out.starts_placed = keyed("robots", [&] {
-      return sample_starts(out.world, static_cast<std::size_t>(sc.robots), placement, rng.stream("placement")).size();
+    placement.robot_size_m = robot_size;
+    starts = keyed("robots", [&] {
+      return sample_starts(out.world, static_cast<std::size_t>(sc.robots), placement, rng.stream("placement"));
     });
+    out.starts_placed = starts.size();
+  } else {
+    for (const auto& r : sc.script) starts.push_back(r.start);
   }
+  if (robot::Modules::parse(sc.modules).lh)
+    keyed("world", [&] {
+      return make_prior_world(sc.world, out.world, prior_keep_clear(sc, robot_size, starts), rng.stream("world"));
+    });
   return out;
 }
 

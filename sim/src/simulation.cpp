@@ -22,11 +22,13 @@
 #include "mrnav/robot/onboard_stack.hpp"
 #include "mrnav/sim/channel.hpp"
 #include "mrnav/sim/collision.hpp"
+#include "mrnav/sim/local_map.hpp"
 #include "mrnav/sim/quadrotor_dynamics.hpp"
 #include "mrnav/sim/recorder.hpp"
 #include "mrnav/sim/run_metrics.hpp"
 #include "mrnav/sim/sensing.hpp"
 #include "mrnav/sim/worker_pool.hpp"
+#include "mrnav/sim/world_prior.hpp"
 
 namespace mrnav::sim {
 namespace {
@@ -95,6 +97,10 @@ struct Simulation::Impl {
   World world;
   map::StaticMap true_map;
   map::StaticMap prior_map;
+  PriorWorld prior;                        ///< how prior_map differs from the truth
+  map::StaticMap goal_map;                 ///< truth and an imperfect prior together (LH's goals are free in both)
+  const map::StaticMap* goals_in = nullptr;  ///< the map LH draws goals free in
+  std::vector<LocalMap> local_maps;        ///< per robot: the static boxes it has sensed
   QuadrotorDynamics dynamics;
   DynamicObstacleSet obstacles;
   Sensor sensor;
@@ -132,6 +138,7 @@ struct Simulation::Impl {
     std::vector<AlignedBox<double, 3>> mh_boxes;
     std::vector<mh::Teammate<double, 3>> mh_teammates;
     std::string held_log;             ///< the records of the robot's side of the LH protocol this tick
+    std::uint64_t mh_unknown_boxes = 0;  ///< true boxes in the planning regions the robot did not know, all its plans
     bool planned = false;             ///< an MH plan ran this tick ...
     Status plan_status = Status::Ok;  ///< ... with this result
     bool send_plan = false;           ///< plan_msg goes to every teammate
@@ -176,6 +183,7 @@ struct Simulation::Impl {
 
   Impl(const ScenarioParams& s, const RunOptions& o);
   void start();
+  void build_prior_map(const std::vector<Eigen::Vector3d>& starts);
   void record_header();
   void run_until(TimeNs t);
   void step_once();
@@ -238,7 +246,6 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
       recorder(events_path(o)),
       metrics(s.robots, s.tasks, task_limits(s), s.timing.clearance_cutoff_m, recorder) {
   sc.validate();
-  if (modules.lh) prior_map = true_map;
   checker.set_static_boxes(true_map.known_boxes());  // box ids of static contacts; exact box distances for clearances
   checker.set_workspace(world.workspace);
   dt_ns = seconds_to_ns(sc.timing.physics_step_s);
@@ -358,7 +365,10 @@ void Simulation::Impl::start() {
     for (auto& st : stacks) st.enable_dsht(team, 0);
     mh_channel.reserve(static_cast<std::size_t>(2 * n * n + 16));
   }
-  coordinator = std::make_unique<lh::Coordinator>(prior_map, true_map, world.workspace, sc.lh, rng.stream("lh"));
+  build_prior_map(starts);
+  local_maps.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) local_maps.emplace_back(true_map, sc.sensing.range_m);
+  coordinator = std::make_unique<lh::Coordinator>(prior_map, *goals_in, world.workspace, sc.lh, rng.stream("lh"));
   coordinator->set_plan_observer(&lh_timer);
   const map::Box3 robot_box = map::Box3::from_center_size(Eigen::Vector3d::Zero(), vehicle.box_size_m);
   for (int i = 0; i < n; ++i) {
@@ -369,6 +379,26 @@ void Simulation::Impl::start() {
   }
   record_states(0);
   if (obstacle_period_ns > 0) record_obstacles(0);
+}
+
+// LH's prior map: the truth, an imperfect copy of it (world.prior), or nothing (the LH ablation).
+// With an imperfect prior LH draws goals free in the truth and the prior together, so that a goal
+// is reachable and LH can plan to it; extra boxes keep clear of the starts and scripted goals.
+void Simulation::Impl::build_prior_map(const std::vector<Eigen::Vector3d>& starts) {
+  goals_in = &true_map;
+  if (!modules.lh) return;
+  if (sc.world.prior.perfect()) {
+    prior_map = true_map;
+    return;
+  }
+  prior = make_prior_world(sc.world, world, prior_keep_clear(sc, vehicle.box_size_m, starts), rng.stream("world"));
+  prior_map = map::StaticMap::from_boxes(prior.boxes, true_map.resolution());
+  std::vector<Box3> both = world.static_boxes;
+  both.insert(both.end(), prior.boxes.begin(), prior.boxes.end());
+  goal_map = map::StaticMap::from_boxes(both, true_map.resolution());
+  goals_in = &goal_map;
+  recorder.comment("prior missing " + std::to_string(prior.missing.size()) + " moved " +
+                   std::to_string(prior.moved.size()) + " extra " + std::to_string(prior.extra));
 }
 
 // The first MH planning instant of robot i (timing.mh_phase_slots).
@@ -500,9 +530,13 @@ void Simulation::Impl::robot_work(TimeNs now, int i) {
       w.perception.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle.max_accel_mps2});
     for (const auto& o : w.scene.obstacles)
       w.perception.dynamic_obstacles.push_back({o.position, o.velocity, o.box.half_extents(), 0.0});
+    // Sensing again whenever the latest instant leaves a box within SH's radius unsensed keeps
+    // SH's boxes those of the truth (docs/simulator.md, "Sensing").
     const double radius = sh::static_query_radius<double, 3>(stack.sh_params(), s.v.norm(), stack.half_extents());
-    true_map.nearest_boxes(s.p, radius, static_cast<std::size_t>(stack.sh_params().max_static_boxes),
-                           w.perception.static_boxes);
+    LocalMap& local = local_maps[iu];
+    if (!local.covers(s.p, radius)) local.sense(s.p);
+    local.nearest_boxes(s.p, radius, static_cast<std::size_t>(stack.sh_params().max_static_boxes),
+                        w.perception.static_boxes);
     w.perception.workspace = world.workspace;
   }
   const auto t0 = Clock::now();
@@ -510,13 +544,19 @@ void Simulation::Impl::robot_work(TimeNs now, int i) {
   w.control_us = elapsed_us(t0);
 }
 
-// One MH plan of robot i (its re-planning clock is due): the local static map is the true map's
-// boxes in the planning region (robots sense static obstacles within the region perfectly), the
+// One MH plan of robot i (its re-planning clock is due): the robot senses, and its static boxes
+// are those of its local map in the planning region (a box it has not sensed is free to MH), the
 // teammates are the sensed ones (obstacle boxes for MH unless it keeps clear of them by DSHTs).
 void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState& s) {
   auto& stack = stacks[static_cast<std::size_t>(i)];
   RobotWork& w = work[static_cast<std::size_t>(i)];
-  true_map.boxes_in(stack.mh_region(s.p, world.workspace), w.mh_boxes);
+  LocalMap& local = local_maps[static_cast<std::size_t>(i)];
+  const Box3 region = stack.mh_region(s.p, world.workspace);
+  local.sense(s.p);
+  true_map.boxes_in(region, w.mh_boxes);
+  w.mh_unknown_boxes += w.mh_boxes.size();
+  local.boxes_in(region, w.mh_boxes);
+  w.mh_unknown_boxes -= w.mh_boxes.size();
   w.mh_teammates.clear();
   for (const auto& t : w.scene.teammates) w.mh_teammates.push_back({t.position, t.velocity, t.box.half_extents()});
   robot::MhPerception mp;
@@ -772,6 +812,27 @@ void add_mh_counters(const std::vector<robot::OnboardStack>& stacks, MhSummary& 
   }
 }
 
+MapSummary map_summary(const World& world, const map::StaticMap& prior_map, const PriorWorld& prior,
+                       const std::vector<LocalMap>& local_maps) {
+  MapSummary s;
+  s.true_boxes = world.static_boxes.size();
+  s.prior_boxes = prior_map.known_boxes().size();
+  s.prior_missing = prior.missing.size();
+  s.prior_moved = prior.moved.size();
+  s.prior_extra = prior.extra;
+  if (local_maps.empty()) return s;
+  s.local_boxes_min = std::numeric_limits<std::uint64_t>::max();
+  for (const auto& m : local_maps) {
+    s.local_boxes_min = std::min<std::uint64_t>(s.local_boxes_min, m.size());
+    s.local_boxes_max = std::max<std::uint64_t>(s.local_boxes_max, m.size());
+    s.local_boxes_mean += static_cast<double>(m.size());
+    s.sensings += m.sensings();
+  }
+  s.local_boxes_mean /= static_cast<double>(local_maps.size());
+  if (s.true_boxes) s.local_known_share = s.local_boxes_mean / static_cast<double>(s.true_boxes);
+  return s;
+}
+
 }  // namespace
 
 RunSummary Simulation::summary() const {
@@ -821,6 +882,11 @@ RunSummary Simulation::summary() const {
   const auto& ls = m.coordinator->stats();
   s.lh = {ls.tasks_assigned, ls.replans, ls.replan_failures, ls.goals_changed_on_deadlock, ls.plan_failures,
           ls.resends, m.deadlock_reports};
+  s.maps = map_summary(m.world, m.prior_map, m.prior, m.local_maps);
+  for (int i = 0; i < m.sc.robots; ++i) s.maps.mh_unknown_boxes += m.work[static_cast<std::size_t>(i)].mh_unknown_boxes;
+  for (auto& r : s.per_robot)
+    if (r.robot >= 0 && r.robot < static_cast<int>(m.local_maps.size()))
+      r.local_boxes = m.local_maps[static_cast<std::size_t>(r.robot)].size();
   s.peak_rss_mb = peak_rss_mb();
   return s;
 }

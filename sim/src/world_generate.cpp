@@ -160,7 +160,20 @@ void check_dynamic(const WorldParams& wp) {
                                                num(dp.rotation_center_xy.y()) + ") must lie inside the workspace");
 }
 
+void check_prior(const WorldParams& wp) {
+  const PriorMapParams& p = wp.prior;
+  if (p.missing_share + p.moved_share > 1.0 + 1e-12)
+    refuse("prior.moved_share", "missing_share " + num(p.missing_share) + " + moved_share " + num(p.moved_share) +
+                                    " exceeds 1: a box is either missing from the prior map or moved in it");
+}
+
 }  // namespace
+
+double footprint_gap(const Box3& a, const Box3& b) {
+  const double dx = std::max({0.0, a.min.x() - b.max.x(), b.min.x() - a.max.x()});
+  const double dy = std::max({0.0, a.min.y() - b.max.y(), b.min.y() - a.max.y()});
+  return std::sqrt(dx * dx + dy * dy);
+}
 
 double snapped_pillar_width(const ForestParams& fp, double res, double w) {
   if (!(res > 0.0)) return w;
@@ -180,6 +193,7 @@ void WorldParams::validate() const {
   if (kind == WorldKind::Maze) check_maze(*this);
   check_given(*this);
   check_dynamic(*this);
+  check_prior(*this);
 }
 
 namespace {
@@ -200,13 +214,6 @@ bool snap_and_clip(Box3& b, const Box3& ws, double res) {
     if (!(b.max[k] > b.min[k])) return false;
   }
   return true;
-}
-
-/// Euclidean distance between the xy footprints of two boxes (0 when they overlap).
-double xy_gap(const Box3& a, const Box3& b) {
-  const double dx = std::max({0.0, a.min.x() - b.max.x(), b.min.x() - a.max.x()});
-  const double dy = std::max({0.0, a.min.y() - b.max.y(), b.min.y() - a.max.y()});
-  return std::sqrt(dx * dx + dy * dy);
 }
 
 /// The pillars placed so far, binned by centre on a grid of cells no smaller than the largest
@@ -230,7 +237,7 @@ class PillarIndex {
     for (int j = std::max(0, cj - 1); j <= std::min(ny_ - 1, cj + 1); ++j)
       for (int i = std::max(0, ci - 1); i <= std::min(nx_ - 1, ci + 1); ++i)
         for (int k = head_[cell(i, j)]; k >= 0; k = next_[static_cast<std::size_t>(k)])
-          if (xy_gap(b, pillars[static_cast<std::size_t>(k)]) < gap) return false;
+          if (footprint_gap(b, pillars[static_cast<std::size_t>(k)]) < gap) return false;
     return true;
   }
   /// Adds pillars.back().

@@ -69,7 +69,7 @@ TEST(Determinism, GoldenHash) {
 // The full stack (MH's search and QP solver, DSHTs, estimation), checked in every build type like
 // the others: the Release build is -O3, the sanitizer build -O1.
 TEST(Determinism, GoldenHashFullStack) {
-  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "f817e393e1e83ecd");
+  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "add067f357c80b43");
 }
 
 // The robots' work in a control tick runs on a pool of threads; the log must not depend on how
@@ -78,7 +78,7 @@ TEST(Determinism, GoldenHashesAtEveryThreadCount) {
   const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4, 6};
   for (int threads : counts) {
     EXPECT_EQ(run_hash(kScenario, {}, threads), "d672323136ee5039") << threads << " threads";
-    EXPECT_EQ(run_hash(kScenario, "lh,mh,sh", threads), "f817e393e1e83ecd") << threads << " threads";
+    EXPECT_EQ(run_hash(kScenario, "lh,mh,sh", threads), "add067f357c80b43") << threads << " threads";
   }
 }
 
@@ -87,9 +87,26 @@ TEST(Determinism, OnePhaseGivesTheSameLogAtEveryThreadCount) {
   std::string one_phase = kScenario;
   one_phase += "timing: {mh_phase_slots: 1}\n";
   const std::string at_one = run_hash(one_phase, "lh,mh,sh", 1);
-  EXPECT_NE(at_one, "f817e393e1e83ecd");  // the phases moved, so the plans did
+  EXPECT_NE(at_one, "add067f357c80b43");  // the phases moved, so the plans did
   const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4};
   for (int threads : counts) EXPECT_EQ(run_hash(one_phase, "lh,mh,sh", threads), at_one) << threads << " threads";
+}
+
+// LH on an imperfect prior map (missing, moved and extra pillars): its own golden hash, the same
+// at every thread count.
+std::string with_imperfect_prior() {
+  std::string text = kScenario;
+  const std::string world_line = "  dynamic: {count: 12}\n";
+  text.insert(text.find(world_line) + world_line.size(),
+              "  prior: {missing_share: 0.25, moved_share: 0.25, extra_count: 3}\n");
+  return text;
+}
+
+TEST(Determinism, ImperfectPriorGivesTheSameLogAtEveryThreadCount) {
+  const std::string text = with_imperfect_prior();
+  EXPECT_EQ(run_hash(text, "lh,mh,sh"), "9699004a4e674b34");
+  const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4};
+  for (int threads : counts) EXPECT_EQ(run_hash(text, "lh,mh,sh", threads), "9699004a4e674b34") << threads << " threads";
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {

@@ -105,7 +105,7 @@ struct ScenarioParams {
     v.field("world", world, "static and dynamic obstacles");
     v.field("placement", placement, "start and goal placement (robot_size_m: taken from the vehicle)");
     v.field("timing", timing, "clocks of the simulation loop");
-    v.field("sensing", sensing, "on-board sensing of teammates and dynamic obstacles");
+    v.field("sensing", sensing, "on-board sensing of static obstacles, teammates and dynamic obstacles");
     v.field("channel", channel, "the lossy robot <-> LH link");
     v.field("lh", lh, "long-horizon planner and coordinator");
     v.field("robot", robot, "on-board stack (deadlock detection, SH filter)");

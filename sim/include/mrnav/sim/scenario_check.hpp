@@ -24,7 +24,8 @@ struct ScenarioCheck {
 };
 
 /// Checks `sc` as loaded and overridden: every range and validate(), the resource limits (before
-/// anything large is built), world generation, scripted points against the world, start placement.
+/// anything large is built), world generation, scripted points against the world, start placement,
+/// LH's prior map (world.prior) when LH is on.
 /// @throws mrnav::ConfigError naming the key to change (not yet located in a file: see
 /// locate_error).
 ScenarioCheck check_scenario(const ScenarioParams& sc, const ResourceLimits& limits);

@@ -16,13 +16,13 @@
 namespace mrnav::sim {
 
 struct SensingParams {
-  double range_m = 5.0;                 ///< objects whose box is this close to the robot's centre are sensed [m], >= 0
+  double range_m = 5.0;                 ///< objects (static boxes too: local_map.hpp) whose box is this close to the robot's centre are sensed [m], >= 0
   double position_noise_std_m = 0.0;    ///< std of the Gaussian noise on each position component [m], >= 0
   double velocity_noise_std_mps = 0.0;  ///< std of the Gaussian noise on each velocity component [m/s], >= 0
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("range_m", range_m, "sensing range (robot centre to the object's box) [m]", range::in(0.0, 1e4));
+    v.field("range_m", range_m, "sensing range (robot centre to the object's box; static boxes too) [m]", range::in(0.0, 1e4));
     v.field("position_noise_std_m", position_noise_std_m, "std of the position noise per axis [m]", range::in(0.0, 1e3));
     v.field("velocity_noise_std_mps", velocity_noise_std_mps, "std of the velocity noise per axis [m/s]", range::in(0.0, 1e3));
   }

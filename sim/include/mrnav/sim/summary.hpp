@@ -239,6 +239,36 @@ struct LhSummary {
   }
 };
 
+/// LH's prior map against the true static world, and what the robots sensed of the world.
+struct MapSummary {
+  std::uint64_t true_boxes = 0;     ///< static boxes of the world
+  std::uint64_t prior_boxes = 0;    ///< boxes of LH's prior map (0 without LH)
+  std::uint64_t prior_missing = 0;  ///< true boxes the prior map lacks
+  std::uint64_t prior_moved = 0;    ///< true boxes the prior map has elsewhere
+  std::uint64_t prior_extra = 0;    ///< prior boxes that are not in the world
+  std::uint64_t local_boxes_min = 0, local_boxes_max = 0;  ///< boxes in a robot's local map at the end
+  double local_boxes_mean = 0;
+  double local_known_share = 0;        ///< local_boxes_mean / true_boxes (0 without boxes)
+  std::uint64_t sensings = 0;          ///< static sensing instants, all robots
+  std::uint64_t mh_unknown_boxes = 0;  ///< true boxes in MH's planning regions not yet sensed, summed over plans
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("true_boxes", true_boxes, "static boxes of the world");
+    v.field("prior_boxes", prior_boxes, "boxes of LH's prior map (0 without LH)");
+    v.field("prior_missing", prior_missing, "true boxes the prior map lacks (world.prior.missing_share)");
+    v.field("prior_moved", prior_moved, "true boxes the prior map has shifted (world.prior.moved_share)");
+    v.field("prior_extra", prior_extra, "prior boxes that are not in the world (world.prior.extra_count)");
+    v.field("local_boxes_min", local_boxes_min, "fewest boxes in a robot's local map at the end");
+    v.field("local_boxes_max", local_boxes_max, "most boxes in a robot's local map at the end");
+    v.field("local_boxes_mean", local_boxes_mean, "boxes in a robot's local map at the end, mean over the robots");
+    v.field("local_known_share", local_known_share, "local_boxes_mean / true_boxes");
+    v.field("sensings", sensings, "static sensing instants (at each MH plan, and when SH's radius needs one), all robots");
+    v.field("mh_unknown_boxes", mh_unknown_boxes,
+            "true boxes in MH's planning regions that the robot had not sensed, summed over the plans");
+  }
+};
+
 /// One robot at the end of the run.
 struct RobotSummary {
   int robot = 0;
@@ -248,6 +278,7 @@ struct RobotSummary {
   double task_age_s = 0, idle_s = 0;
   bool deadlocked = false, starved = false;
   double longest_failure_streak_s = 0;
+  std::uint64_t local_boxes = 0;  ///< static boxes in its local map
 
   template <class V>
   void visit_fields(V& v) {
@@ -262,6 +293,7 @@ struct RobotSummary {
     v.field("deadlocked", deadlocked, "deadlocked at the end");
     v.field("starved", starved, "deadlocked for lack of a task");
     v.field("longest_failure_streak_s", longest_failure_streak_s, "its longest streak of failed MH plans [s]");
+    v.field("local_boxes", local_boxes, "static boxes in its local map (the ones it has sensed)");
   }
 };
 
@@ -287,6 +319,7 @@ struct RunSummary {
   ShSummary sh;
   MhSummary mh;
   LhSummary lh;
+  MapSummary maps;
   std::vector<RobotSummary> per_robot;
   double peak_rss_mb = 0;
 
@@ -313,6 +346,7 @@ struct RunSummary {
     v.field("sh", sh, "SH filter");
     v.field("mh", mh, "MH planner");
     v.field("lh", lh, "LH coordinator");
+    v.field("maps", maps, "LH's prior map against the truth; the robots' local maps");
     v.field("per_robot", per_robot, "each robot at the end");
     v.field("peak_rss_mb", peak_rss_mb, "peak resident memory of the process [MB] (machine-dependent)");
   }

@@ -164,6 +164,30 @@ struct BoxSpec {
   void validate() const;
 };
 
+/// How LH's prior map differs from the true static world (world_prior.hpp); the defaults give
+/// the truth. Robots always sense the true world, and the collision checker uses it.
+struct PriorMapParams {
+  double missing_share = 0.0;     ///< share of the true boxes the prior map lacks, in [0, 1]
+  int extra_count = 0;            ///< boxes of the prior map that are not in the world, in [0, 1e6]
+  double moved_share = 0.0;       ///< share of the true boxes the prior map has shifted horizontally, in [0, 1 - missing_share]
+  double moved_distance_m = 1.0;  ///< largest horizontal shift of a moved box [m], > 0
+  int max_attempts = 100000;      ///< placement draws for the extra and moved boxes together, >= 1
+
+  template <class V>
+  void visit_fields(V& v) {
+    v.field("missing_share", missing_share, "share of the true boxes that the prior map lacks", range::probability());
+    v.field("extra_count", extra_count, "boxes in the prior map that are not in the world", range::in(0, 1e6));
+    v.field("moved_share", moved_share,
+            "share of the true boxes that the prior map has shifted horizontally (with missing_share at most 1)",
+            range::probability());
+    v.field("moved_distance_m", moved_distance_m, "largest horizontal shift of a moved box [m]",
+            range::in_open_closed(0.0, 1e3));
+    v.field("max_attempts", max_attempts, "placement draws for the extra and moved boxes together", range::in(1, 1e8));
+  }
+  /// The prior map is the truth.
+  bool perfect() const { return missing_share == 0.0 && extra_count == 0 && moved_share == 0.0; }
+};
+
 /// Resolution of the static map when static_resolution_m is 0 (no snapping) [m].
 inline constexpr double kDefaultMapResolution_m = 0.2;
 /// Voxels either side of the origin, per axis, that the static map's octree (32768) holds with room
@@ -188,6 +212,7 @@ struct WorldParams {
   std::string boxes_file;      ///< kind boxes: CSV of more boxes (minx,miny,minz,maxx,maxy,maxz a line)
   std::string octomap_file;    ///< kind octomap: OctoMap file (.bt or .ot) whose occupied voxels are the world
   DynamicObstacleParams dynamic;
+  PriorMapParams prior;  ///< how LH's prior map differs from the truth
 
   template <class V>
   void visit_fields(V& v) {
@@ -207,6 +232,7 @@ struct WorldParams {
             "kind octomap: OctoMap file (.bt or .ot; relative to the scenario file) whose occupied voxels are the "
             "static world");
     v.field("dynamic", dynamic, "dynamic obstacles");
+    v.field("prior", prior, "LH's prior map: how it differs from the true static world (defaults: it is the truth)");
   }
   void validate() const;
 };
@@ -236,6 +262,9 @@ struct World {
   std::vector<UTrap> u_traps;                    ///< maze dead ends (empty for a forest)
 };
 
+/// Euclidean distance between the xy footprints of two boxes (0 when they overlap) [m]: the gap
+/// the forest generator keeps between pillars.
+double footprint_gap(const Box3& a, const Box3& b);
 /// The edge a pillar drawn `w` wide gets on a static grid of `res` (0: none) [m].
 double snapped_pillar_width(const ForestParams& fp, double res, double w);
 
