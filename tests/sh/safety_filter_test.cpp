@@ -453,6 +453,24 @@ TEST(SafetyFilter, PinchEscapeAimsAcrossTheConflictTowardsTheNearerOpenEdge) {
   EXPECT_EQ(g.counters().pinch_escapes, 0u);
 }
 
+TEST(SafetyFilter, PinchEscapeLeavesABoxComingDownOnARobotAboveTheGround) {
+  // A box falling at 0.8 m/s on a robot whose underside is 0.2 m above the ground: its row and
+  // the ground's conflict along z. The way out is horizontal, out of the box's grown footprint:
+  // 0.48 m to -x (the box is offset to +x), against 0.68 m to +x and 0.58 m either way along y.
+  Scene s;
+  s.in.position = Vec(0, 0, 0.35);
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.in.workspace = Box(Vec(-10, -10, 0), Vec(10, 10, 4));
+  s.dynamics = {Agent{Vec(0.1, 0, 0.85), Vec(0, 0, -0.8), Vec(0.2, 0.2, 0.2), 0.0}};
+  s.bind();
+  Filter f;
+  const auto out = f.filter(s.in);
+  ASSERT_EQ(out.outcome, Outcome::LeastViolation);
+  EXPECT_EQ(f.counters().pinch_escapes, 1u);
+  EXPECT_NEAR(out.safe_acceleration.x(), -f.params().max_accel_mps2, 1e-9);
+  EXPECT_NEAR(out.safe_acceleration.y(), 0.0, 1e-9);
+}
+
 TEST(SafetyFilter, UndefinedRowAndInvalidInputBrake) {
   mrnav::sh::SafetyFilterParams params;
   params.recover_inside_margin = false;  // DESIGN §6.3 as written

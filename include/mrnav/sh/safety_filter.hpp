@@ -598,7 +598,9 @@ template <typename T, unsigned DIM>
 typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::pinch_escape(const Input& in) const {
   // Two rows conflict along axis k when their normals are (mostly) ±e_k in opposite senses and
   // their bounds along k admit no u_k: r_i/|a_ik| + r_j/|a_jk| < 0. The worst such pair, with at
-  // least one dynamic obstacle (static boxes do not close on each other), is the pinch.
+  // least one dynamic obstacle (static boxes do not close on each other), is the pinch, along a
+  // horizontal axis (a box closing on a pillar) or the vertical one (a box coming down on a robot
+  // above the ground, or one box on another). The way out is horizontal either way.
   constexpr T kAxial = T(0.7);  // |a_k| >= 0.7: the row's normal is within about 45° of the axis
   const Vector ego = in.half_extents.cwiseAbs();
   auto grown = [&](const Row& r, Vector* velocity) {  // obstacle rows only (teammates are not paired)
@@ -626,7 +628,6 @@ typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::pinch_escape(const I
       if (j == i || rj.kind == RowKind::Teammate) continue;
       if (rj.kind == RowKind::DynamicObstacle && j < i) continue;  // each dynamic pair once
       for (unsigned k = 0; k < DIM; ++k) {
-        if (DIM == 3 && k == 2) continue;  // escapes are horizontal: closing along z is not a pinch
         const T ai = ri.a[k], aj = rj.a[k];
         if (std::abs(ai) < kAxial || std::abs(aj) < kAxial || ai * aj >= T(0)) continue;
         const T conflict = ri.rhs / std::abs(ai) + rj.rhs / std::abs(aj);
