@@ -42,6 +42,8 @@ void check_clocks(const ScenarioParams& sc) {
   if (!whole_multiple(sc.recorder.obstacle_period_s, dt))
     refuse("recorder.obstacle_period_s",
            "recorder.obstacle_period_s must be a whole multiple of timing.physics_step_s");
+  if (sc.benchmark.enabled && !whole_multiple(sc.benchmark.sample_period_s, dt))
+    refuse("benchmark.sample_period_s", "benchmark.sample_period_s must be a whole multiple of timing.physics_step_s");
 }
 
 /// A scripted point must leave room for the robot's box inside the workspace.
@@ -108,6 +110,11 @@ void ScenarioParams::validate() const {
   if (!script.empty() && static_cast<int>(script.size()) != robots)
     refuse("script", "script: " + std::to_string(script.size()) + " scripted robots for " + std::to_string(robots) +
                          " robots; give one entry per robot");
+  if (benchmark.enabled && script.empty())
+    refuse("benchmark.enabled", "benchmark.enabled needs a script: each robot's last scripted goal is its goal");
+  for (std::size_t i = 0; benchmark.enabled && i < script.size(); ++i)
+    if (script[i].goals.empty())
+      refuse(fields::index_key("script", i) + ".goals", "benchmark.enabled needs at least one goal per scripted robot");
   check_clocks(*this);
   check_script_in_workspace(*this, v.box_size_m);
   check_doors(*this, v.box_size_m);

@@ -1,6 +1,7 @@
 // The simulation loop (see simulation.hpp and DESIGN §5).
 #include "mrnav/sim/simulation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -121,6 +122,11 @@ struct Simulation::Impl {
   std::vector<RobotBody> bodies;
   std::vector<robot::ControlTick> last_tick;
   std::vector<Eigen::Vector3d> obstacle_robot_p, obstacle_robot_v;  ///< robot states interactive obstacles react to
+  std::vector<int> waiting;  ///< robots whose script start_s has not come yet, by start time
+  std::optional<PeerMetrics> peer;
+  std::vector<Eigen::Vector3d> peer_p;
+  std::int64_t peer_sample_every = 1;  ///< physics steps per peer-metric sample
+  bool stopped_early = false;
   int coordinator_id = 0;
 
   // One robot's part of a control tick. The robots' work in a tick runs on the worker pool, each
@@ -189,6 +195,8 @@ struct Simulation::Impl {
   void score_estimator(TimeNs now, int i);
   TimeNs replan_phase(int i) const;
   void check_collisions(TimeNs now);
+  void start_waiting_robots(TimeNs now);
+  void peer_step(TimeNs now);
   void record_states(TimeNs now);
   void record_obstacles(TimeNs now);
   void send(TimeNs now, int from, int to, LhMessage m);
@@ -211,6 +219,18 @@ std::vector<int> task_limits(const ScenarioParams& sc) {
   std::vector<int> limits;
   for (const auto& r : sc.script) limits.push_back(static_cast<int>(r.goals.size()));
   return limits;
+}
+
+/// The peer metrics of a scripted scenario: each robot's last goal, its start time.
+std::optional<PeerMetrics> make_peer_metrics(const ScenarioParams& sc) {
+  if (!sc.benchmark.enabled) return std::nullopt;
+  std::vector<Eigen::Vector3d> goals;
+  std::vector<double> start_s;
+  for (const auto& r : sc.script) {
+    goals.push_back(r.goals.back());
+    start_s.push_back(r.start_s);
+  }
+  return PeerMetrics(sc.benchmark, std::move(goals), std::move(start_s));
 }
 
 map::StaticMap build_true_map(const World& w) {
@@ -255,6 +275,8 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
   obstacle_period_ns = seconds_to_ns(sc.recorder.obstacle_period_s);
   coordinator_id = sc.robots;
   sc.placement.robot_size_m = vehicle.box_size_m;
+  peer = make_peer_metrics(sc);
+  peer_sample_every = std::max<std::int64_t>(1, std::llround(sc.benchmark.sample_period_s / sc.timing.physics_step_s));
   start();
 }
 
@@ -362,11 +384,19 @@ void Simulation::Impl::start() {
   coordinator->set_plan_observer(&lh_timer);
   const map::Box3 robot_box = map::Box3::from_center_size(Eigen::Vector3d::Zero(), vehicle.box_size_m);
   for (int i = 0; i < n; ++i) {
+    // A scripted robot with a later start joins the coordinator then (start_waiting_robots).
+    if (!sc.script.empty() && sc.script[static_cast<std::size_t>(i)].start_s > 0) {
+      waiting.push_back(i);
+      continue;
+    }
     out.clear();
     coordinator->add_robot(i, robot_box, starts[static_cast<std::size_t>(i)], 0, out,
                            sc.script.empty() ? nullptr : &sc.script[static_cast<std::size_t>(i)].goals);
     send_assignments(0);
   }
+  std::stable_sort(waiting.begin(), waiting.end(), [&](int a, int b) {
+    return sc.script[static_cast<std::size_t>(a)].start_s < sc.script[static_cast<std::size_t>(b)].start_s;
+  });
   record_states(0);
   if (obstacle_period_ns > 0) record_obstacles(0);
 }
@@ -431,6 +461,7 @@ void Simulation::Impl::deliver(TimeNs now) {
 // metrics: the log is the one a single thread writes robot by robot.
 void Simulation::Impl::control_tick(TimeNs now) {
   const int n = sc.robots;
+  if (!waiting.empty()) start_waiting_robots(now);
   for (int i = 0; i < n; ++i) {
     const auto iu = static_cast<std::size_t>(i);
     states[iu] = dynamics.state(i);
@@ -625,6 +656,38 @@ void Simulation::Impl::check_collisions(TimeNs now) {
   }
 }
 
+// Scripted robots whose start time has come get their first goal from the coordinator, from
+// where they are (they have hovered at their starts).
+void Simulation::Impl::start_waiting_robots(TimeNs now) {
+  const map::Box3 robot_box = map::Box3::from_center_size(Eigen::Vector3d::Zero(), vehicle.box_size_m);
+  std::size_t started = 0;
+  for (; started < waiting.size(); ++started) {
+    const int i = waiting[started];
+    const auto& r = sc.script[static_cast<std::size_t>(i)];
+    if (seconds_to_ns(r.start_s) > now) break;
+    out.clear();
+    coordinator->add_robot(i, robot_box, dynamics.state(i).p, now, out, &r.goals);
+    send_assignments(now);
+  }
+  waiting.erase(waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(started));
+}
+
+// The peer metrics' checks: separation and arrival every physics step, the samples at their period.
+void Simulation::Impl::peer_step(TimeNs now) {
+  peer_p.resize(static_cast<std::size_t>(sc.robots));
+  const bool sample = step % peer_sample_every == 0;
+  for (int i = 0; i < sc.robots; ++i) {
+    const model::QuadState q = dynamics.state(i);
+    peer_p[static_cast<std::size_t>(i)] = q.p;
+    if (sample) peer->sample(now, i, q.p, q.v);
+  }
+  peer->positions(now, peer_p);
+  if (sc.benchmark.stop_when_arrived && peer->all_arrived() && !stopped_early) {
+    stopped_early = true;
+    end_ns = now;
+  }
+}
+
 void Simulation::Impl::record_states(TimeNs now) {
   for (int i = 0; i < sc.robots; ++i) {
     const model::QuadState s = dynamics.state(i);
@@ -680,6 +743,7 @@ void Simulation::Impl::step_once() {
   ++step;
   const TimeNs after = step * dt_ns;
   if (step % sc.timing.collision_every_steps == 0) check_collisions(after);
+  if (peer) peer_step(after);
   if (after % state_period_ns == 0) record_states(after);
   while (!est_pending.empty() && est_pending.front().due <= after) {
     const PendingPrediction& e = est_pending.front();
@@ -692,8 +756,8 @@ void Simulation::Impl::step_once() {
 void Simulation::Impl::run_until(TimeNs t) {
   const auto t0 = Clock::now();
   const double cpu0 = process_cpu_s();
-  const TimeNs until = std::min(t, end_ns);
-  while (step * dt_ns < until) step_once();
+  // end_ns may move earlier while stepping (benchmark.stop_when_arrived).
+  while (step * dt_ns < std::min(t, end_ns)) step_once();
   if (step * dt_ns >= end_ns) metrics.finish(step * dt_ns);
   recorder.flush();
   wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
@@ -784,6 +848,7 @@ RunSummary Simulation::summary() const {
   s.wall_time_s = m.wall_s;
   s.real_time_factor = m.wall_s > 0 ? s.sim_time_s / m.wall_s : 0.0;
   m.metrics.fill(now(), s);
+  if (m.peer) s.benchmark = m.peer->summary(m.stopped_early);
   s.log_hash = m.recorder.hash_hex();
   s.log_lines = m.recorder.lines();
   LatencyHistogram sh_us, goal_ms, search_ms, opt_ms;

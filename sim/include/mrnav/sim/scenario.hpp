@@ -11,6 +11,7 @@
 #include "mrnav/sim/channel.hpp"
 #include "mrnav/sim/collision.hpp"
 #include "mrnav/sim/metrics.hpp"
+#include "mrnav/sim/peer_metrics.hpp"
 #include "mrnav/sim/sensing.hpp"
 #include "mrnav/sim/world.hpp"
 
@@ -67,11 +68,14 @@ struct RecorderParams {
 struct ScriptedRobot {
   Eigen::Vector3d start = Eigen::Vector3d::Zero();  ///< start position [m]
   std::vector<Eigen::Vector3d> goals;               ///< goals in order [m]; after the last one the robot holds
+  double start_s = 0.0;  ///< the robot hovers at its start without a task until then [s], >= 0
 
   template <class V>
   void visit_fields(V& v) {
     v.field("start", start, "start position [m]");
     v.field("goals", goals, "goals in order [m]; after the last one no new task is assigned");
+    v.field("start_s", start_s, "the robot hovers at its start and gets its first goal at this time [s]",
+            range::in(0.0, 1e7));
   }
 };
 
@@ -92,6 +96,7 @@ struct ScenarioParams {
   TaskParams tasks;
   CollisionParams collision;
   RecorderParams recorder;
+  PeerMetricsParams benchmark;       ///< the peer planners' benchmark metrics (off by default)
   std::vector<ScriptedRobot> script;  ///< if given: one entry per robot, replacing drawn starts and goals
 
   template <class V>
@@ -112,6 +117,7 @@ struct ScenarioParams {
     v.field("tasks", tasks, "task and deadlock metrics");
     v.field("collision", collision, "ground-truth collision checking");
     v.field("recorder", recorder, "event log contents");
+    v.field("benchmark", benchmark, "the metrics of the peer planners' circle benchmarks (docs/results/peers.md)");
     v.field("script", script, "scripted robots (one per robot): start and goals instead of drawn ones");
   }
   /// Cross-field checks: module and vehicle names, clocks, one script entry per robot, scripted

@@ -58,6 +58,8 @@ class Simulation {
   }
 
   TimeNs now() const;
+  /// The scenario's duration, or the instant every robot was at its goal once
+  /// benchmark.stop_when_arrived has ended the run there.
   TimeNs end_time() const;
   /// The run reached end_time().
   bool finished() const;

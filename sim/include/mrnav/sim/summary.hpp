@@ -11,6 +11,7 @@
 
 #include "mrnav/core/fields.hpp"
 #include "mrnav/sim/metrics.hpp"
+#include "mrnav/sim/peer_metrics.hpp"
 
 namespace mrnav::sim {
 
@@ -288,6 +289,7 @@ struct RunSummary {
   MhSummary mh;
   LhSummary lh;
   std::vector<RobotSummary> per_robot;
+  PeerSummary benchmark;  ///< the peer planners' metrics (scenario benchmark.enabled)
   double peak_rss_mb = 0;
 
   template <class V>
@@ -314,6 +316,7 @@ struct RunSummary {
     v.field("mh", mh, "MH planner");
     v.field("lh", lh, "LH coordinator");
     v.field("per_robot", per_robot, "each robot at the end");
+    v.field("benchmark", benchmark, "the metrics of the peer planners' circle benchmarks (all 0 unless enabled)");
     v.field("peak_rss_mb", peak_rss_mb, "peak resident memory of the process [MB] (machine-dependent)");
   }
 
