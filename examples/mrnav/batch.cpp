@@ -36,7 +36,10 @@ bool summary_matches(const json& s, const RunRecord& want, std::string* why) {
       *why = "seed " + std::to_string(s["seed"].get<std::uint64_t>());
       return false;
     }
-    if (std::abs(s["sim_time_s"].get<double>() - want.duration_s) > 1e-6) {
+    // A benchmark run may end before its duration, when every robot is at its goal.
+    const bool early = s.contains("benchmark") && s["benchmark"].value("stopped_early", false) &&
+                       s["sim_time_s"].get<double>() <= want.duration_s + 1e-6;
+    if (!early && std::abs(s["sim_time_s"].get<double>() - want.duration_s) > 1e-6) {
       *why = "duration " + format_double(s["sim_time_s"].get<double>()) + " s";
       return false;
     }
@@ -71,6 +74,13 @@ std::string failure_text(const JobResult& r, const std::string& why) {
 }
 
 }  // namespace
+
+std::vector<std::string> scenario_dirs() {
+  const fs::path exe_dir = fs::path(self_exe()).parent_path();
+  return {(fs::current_path() / "scenarios").string(), (exe_dir.parent_path().parent_path() / "scenarios").string(),
+          (exe_dir.parent_path() / "scenarios").string(),
+          (exe_dir.parent_path() / "share" / "mrnav" / "scenarios").string()};
+}
 
 std::string run_label(const RunRecord& r) {
   return r.scenario + " " + r.modules.label() + " seed " + std::to_string(r.seed);

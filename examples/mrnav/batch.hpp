@@ -20,6 +20,10 @@ struct PlannedRun {
   bool done = false;              ///< a matching summary.json exists
 };
 
+/// Where the shipped scenario files are looked for, in order: ./scenarios, then next to the
+/// program (build/bin/../../scenarios, <prefix>/bin/../scenarios, <prefix>/share/mrnav/scenarios).
+std::vector<std::string> scenario_dirs();
+
 /// "forest_400 LH+SH seed 2"
 std::string run_label(const RunRecord& r);
 

@@ -57,12 +57,7 @@ struct AblationArgs {
 /// The paper's four scenario files: ./scenarios, else next to the program (build/bin/../../scenarios,
 /// <prefix>/bin/../share/mrnav/scenarios).
 std::vector<std::string> default_scenarios() {
-  std::vector<fs::path> dirs = {fs::current_path() / "scenarios"};
-  const fs::path exe_dir = fs::path(self_exe()).parent_path();
-  dirs.push_back(exe_dir.parent_path().parent_path() / "scenarios");
-  dirs.push_back(exe_dir.parent_path() / "scenarios");
-  dirs.push_back(exe_dir.parent_path() / "share" / "mrnav" / "scenarios");
-  for (const auto& d : dirs) {
+  for (const fs::path d : scenario_dirs()) {
     std::vector<std::string> files;
     for (const auto& name : paper_scenarios())
       if (fs::is_regular_file(d / (name + ".yaml"))) files.push_back((d / (name + ".yaml")).string());

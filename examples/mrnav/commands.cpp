@@ -15,12 +15,13 @@ Command add_replay_command(CLI::App& app);         // cmd_replay.cpp
 Command add_plot_command(CLI::App& app);           // cmd_plot.cpp
 Command add_plot_ablation_command(CLI::App& app);  // cmd_plot_ablation.cpp
 Command add_stress_command(CLI::App& app);         // cmd_stress.cpp
+Command add_bench_command(CLI::App& app);          // cmd_bench.cpp
 
 const std::vector<AddCommand>& all_commands() {
   static const std::vector<AddCommand> commands = {
       add_run_command,    add_check_command,  add_export_map_command, add_reference_command, add_ablation_command,
       add_merge_command,  add_long_run_command, add_render_command,  add_replay_command,
-      add_plot_command,   add_plot_ablation_command, add_stress_command,
+      add_plot_command,   add_plot_ablation_command, add_stress_command, add_bench_command,
   };
   return commands;
 }

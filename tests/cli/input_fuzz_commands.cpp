@@ -174,6 +174,14 @@ void flag_cases(const RunDirs& d, const std::string& scenario, std::vector<Case>
       {"long-run", scenario, "--chunk", "0", "--out", w + "/long"}, {"long-run", scenario, "--chunk", "-1", "--out", w + "/long"},
       {"long-run", scenario, "--duration", "-1", "--out", w + "/long"}, {"long-run", scenario},
       {"long-run", scenario, "--out", "/proc/x"}, {"long-run", fifo, "--out", w + "/long"},
+      {"bench", "circle", "--trials", "1", "--out", w + "/bench"}, {"bench", "rmader-circle", "--out", w + "/bench"},
+      {"bench", "rmader-circle", "--trials", "0", "--out", w + "/bench"},
+      {"bench", "rmader-circle", "--trials", "1", "--delays", "5-1", "--out", w + "/bench"},
+      {"bench", "rmader-circle", "--trials", "1", "--delays", "99999999", "--out", w + "/bench"},
+      {"bench", "rmader-circle", "--trials", "1", "--jobs", "0", "--out", w + "/bench"},
+      {"bench", "rmader-circle", "--trials", "1", "--scenario", fifo, "--out", w + "/bench"},
+      {"bench", "rmader-circle", "--trials", "1", "--scenario", w + "/missing.yaml", "--out", w + "/bench"},
+      {"bench", "mader-circle", "--trials", "1", "--out", "/proc/x"},
       {"bogus"}, {"--bogus"}, {"--help"}, {"--version"}, {"check", "--help"}, {"run", "--help"}, {"reference", "x"}};
   for (const auto& l : lines) {
     Case c{"flags:", {p}, ""};
