@@ -82,6 +82,8 @@ std::string render_markdown(std::vector<RunRecord> records);
 std::string render_csv(std::vector<RunRecord> records);
 /// Writes DIR/ablation.md and DIR/ablation.csv of `records` (atomically; `out` created if missing).
 void write_reports(const std::string& out, const std::vector<RunRecord>& records);
+/// `s` as one CSV field: quoted (quotes doubled) when it holds a comma, quote or line break.
+std::string csv_field(const std::string& s);
 /// Number of CSV columns and of trailing machine-dependent ones.
 int csv_columns();
 constexpr int kCsvMachineColumns = 5;

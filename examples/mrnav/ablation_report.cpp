@@ -445,13 +445,6 @@ const std::vector<Column>& columns() {
   return c;
 }
 
-std::string csv_field(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string q = "\"";
-  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
-}
-
 std::string json_scalar(const json& v) {
   if (v.is_string()) return v.get<std::string>();
   if (v.is_number_float()) return format_double(v.get<double>());
@@ -460,6 +453,13 @@ std::string json_scalar(const json& v) {
 }
 
 }  // namespace
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
 
 int csv_columns() { return static_cast<int>(columns().size()); }
 

@@ -183,7 +183,7 @@ std::string render_bench_csv(const std::vector<BenchRecord>& records) {
       "all_arrived,robots_arrived,travel_time_s,distance_mean_m,stops_mean,accel_sq_mean,jerk_sq_mean,sim_time_s,"
       "log_hash,wall_time_s\n";
   for (const auto& r : records) {
-    out += r.channel.label + "," + std::to_string(r.channel.delay_ms) + "," + r.run.modules.label() + "," +
+    out += ablation::csv_field(r.channel.label) + "," + std::to_string(r.channel.delay_ms) + "," + r.run.modules.label() + "," +
            std::to_string(r.run.seed) + ",";
     if (r.run.status != ablation::RunStatus::Ok) {
       out += "failed" + std::string(14, ',') + "\n";
