@@ -11,6 +11,7 @@
 
 #include "mrnav/core/fields.hpp"
 #include "mrnav/sim/metrics.hpp"
+#include "mrnav/sim/peer_metrics.hpp"
 
 namespace mrnav::sim {
 
@@ -321,6 +322,7 @@ struct RunSummary {
   LhSummary lh;
   MapSummary maps;
   std::vector<RobotSummary> per_robot;
+  PeerSummary benchmark;  ///< the peer planners' metrics (scenario benchmark.enabled)
   double peak_rss_mb = 0;
 
   template <class V>
@@ -348,6 +350,7 @@ struct RunSummary {
     v.field("lh", lh, "LH coordinator");
     v.field("maps", maps, "LH's prior map against the truth; the robots' local maps");
     v.field("per_robot", per_robot, "each robot at the end");
+    v.field("benchmark", benchmark, "the metrics of the peer planners' circle benchmarks (all 0 unless enabled)");
     v.field("peak_rss_mb", peak_rss_mb, "peak resident memory of the process [MB] (machine-dependent)");
   }
 
