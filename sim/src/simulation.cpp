@@ -30,6 +30,7 @@
 #include "mrnav/sim/sensing.hpp"
 #include "mrnav/sim/worker_pool.hpp"
 #include "mrnav/sim/world_prior.hpp"
+#include "perception.hpp"
 
 namespace mrnav::sim {
 namespace {
@@ -63,16 +64,61 @@ class LhTimer : public lh::PlanObserver {
   Clock::time_point start_;
 };
 
-/// Measures the SH filter calls (wall time, for timing.sh_solve_us only).
-class ShTimer : public robot::FilterObserver {
+/// With --mh-record, every n-th plan input of each robot goes to the recording file, as the plan
+/// starts. The pool then has one thread (see start()), so the file's order is the robots' order.
+class PlanInputRecording {
  public:
-  explicit ShTimer(LatencyHistogram& h) : h_(h) {}
-  void on_filter_begin(int) override { start_ = Clock::now(); }
-  void on_filter_end(int) override { h_.add(elapsed_us(start_)); }
+  PlanInputRecording(const RunOptions& o, const ScenarioParams& sc, bool mh_on)
+      : path_(mh_on ? o.mh_record_path : ""),
+        every_(o.mh_record_every),
+        first_(static_cast<std::uint64_t>(std::max(0, o.mh_record_first))),
+        name_(sc.name),
+        params_(sc.robot.mh),
+        plans_(static_cast<std::size_t>(sc.robots), 0) {
+    if (!path_.empty()) std::ofstream(path_, std::ios::trunc);  // a fresh file; records are appended
+  }
+  bool active() const { return !path_.empty(); }
+  void on_plan_input(int robot, TimeNs now, const mh::MediumHorizonInput<double, 3>& in) {
+    const std::uint64_t plan_number = plans_[static_cast<std::size_t>(robot)]++;
+    if (path_.empty() || every_ <= 0 || plan_number < first_ ||
+        (plan_number - first_) % static_cast<std::uint64_t>(every_) != 0)
+      return;
+    mh::write_plan_input(path_, in, name_ + "_r" + std::to_string(robot) + "_t" + std::to_string(now / 1000000), true,
+                         &params_);
+    ++recorded_;
+  }
+  std::uint64_t recorded() const { return recorded_; }
 
  private:
-  LatencyHistogram& h_;
-  Clock::time_point start_;
+  std::string path_;
+  int every_;
+  std::uint64_t first_;
+  std::string name_;
+  mh::MediumHorizonParams params_;  ///< the robots' planner parameters, as recorded with each input
+  std::vector<std::uint64_t> plans_;  ///< per robot, its plans so far
+  std::uint64_t recorded_ = 0;
+};
+
+/// Times one robot's step stages (wall time, for timing.* only) and passes its plan inputs on to
+/// the recording.
+class RobotProbe : public robot::StepObserver {
+ public:
+  RobotProbe(LatencyHistogram& sh_us, PlanInputRecording& recording) : sh_us_(sh_us), recording_(recording) {}
+  void on_plan_begin(int) override { plan_start_ = Clock::now(); }
+  void on_plan_input(int robot, TimeNs now, const mh::MediumHorizonInput<double, 3>& in) override {
+    recording_.on_plan_input(robot, now, in);
+  }
+  void on_plan_end(int) override { mh_ms = elapsed_us(plan_start_) / 1000.0; }
+  void on_control_begin(int) override { control_start_ = Clock::now(); }
+  void on_filter_begin(int) override { filter_start_ = Clock::now(); }
+  void on_filter_end(int) override { sh_us_.add(elapsed_us(filter_start_)); }
+  void on_control_end(int) override { control_us = elapsed_us(control_start_); }
+  double mh_ms = 0, control_us = 0;  ///< the latest plan's and control stage's
+
+ private:
+  LatencyHistogram& sh_us_;
+  PlanInputRecording& recording_;
+  Clock::time_point plan_start_, control_start_, filter_start_;
 };
 
 /// Measures MH plans: the whole plan() call and its stages (wall time, for timing.mh_* only).
@@ -101,10 +147,9 @@ struct Simulation::Impl {
   PriorWorld prior;                        ///< how prior_map differs from the truth
   map::StaticMap goal_map;                 ///< truth and an imperfect prior together (LH's goals are free in both)
   const map::StaticMap* goals_in = nullptr;  ///< the map LH draws goals free in
-  std::vector<LocalMap> local_maps;        ///< per robot: the static boxes it has sensed
   QuadrotorDynamics dynamics;
   DynamicObstacleSet obstacles;
-  Sensor sensor;
+  Perception perception;
   CollisionChecker checker;
   Channel<LhMessage> lh_channel;
   Channel<comm::PlanBroadcast3d> mh_channel;  ///< robot-to-robot plan broadcasts (DSHTs)
@@ -121,9 +166,6 @@ struct Simulation::Impl {
   TimeNs state_period_ns = 0, obstacle_period_ns = 0;
 
   // per robot
-  std::vector<TimeNs> next_state_report;
-  std::vector<TimeNs> next_done_resend;
-  std::vector<RobotKinematics> kinematics;
   std::vector<model::QuadState> states;  ///< robot states read once per control tick
   std::vector<RobotBody> bodies;
   std::vector<robot::ControlTick> last_tick;
@@ -135,37 +177,25 @@ struct Simulation::Impl {
   bool stopped_early = false;
   int coordinator_id = 0;
 
-  // One robot's part of a control tick. The robots' work in a tick runs on the worker pool, each
-  // robot writing only its own RobotWork; what the work produced is logged, sent and counted
-  // afterwards in robot order (control_tick), so the log does not depend on the thread count.
+  PlanInputRecording recording;
+  // One robot's step in a control tick. The robots' steps run on the worker pool, each robot
+  // writing only its own stack, surroundings and RobotWork; what the steps produced is logged,
+  // sent and counted afterwards in robot order (control_tick), so the log does not depend on the
+  // thread count.
   struct RobotWork {
-    SensedScene scene;
-    robot::Perception perception;
-    std::vector<AlignedBox<double, 3>> mh_boxes;
-    std::vector<mh::Teammate<double, 3>> mh_teammates;
-    std::string held_log;             ///< the records of the robot's side of the LH protocol this tick
-    std::uint64_t mh_unknown_boxes = 0;  ///< true boxes in the planning regions the robot did not know, all its plans
-    bool planned = false;             ///< an MH plan ran this tick ...
-    Status plan_status = Status::Ok;  ///< ... with this result
-    bool send_plan = false;           ///< plan_msg goes to every teammate
-    comm::PlanBroadcast3d plan_msg;
-    double mh_ms = 0, control_us = 0;
+    explicit RobotWork(PlanInputRecording& recording) : probe(h_sh_us, recording) {}
+    const robot::TickOutput* out = nullptr;  ///< the robot's output this tick
     LatencyHistogram h_sh_us, h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms;
-    ShTimer sh_timer{h_sh_us};
+    RobotProbe probe;
     MhTimer mh_timer{h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms};
   };
-  std::unique_ptr<RobotWork[]> work;  ///< per robot; never moved (the timers point into it)
+  std::vector<std::unique_ptr<RobotWork>> work;  ///< per robot; never moved (the timers point into it)
   std::unique_ptr<WorkerPool> pool;
 
   // scratch
-  mh::MediumHorizonInput<double, 3> mh_record_in;
-  mh::MediumHorizonParams mh_record_params;  ///< the robots' planner parameters, as recorded with each input
-  std::uint64_t mh_recorded = 0;
   std::uint64_t mh_scratch_released = 0;
   std::vector<std::size_t> mh_scratch_kept;  ///< per robot, after its latest plan [bytes]
   std::size_t mh_scratch_kept_sum = 0, mh_scratch_kept_max = 0;
-  std::uint64_t mh_record_extra_resets = 0, mh_record_extra_rows = 0;  ///< counted by the recording's mh_input calls
-  TimeNs observe_period_ns = 0;  ///< MH's obstacle observations (behaviour estimation)
   std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
   double est_center_error_sum = 0;
   // Each plan's top-hypothesis prediction of each obstacle kPredictionCheckHorizon_s ahead, scored
@@ -195,11 +225,10 @@ struct Simulation::Impl {
   void step_once();
   void deliver(TimeNs now);
   void control_tick(TimeNs now);
-  void lh_protocol(TimeNs now, int i);
-  void robot_work(TimeNs now, int i);
-  void medium_horizon(TimeNs now, int i, const model::QuadState& s);
-  void record_plan_input(TimeNs now, int i, const model::QuadState& s, const robot::MhPerception& mp);
+  void robot_step(TimeNs now, int i);
   void commit_robot(TimeNs now, int i);
+  void commit_reports(TimeNs now, int i, const robot::TickOutput& out);
+  void commit_plan(TimeNs now, int i, const robot::TickOutput& out);
   void score_estimator(TimeNs now, int i);
   TimeNs replan_phase(int i) const;
   void check_collisions(TimeNs now);
@@ -259,24 +288,18 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
       prior_map(true_map.resolution()),
       dynamics(QuadrotorDynamicsParams{}),
       obstacles(world),
-      sensor(s.sensing, static_cast<std::size_t>(s.robots), rng.stream("sensing")),
+      perception(s.sensing, s.robots, true_map, rng.stream("sensing")),
       checker(world.static_boxes.empty() ? nullptr : &true_map.octree(), s.collision),
       lh_channel(s.channel, rng.stream("lh_channel")),
       mh_channel(s.channel, rng.stream("mh_channel")),
       recorder(events_path(o)),
-      metrics(s.robots, s.tasks, task_limits(s), s.timing.clearance_cutoff_m, recorder) {
+      metrics(s.robots, s.tasks, task_limits(s), s.timing.clearance_cutoff_m, recorder),
+      recording(o, s, modules.mh) {
   sc.validate();
   checker.set_static_boxes(true_map.known_boxes());  // box ids of static contacts; exact box distances for clearances
   checker.set_workspace(world.workspace);
   dt_ns = seconds_to_ns(sc.timing.physics_step_s);
   control_every = static_cast<int>(std::llround(sc.timing.control_period_s / sc.timing.physics_step_s));
-  {
-    // Obstacle observations for MH's behaviour estimation: at the estimator's sample interval,
-    // rounded up to whole control periods.
-    const TimeNs control_ns = seconds_to_ns(sc.timing.control_period_s);
-    const TimeNs want = seconds_to_ns(sc.robot.estimation.min_sample_interval_s);
-    observe_period_ns = std::max<TimeNs>(1, (want + control_ns - 1) / control_ns) * control_ns;
-  }
   end_ns = seconds_to_ns(sc.duration_s);
   state_period_ns = seconds_to_ns(sc.recorder.state_period_s);
   obstacle_period_ns = seconds_to_ns(sc.recorder.obstacle_period_s);
@@ -334,18 +357,15 @@ void Simulation::Impl::start() {
     for (const auto& r : sc.script) starts.push_back(r.start);
   }
   stacks.reserve(static_cast<std::size_t>(n));
-  work = std::make_unique<RobotWork[]>(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) work.push_back(std::make_unique<RobotWork>(recording));
   // Recording writes plan inputs to one file as the plans run: one thread keeps them in order.
   pool = std::make_unique<WorkerPool>(options.mh_record_path.empty() ? std::min(options.threads, n) : 1);
-  kinematics.resize(static_cast<std::size_t>(n));
   states.resize(static_cast<std::size_t>(n));
   bodies.resize(static_cast<std::size_t>(n));
   last_tick.resize(static_cast<std::size_t>(n));
   obstacle_robot_p.resize(static_cast<std::size_t>(n));
   obstacle_robot_v.resize(static_cast<std::size_t>(n));
   mh_scratch_kept.assign(static_cast<std::size_t>(n), 0);
-  next_state_report.assign(static_cast<std::size_t>(n), 0);
-  next_done_resend.assign(static_cast<std::size_t>(n), std::numeric_limits<TimeNs>::max());
   const model::RotorArray hover = [&] {
     model::RotorArray r{};
     r.fill(model::hover_rotor_speed(vehicle));
@@ -356,25 +376,15 @@ void Simulation::Impl::start() {
     dynamics.set_rotor_speeds(i, hover);
     dynamics.set_rotor_commands(i, hover);
     stacks.emplace_back(i, vehicle, sc.robot, modules, sc.timing.control_period_s, dynamics.gravity_mps2());
-    stacks.back().hold(starts[static_cast<std::size_t>(i)], 0);
-    stacks.back().set_filter_observer(&work[static_cast<std::size_t>(i)].sh_timer);
-    stacks.back().set_plan_observer(&work[static_cast<std::size_t>(i)].mh_timer);
-    stacks.back().set_replan_phase(replan_phase(i));
+    robot::OnboardStack& st = stacks.back();
+    st.hold(starts[static_cast<std::size_t>(i)], 0);
+    st.set_observer(&work[static_cast<std::size_t>(i)]->probe);
+    st.set_plan_observer(&work[static_cast<std::size_t>(i)]->mh_timer);
+    st.set_replan_phase(replan_phase(i));
     // Stagger the periodic reports so that robots do not all talk in the same tick.
-    next_state_report[static_cast<std::size_t>(i)] =
-        seconds_to_ns(sc.robot.state_report_period_s * (1.0 + static_cast<double>(i) / n));
-  }
-  for (int i = 0; i < n; ++i) {
-    RobotWork& w = work[static_cast<std::size_t>(i)];
-    w.scene.reserve(static_cast<std::size_t>(n), obstacles.size());
-    w.perception.teammates.reserve(static_cast<std::size_t>(n));
-    w.perception.dynamic_obstacles.reserve(obstacles.size());
-    w.perception.static_boxes.reserve(static_cast<std::size_t>(std::max(16, sc.robot.sh.max_static_boxes)));
-    w.mh_teammates.reserve(static_cast<std::size_t>(n));
-  }
-  if (modules.mh && !options.mh_record_path.empty()) {
-    std::ofstream(options.mh_record_path, std::ios::trunc);  // a fresh file; records are appended
-    mh_record_params = sc.robot.mh;
+    st.set_first_state_report(seconds_to_ns(sc.robot.state_report_period_s * (1.0 + static_cast<double>(i) / n)));
+    st.set_goal_tolerance(sc.tasks.goal_tolerance_m);
+    st.reserve(static_cast<std::size_t>(n), obstacles.size());
   }
   lh_channel.reserve(static_cast<std::size_t>(4 * n + 16));
 
@@ -386,8 +396,6 @@ void Simulation::Impl::start() {
     mh_channel.reserve(static_cast<std::size_t>(2 * n * n + 16));
   }
   build_prior_map(starts);
-  local_maps.reserve(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) local_maps.emplace_back(true_map, sc.sensing.range_m);
   coordinator = std::make_unique<lh::Coordinator>(prior_map, *goals_in, world.workspace, sc.lh, rng.stream("lh"));
   coordinator->set_plan_observer(&lh_timer);
   const map::Box3 robot_box = map::Box3::from_center_size(Eigen::Vector3d::Zero(), vehicle.box_size_m);
@@ -459,7 +467,6 @@ void Simulation::Impl::on_assignment(int robot, const comm::TaskAssignment& a, T
     // A task runs from LH's assignment (the plan's start time) to the arrival.
     metrics.task_assigned(now, robot, static_cast<int>(a.task_id), a.start_time, a.desired_trajectory.duration(),
                           a.goal);
-    next_done_resend[static_cast<std::size_t>(robot)] = std::numeric_limits<TimeNs>::max();
   }
 }
 
@@ -481,30 +488,19 @@ void Simulation::Impl::deliver(TimeNs now) {
   }
 }
 
-// A control tick in three passes. The robots' sides of the LH protocol first, in robot order
-// (they send to the coordinator; each robot's records are held). Then every robot's own work —
-// sensing, MH, SH and the controller — on the worker pool: it reads the tick's shared inputs
-// (states, obstacles, maps) and writes only the robot's stack and RobotWork. Last, in robot order,
-// each robot's held records and what its work produced go to the log, the channels and the
-// metrics: the log is the one a single thread writes robot by robot.
+// A control tick in two passes. Every robot's step — its side of the LH protocol, sensing, MH,
+// SH and the controller — on the worker pool: it reads the tick's shared inputs (states,
+// obstacles, maps) and writes only the robot's stack, surroundings and output. Then, in robot
+// order, what each step produced goes to the log, the channels and the metrics: the log is the
+// one a single thread writes robot by robot.
 void Simulation::Impl::control_tick(TimeNs now) {
   const int n = sc.robots;
   if (!waiting.empty()) start_waiting_robots(now);
-  for (int i = 0; i < n; ++i) {
-    const auto iu = static_cast<std::size_t>(i);
-    states[iu] = dynamics.state(i);
-    kinematics[iu] = RobotKinematics{states[iu].p, states[iu].v, vehicle.box_size_m};
-  }
-  for (int i = 0; i < n; ++i) {
-    RobotWork& w = work[static_cast<std::size_t>(i)];
-    w.held_log.clear();
-    recorder.hold(&w.held_log);
-    lh_protocol(now, i);
-  }
-  recorder.hold(nullptr);
-  auto task = [this, now](std::size_t i) { robot_work(now, static_cast<int>(i)); };
-  // Without two MH plans in the tick the robots' work is a few microseconds each, less than
-  // waking the workers costs: it runs on this thread (the result is the same either way).
+  for (int i = 0; i < n; ++i) states[static_cast<std::size_t>(i)] = dynamics.state(i);
+  perception.begin_tick(states, vehicle.box_size_m, obstacles);
+  auto task = [this, now](std::size_t i) { robot_step(now, static_cast<int>(i)); };
+  // Without two MH plans in the tick the robots' steps are a few microseconds each, less than
+  // waking the workers costs: they run on this thread (the result is the same either way).
   int plans = 0;
   for (const auto& stack : stacks) plans += stack.replan_due(now) ? 1 : 0;
   if (plans >= 2) {
@@ -515,143 +511,63 @@ void Simulation::Impl::control_tick(TimeNs now) {
   for (int i = 0; i < n; ++i) commit_robot(now, i);
 }
 
-// Robot side of the LH protocol: arrival, deadlock and state reports to the coordinator.
-void Simulation::Impl::lh_protocol(TimeNs now, int i) {
+// Robot i's step (runs on the pool).
+void Simulation::Impl::robot_step(TimeNs now, int i) {
   const auto iu = static_cast<std::size_t>(i);
-  auto& stack = stacks[iu];
-  const model::QuadState& s = states[iu];
-  if (stack.check_arrival(s.p, sc.tasks.goal_tolerance_m)) {
-    metrics.task_reached(now, i, static_cast<int>(stack.task_id()), s.p);
-    send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
-    next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
-  } else if (stack.reached() && now >= next_done_resend[iu]) {
-    send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
-    next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
-  }
-  if (stack.check_deadlock(now, s.p)) {
-    ++deadlock_reports;
-    recorder.begin('P').add(now).add(i).add("robot").add("deadlock_report")
-        .add(static_cast<std::int64_t>(stack.task_id())).add(static_cast<std::int64_t>(stack.plan_id())).end();
-    send(now, i, coordinator_id, comm::DeadlockReport{i, stack.task_id(), stack.plan_id(), s.p, now});
-  }
-  if (now >= next_state_report[iu]) {
-    send(now, i, coordinator_id, comm::StateReport{i, stack.task_id(), stack.plan_id(), s.p, s.v, now});
-    next_state_report[iu] += seconds_to_ns(sc.robot.state_report_period_s);
-  }
+  robot::TickInput in;
+  in.now = now;
+  in.state = states[iu];
+  in.surroundings = &perception.of(i);
+  in.workspace = world.workspace;
+  work[iu]->out = &stacks[iu].step(in);
 }
 
-// Robot i's own work in a tick (runs on the pool): it senses, observes the moving obstacles,
-// plans when its MH clock is due, and runs SH and the controller.
-void Simulation::Impl::robot_work(TimeNs now, int i) {
-  const auto iu = static_cast<std::size_t>(i);
-  auto& stack = stacks[iu];
-  RobotWork& w = work[iu];
-  const model::QuadState& s = states[iu];
-  w.perception.clear();
-  w.planned = stack.replan_due(now);
-  const bool observe_now = modules.mh && !obstacles.empty() && now % observe_period_ns == 0;
-  if (modules.sh || w.planned || observe_now) sensor.sense(iu, kinematics, obstacles, w.scene);
-  if (observe_now)
-    for (const auto& o : w.scene.obstacles) stack.observe_obstacle(now, o.id, o.position, o.velocity, o.box.half_extents(), s);
-  if (w.planned) medium_horizon(now, i, s);
-  if (modules.sh) {
-    for (const auto& t : w.scene.teammates)
-      w.perception.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle.max_accel_mps2});
-    for (const auto& o : w.scene.obstacles)
-      w.perception.dynamic_obstacles.push_back({o.position, o.velocity, o.box.half_extents(), 0.0});
-    // Sensing again whenever the latest instant leaves a box within SH's radius unsensed keeps
-    // SH's boxes those of the truth (docs/simulator.md, "Sensing").
-    const double radius = sh::static_query_radius<double, 3>(stack.sh_params(), s.v.norm(), stack.half_extents());
-    LocalMap& local = local_maps[iu];
-    if (!local.covers(s.p, radius)) local.sense(s.p);
-    local.nearest_boxes(s.p, radius, static_cast<std::size_t>(stack.sh_params().max_static_boxes),
-                        w.perception.static_boxes);
-    w.perception.workspace = world.workspace;
-  }
-  const auto t0 = Clock::now();
-  last_tick[iu] = stack.control(now, s, w.perception);
-  w.control_us = elapsed_us(t0);
-}
-
-// One MH plan of robot i (its re-planning clock is due): the robot senses, and its static boxes
-// are those of its local map in the planning region (a box it has not sensed is free to MH), the
-// teammates are the sensed ones (obstacle boxes for MH unless it keeps clear of them by DSHTs).
-void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState& s) {
-  auto& stack = stacks[static_cast<std::size_t>(i)];
-  RobotWork& w = work[static_cast<std::size_t>(i)];
-  LocalMap& local = local_maps[static_cast<std::size_t>(i)];
-  const Box3 region = stack.mh_region(s.p, world.workspace);
-  local.sense(s.p);
-  true_map.boxes_in(region, w.mh_boxes);
-  w.mh_unknown_boxes += w.mh_boxes.size();
-  local.boxes_in(region, w.mh_boxes);
-  w.mh_unknown_boxes -= w.mh_boxes.size();
-  w.mh_teammates.clear();
-  for (const auto& t : w.scene.teammates) w.mh_teammates.push_back({t.position, t.box.half_extents()});
-  robot::MhPerception mp;
-  mp.static_boxes = View<AlignedBox<double, 3>>(w.mh_boxes);
-  mp.teammates = View<mh::Teammate<double, 3>>(w.mh_teammates);
-  mp.workspace = world.workspace;
-  record_plan_input(now, i, s, mp);
-  const auto t0 = Clock::now();
-  w.plan_status = stack.replan(now, s, mp);
-  w.mh_ms = elapsed_us(t0) / 1000.0;
-  // Every planning instant, successful or not, the robot tells its teammates what it executes and
-  // which DSHTs it holds (docs/dsht-protocol.md: a robot that stops talking pins old DSHTs).
-  w.send_plan = stack.make_plan_message(w.plan_msg, now);
-}
-
-// With --mh-record, every n-th plan input of the robot goes to the recording file. The pool then
-// has one thread (see start()), so the file's order is the robots' order.
-void Simulation::Impl::record_plan_input(TimeNs now, int i, const model::QuadState& s, const robot::MhPerception& mp) {
-  auto& stack = stacks[static_cast<std::size_t>(i)];
-  const std::uint64_t plan_number = stack.mh_counters().plans;
-  const std::uint64_t record_first = static_cast<std::uint64_t>(std::max(0, options.mh_record_first));
-  if (options.mh_record_path.empty() || options.mh_record_every <= 0 || plan_number < record_first ||
-      (plan_number - record_first) % static_cast<std::uint64_t>(options.mh_record_every) != 0)
-    return;
-  // mh_input() is the one replan() calls next (same result); the counters it bumps are taken
-  // back out of the summary, so that recording does not change it.
-  const std::uint64_t resets = stack.mh_counters().reference_resets;
-  const std::uint64_t rows = stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0;
-  stack.mh_input(now, s, mp, mh_record_in);
-  mh_record_extra_resets += stack.mh_counters().reference_resets - resets;
-  mh_record_extra_rows += (stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0) - rows;
-  mh::write_plan_input(options.mh_record_path, mh_record_in,
-                       sc.name + "_r" + std::to_string(i) + "_t" + std::to_string(now / 1000000), true,
-                       &mh_record_params);
-  ++mh_recorded;
-}
-
-// The ordered part of robot i's tick: its held LH records, then its plan's outcome (metrics,
-// scoring, failure record, broadcast), then its rotor commands.
+// The ordered part of robot i's tick: its reports to the coordinator, then its plan's outcome,
+// then its rotor commands.
 void Simulation::Impl::commit_robot(TimeNs now, int i) {
   const auto iu = static_cast<std::size_t>(i);
-  RobotWork& w = work[iu];
-  recorder.splice(w.held_log);
-  if (w.planned) {
-    auto& stack = stacks[iu];
-    h_mh_ms.add(w.mh_ms);
-    metrics.mh_plan(now, i, w.plan_status == Status::Ok);
-    if (const auto* out = stack.last_plan()) {
-      mh_scratch_released += static_cast<std::uint64_t>(out->scratch_released);
-      auto& kept = mh_scratch_kept[iu];
-      mh_scratch_kept_sum += out->scratch_kept_bytes - kept;
-      kept = out->scratch_kept_bytes;
-      mh_scratch_kept_max = std::max(mh_scratch_kept_max, mh_scratch_kept_sum);
-    }
-    score_estimator(now, i);
-    if (w.plan_status != Status::Ok) {
-      const auto* out = stack.last_plan();
-      const char* stage = out->status == Status::Ok ? "dsht_check" : mh::to_string(out->failed_stage);
-      recorder.begin('P').add(now).add(i).add("mh").add("failed").add(stage).add(to_string(w.plan_status)).end();
-    }
-    if (w.send_plan)
-      for (int j = 0; j < sc.robots; ++j)
-        if (j != i) mh_channel.send(now, i, j, w.plan_msg);
+  RobotWork& w = *work[iu];
+  const robot::TickOutput& out = *w.out;
+  commit_reports(now, i, out);
+  if (out.planned) commit_plan(now, i, out);
+  h_control_us.add(w.probe.control_us);
+  last_tick[iu] = out.control;
+  dynamics.set_rotor_commands(i, out.control.output.rotor_speed_cmd);
+}
+
+// Robot side of the LH protocol: arrival, deadlock and state reports to the coordinator.
+void Simulation::Impl::commit_reports(TimeNs now, int i, const robot::TickOutput& out) {
+  if (out.arrived) metrics.task_reached(now, i, static_cast<int>(out.task_done->task_id), out.task_done->position);
+  if (out.task_done) send(now, i, coordinator_id, *out.task_done);
+  if (out.deadlock) {
+    ++deadlock_reports;
+    recorder.begin('P').add(now).add(i).add("robot").add("deadlock_report")
+        .add(static_cast<std::int64_t>(out.deadlock->task_id)).add(static_cast<std::int64_t>(out.deadlock->plan_id)).end();
+    send(now, i, coordinator_id, *out.deadlock);
   }
-  h_control_us.add(w.control_us);
-  dynamics.set_rotor_commands(i, last_tick[iu].output.rotor_speed_cmd);
+  if (out.state_report) send(now, i, coordinator_id, *out.state_report);
+}
+
+// An MH plan's outcome: metrics, estimator scoring, a failure record, the broadcast.
+void Simulation::Impl::commit_plan(TimeNs now, int i, const robot::TickOutput& out) {
+  const auto iu = static_cast<std::size_t>(i);
+  h_mh_ms.add(work[iu]->probe.mh_ms);
+  metrics.mh_plan(now, i, out.plan_status == Status::Ok);
+  if (out.plan) {
+    mh_scratch_released += static_cast<std::uint64_t>(out.plan->scratch_released);
+    auto& kept = mh_scratch_kept[iu];
+    mh_scratch_kept_sum += out.plan->scratch_kept_bytes - kept;
+    kept = out.plan->scratch_kept_bytes;
+    mh_scratch_kept_max = std::max(mh_scratch_kept_max, mh_scratch_kept_sum);
+  }
+  score_estimator(now, i);
+  if (out.plan_status != Status::Ok) {
+    const char* stage = out.plan->status == Status::Ok ? "dsht_check" : mh::to_string(out.plan->failed_stage);
+    recorder.begin('P').add(now).add(i).add("mh").add("failed").add(stage).add(to_string(out.plan_status)).end();
+  }
+  if (out.send_plan)
+    for (int j = 0; j < sc.robots; ++j)
+      if (j != i) mh_channel.send(now, i, j, out.plan_message);
 }
 
 // Estimator accuracy against the simulator's ground truth (the robot never reads it).
@@ -912,7 +828,7 @@ RunSummary Simulation::summary() const {
   s.log_lines = m.recorder.lines();
   LatencyHistogram sh_us, goal_ms, search_ms, opt_ms;
   for (int i = 0; i < m.sc.robots; ++i) {
-    const auto& w = m.work[static_cast<std::size_t>(i)];
+    const auto& w = *m.work[static_cast<std::size_t>(i)];
     sh_us.merge(w.h_sh_us);
     goal_ms.merge(w.h_mh_goal_ms);
     search_ms.merge(w.h_mh_search_ms);
@@ -927,11 +843,9 @@ RunSummary Simulation::summary() const {
   s.sh = sh_summary(m.stacks);
   add_mh_counters(m.stacks, s.mh);
   s.mh.messages = message_counts(m.mh_channel.stats());
-  s.mh.recorded = m.mh_recorded;
+  s.mh.recorded = m.recording.recorded();
   s.mh.scratch = {m.mh_scratch_released, static_cast<double>(m.mh_scratch_kept_sum) / (1024.0 * 1024.0),
                   static_cast<double>(m.mh_scratch_kept_max) / (1024.0 * 1024.0)};
-  s.mh.reference_resets -= m.mh_record_extra_resets;
-  s.mh.dsht_rows -= m.mh_record_extra_rows;
   EstimationSummary& e = s.mh.estimation;
   e.predictions = m.est_predictions;
   e.top_hypothesis_correct = m.est_top_correct;
@@ -945,11 +859,12 @@ RunSummary Simulation::summary() const {
   const auto& ls = m.coordinator->stats();
   s.lh = {ls.tasks_assigned, ls.replans, ls.replan_failures, ls.goals_changed_on_deadlock, ls.plan_failures,
           ls.resends, m.deadlock_reports};
-  s.maps = map_summary(m.world, m.prior_map, m.prior, m.local_maps);
-  for (int i = 0; i < m.sc.robots; ++i) s.maps.mh_unknown_boxes += m.work[static_cast<std::size_t>(i)].mh_unknown_boxes;
+  const auto& local_maps = m.perception.local_maps();
+  s.maps = map_summary(m.world, m.prior_map, m.prior, local_maps);
+  s.maps.mh_unknown_boxes = m.perception.mh_unknown_boxes();
   for (auto& r : s.per_robot)
-    if (r.robot >= 0 && r.robot < static_cast<int>(m.local_maps.size()))
-      r.local_boxes = m.local_maps[static_cast<std::size_t>(r.robot)].size();
+    if (r.robot >= 0 && r.robot < static_cast<int>(local_maps.size()))
+      r.local_boxes = local_maps[static_cast<std::size_t>(r.robot)].size();
   s.peak_rss_mb = peak_rss_mb();
   return s;
 }

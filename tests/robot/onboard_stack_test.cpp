@@ -54,16 +54,52 @@ TEST(OnboardStack, TakesOnlyNewerPlansAndRetimesThem) {
   EXPECT_EQ(stack.reference().start_ns, stack.desired().start_ns);
 }
 
-TEST(OnboardStack, ReportsArrivalOncePerTask) {
-  OnboardStack stack(0, model::hummingbird(), OnboardParams{}, Modules::parse("lh"), 0.005);
-  EXPECT_FALSE(stack.check_arrival(V(0, 0, 1), 0.3));  // no task yet
+/// One step at `now` with the robot at `p` in a 20 m x 20 m x 4 m workspace, sensing nothing.
+const TickOutput& step_at(OnboardStack& stack, TimeNs now, const V& p) {
+  TickInput in;
+  in.now = now;
+  in.state = at(p);
+  in.workspace = AlignedBox<double, 3>(V(-10, -10, 0), V(10, 10, 4));
+  return stack.step(in);
+}
+
+TEST(OnboardStack, ReportsArrivalOncePerTaskAndResendsItUntilANewTask) {
+  OnboardParams params;
+  params.task_done_resend_s = 1.0;
+  OnboardStack stack(0, model::hummingbird(), params, Modules::parse("lh"), 0.005);
+  stack.set_goal_tolerance(0.3);
+  stack.hold(V(0, 0, 1), 0);
+  EXPECT_FALSE(step_at(stack, 0, V(0, 0, 1)).arrived);  // no task yet
   ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(2, 0, 1)), 0));
-  EXPECT_FALSE(stack.check_arrival(V(1, 0, 1), 0.3));
-  EXPECT_TRUE(stack.check_arrival(V(1.9, 0, 1), 0.3));
-  EXPECT_FALSE(stack.check_arrival(V(2, 0, 1), 0.3));  // once
-  ASSERT_TRUE(stack.accept(assignment(2, 2, V(2, 0, 1), V(2, 3, 1)), kNsPerSecond));
+  EXPECT_FALSE(step_at(stack, 5'000'000, V(1, 0, 1)).task_done);
+  const TickOutput& reached = step_at(stack, 10'000'000, V(1.9, 0, 1));
+  EXPECT_TRUE(reached.arrived);
+  ASSERT_TRUE(reached.task_done);
+  EXPECT_EQ(reached.task_done->task_id, 1u);
+  EXPECT_EQ(reached.task_done->position, V(1.9, 0, 1));
+  EXPECT_FALSE(step_at(stack, 15'000'000, V(2, 0, 1)).task_done);  // once ...
+  const TickOutput& resent = step_at(stack, 1'010'000'000, V(2, 0, 1));
+  EXPECT_FALSE(resent.arrived);
+  EXPECT_TRUE(resent.task_done);  // ... then again after task_done_resend_s
+  ASSERT_TRUE(stack.accept(assignment(2, 2, V(2, 0, 1), V(2, 3, 1)), 1'100'000'000));
   EXPECT_FALSE(stack.reached());
-  EXPECT_TRUE(stack.check_arrival(V(2, 3, 1), 0.3));
+  EXPECT_FALSE(step_at(stack, 2'100'000'000, V(2, 0, 1)).task_done);  // the new task stops the re-sends
+  EXPECT_TRUE(step_at(stack, 2'105'000'000, V(2, 3, 1)).arrived);
+}
+
+TEST(OnboardStack, ReportsItsStateOnItsOwnPeriod) {
+  OnboardParams params;
+  params.state_report_period_s = 0.5;
+  OnboardStack stack(3, model::hummingbird(), params, Modules::parse("lh"), 0.005);
+  stack.set_first_state_report(100'000'000);
+  stack.hold(V(0, 0, 1), 0);
+  EXPECT_FALSE(step_at(stack, 95'000'000, V(0, 0, 1)).state_report);
+  const TickOutput& first = step_at(stack, 100'000'000, V(1, 0, 1));
+  ASSERT_TRUE(first.state_report);
+  EXPECT_EQ(first.state_report->robot, 3);
+  EXPECT_EQ(first.state_report->position, V(1, 0, 1));
+  EXPECT_FALSE(step_at(stack, 595'000'000, V(0, 0, 1)).state_report);
+  EXPECT_TRUE(step_at(stack, 600'000'000, V(0, 0, 1)).state_report);
 }
 
 TEST(OnboardStack, ShOffPassesTheDesiredAccelerationThrough) {
@@ -150,8 +186,9 @@ TEST(OnboardStackMh, KeepsStationThroughMhUntilTheFirstAssignment) {
   const auto& ref = stack.reference();
   EXPECT_LT((ref.curve.eval(0.0, 0) - V(0.6, 0, 1)).norm(), 1e-6);
   EXPECT_LT((ref.curve.eval(ref.curve.duration(), 0) - V(0, 0, 1)).norm(), 0.4);
-  EXPECT_FALSE(stack.check_deadlock(100 * kNsPerSecond, V(0.6, 0, 1)));  // no task: nothing to report
-  EXPECT_FALSE(stack.check_arrival(V(0, 0, 1), 0.3));
+  const TickOutput& held = step_at(stack, 100 * kNsPerSecond, V(0.6, 0, 1));
+  EXPECT_FALSE(held.deadlock);  // no task: nothing to report
+  EXPECT_FALSE(held.task_done);
   // The assignment replaces the station.
   ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(4, 0, 1)), 60'000'000));
   EXPECT_NEAR(stack.desired().curve.eval(stack.desired().curve.duration(), 0).x(), 4.0, 1e-12);

@@ -3,9 +3,11 @@
 // controller's desired acceleration -> SH filter (or pass-through) -> safe acceleration -> attitude,
 // thrust, torques, rotor speeds. The ablation switches are run-time options (robot/modules.hpp).
 // Also the robot's side of the LH protocol: which assignment it holds, when its task is done,
-// when it is deadlocked.
+// when it is deadlocked. One door per control tick: step(TickInput) -> TickOutput (robot/tick.hpp).
 #pragma once
 
+#include <algorithm>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -23,6 +25,7 @@
 #include "mrnav/mh/planner.hpp"
 #include "mrnav/model/vehicle.hpp"
 #include "mrnav/robot/modules.hpp"
+#include "mrnav/robot/tick.hpp"
 #include "mrnav/sh/safety_filter.hpp"
 
 namespace mrnav::robot {
@@ -100,8 +103,8 @@ struct OnboardParams {
   }
 };
 
-/// What the robot perceives at a control tick, in the filter's terms (filled by the simulator's
-/// sensing or by a user's perception; reused between ticks so nothing allocates).
+/// What SH perceives at a control tick, in the filter's terms (step() builds it from its
+/// Surroundings; a caller of control() builds its own; reused between ticks so nothing allocates).
 struct Perception {
   std::vector<sh::Agent<double, 3>> teammates;  ///< with their on-board boxes (OnboardStack::half_extents())
   std::vector<sh::Agent<double, 3>> dynamic_obstacles;
@@ -117,7 +120,7 @@ struct Perception {
 /// What the medium-horizon planner sees at a planning instant besides the robot's own state (views
 /// of the caller's storage, valid during OnboardStack::replan()).
 struct MhPerception {
-  View<AlignedBox<double, 3>> static_boxes;  ///< the static boxes covering mh_region() (local map)
+  View<AlignedBox<double, 3>> static_boxes;  ///< the known static boxes covering the planning region
   View<mh::Teammate<double, 3>> teammates;   ///< sensed teammates
   AlignedBox<double, 3> workspace;               ///< the robot's box stays inside
 };
@@ -140,22 +143,19 @@ struct MhCounters {
   std::uint64_t reference_resets = 0;    ///< plans started from the sensed state because the robot lagged the reference by more than reference_reset_m
 };
 
-/// Everything one control tick computed (recorded in the event log).
-struct ControlTick {
-  control::ReferenceSample reference;
-  Eigen::Vector3d desired_acceleration = Eigen::Vector3d::Zero();
-  Eigen::Vector3d safe_acceleration = Eigen::Vector3d::Zero();
-  sh::Outcome sh_outcome = sh::Outcome::Unchanged;
-  control::ControlOutput output;
-};
-
-/// Hooks around the SH filter call (the simulator reads its wall clock here for
-/// timing.sh_solve_us; the library never does).
-class FilterObserver {
+/// Hooks around the stages of a step (the simulator reads its wall clock here for its timings and
+/// records plan inputs; the library never reads a clock).
+class StepObserver {
  public:
-  virtual ~FilterObserver() = default;
+  virtual ~StepObserver() = default;
+  virtual void on_plan_begin(int /*robot*/) {}
+  /// The input of the MH plan about to run at `now` (valid during the call).
+  virtual void on_plan_input(int /*robot*/, TimeNs /*now*/, const mh::MediumHorizonInput<double, 3>& /*in*/) {}
+  virtual void on_plan_end(int /*robot*/) {}
+  virtual void on_control_begin(int /*robot*/) {}
   virtual void on_filter_begin(int /*robot*/) {}
   virtual void on_filter_end(int /*robot*/) {}
+  virtual void on_control_end(int /*robot*/) {}
 };
 
 class OnboardStack {
@@ -180,10 +180,15 @@ class OnboardStack {
       mh_out_ = std::make_unique<mh::MediumHorizonOutput<double, 3>>();
       estimator_ = std::make_unique<mh::BehaviorEstimator<double, 3>>(params.estimation);
       replan_period_ns_ = seconds_to_ns(params.mh.replan_period_s);
+      // Obstacle observations at the estimator's sample interval, rounded up to whole control periods.
+      const TimeNs control_ns = seconds_to_ns(control_period_s);
+      const TimeNs want = seconds_to_ns(params.estimation.min_sample_interval_s);
+      observe_period_ns_ = std::max<TimeNs>(1, (want + control_ns - 1) / control_ns) * control_ns;
     }
+    next_state_report_ns_ = seconds_to_ns(params.state_report_period_s);
   }
 
-  void set_filter_observer(FilterObserver* observer) { observer_ = observer; }
+  void set_observer(StepObserver* observer) { observer_ = observer; }
   /// Per-stage hooks of the MH planner (wall-clock timing lives in the caller).
   void set_plan_observer(mh::PlanObserver* observer) {
     if (planner_) planner_->set_observer(observer);
@@ -223,10 +228,50 @@ class OnboardStack {
     schedule_piece_ = 0;
     if (!modules_.mh) reference_ = desired_;
     else plan_now_ = true;  // plan against the new desired trajectory at once (off the phase grid)
-    if (new_task) reached_ = false;
+    if (new_task) {
+      reached_ = false;
+      next_done_resend_ns_ = kNever;
+    }
     deadlock_.reset(now);
     return true;
   }
+
+  /// The robot's first state report to LH (later ones follow every state_report_period_s; by
+  /// default the first is one period after the start). A team staggers them so that its robots
+  /// do not all report in the same tick.
+  void set_first_state_report(TimeNs at) { next_state_report_ns_ = at; }
+  /// The distance to its goal within which the robot's task is reached [m], > 0.
+  void set_goal_tolerance(double m) { goal_tolerance_m_ = m; }
+  /// Grows the step's scratch for `robots` teammates and `obstacles` moving obstacles, so that
+  /// step() does not allocate.
+  void reserve(std::size_t robots, std::size_t obstacles) {
+    perception_.teammates.reserve(robots);
+    perception_.dynamic_obstacles.reserve(obstacles);
+    perception_.static_boxes.reserve(static_cast<std::size_t>(std::max(16, params_.sh.max_static_boxes)));
+    mh_teammates_.reserve(robots);
+  }
+
+  // ---- the control tick ----
+
+  /// One control tick, in this order: the robot's side of the LH protocol (arrival, deadlock,
+  /// state report), observations of the moving obstacles for MH's estimator (at its sample
+  /// interval), an MH plan when the re-planning clock is due (then the broadcast to the
+  /// teammates), SH and the controller. The robot asks `in.surroundings` only for what these
+  /// stages use: the moving bodies when it observes, plans or filters, the static boxes of its
+  /// planning region and of SH's radius. The output is valid until the next step. The robot needs
+  /// a reference to track first: hold() or an assignment.
+  const TickOutput& step(const TickInput& in) {
+    report_to_lh(in);
+    out_.planned = replan_due(in.now);
+    observe_obstacles(in);
+    out_.plan = nullptr;
+    out_.send_plan = false;
+    if (out_.planned) plan_stage(in);
+    control_stage(in);
+    return out_;
+  }
+  /// The output of the latest step.
+  const TickOutput& last_output() const { return out_; }
 
   // ---- medium horizon ----
 
@@ -238,10 +283,6 @@ class OnboardStack {
   /// assignment arrived).
   bool replan_due(TimeNs now) const {
     return planner_ && !desired_.empty() && (plan_now_ || now >= next_plan_ns_);
-  }
-  /// The region the static boxes of MhPerception must cover for a plan from `p`.
-  AlignedBox<double, 3> mh_region(const Eigen::Vector3d& p, const AlignedBox<double, 3>& workspace) const {
-    return mh::MediumHorizonPlanner<double, 3>::planning_region(params_.mh, p, workspace);
   }
   /// Turns the DSHT protocol on (MH on and teammates = dsht): `team` holds every robot's start
   /// point and box half extents in robot-index order; all robots hover at their start points from
@@ -256,24 +297,11 @@ class OnboardStack {
   void on_plan_message(const comm::PlanBroadcast3d& msg, TimeNs now) {
     if (dsht_) dsht_->on_message(msg, now);
   }
-  /// The broadcast to send to every teammate after a planning instant (false: nothing to send).
-  bool make_plan_message(comm::PlanBroadcast3d& msg, TimeNs now) {
-    if (!dsht_) return false;
-    dsht_->make_broadcast(msg, now);
-    return true;
-  }
   /// True when this plan starts from the executing reference (else from the sensed state).
   bool plans_from_reference() const {
     return params_.plan_start == PlanStart::Reference || (params_.plan_start == PlanStart::Auto && dsht_ != nullptr);
   }
 
-  /// One observation of a moving obstacle (sensor id, centre, velocity, box half extents) at
-  /// `now`, with the robot's own state (the interaction hypotheses are fitted against it). Ignored
-  /// when MH is off. The estimator keeps a bounded window per obstacle.
-  void observe_obstacle(TimeNs now, std::uint32_t id, const Eigen::Vector3d& p, const Eigen::Vector3d& v,
-                        const Eigen::Vector3d& half_extents, const model::QuadState& own) {
-    if (estimator_) estimator_->observe(id, ns_to_seconds(now), p, v, half_extents, own.p, own.v);
-  }
   /// The behaviour estimator (null when MH is off).
   const mh::BehaviorEstimator<double, 3>* estimator() const { return estimator_.get(); }
   /// The moving obstacles as predicted for the last plan.
@@ -281,7 +309,9 @@ class OnboardStack {
 
   /// Fills the planner input for a plan at `now` from the sensed `state` (the plan's initial
   /// position and velocity; the initial acceleration is the last safe acceleration, which is what
-  /// the controller is realising). Exposed so that a caller can record the instance.
+  /// the controller is realising). replan() builds its input with this (StepObserver::on_plan_input
+  /// shows it); called on its own it updates the estimator and counts a reference reset as a plan
+  /// would.
   void mh_input(TimeNs now, const model::QuadState& state, const MhPerception& perception,
                 mh::MediumHorizonInput<double, 3>& in) {
     if (estimator_) {
@@ -310,7 +340,7 @@ class OnboardStack {
     if (!last_plan_from_reference_) {
       in.position = state.p;
       in.velocity = state.v;
-      in.acceleration = tick_.safe_acceleration;
+      in.acceleration = out_.control.safe_acceleration;
     }
     in.half_extents = half_extents_;
     // The box keeps MH's static-obstacle margin from the workspace's faces too.
@@ -340,9 +370,206 @@ class OnboardStack {
   /// Advances the re-planning clock by whole periods past `now`.
   Status replan(TimeNs now, const model::QuadState& state, const MhPerception& perception) {
     if (!planner_) return Status::Skipped;
+    if (observer_) observer_->on_plan_begin(id_);
+    const Status st = plan_once(now, state, perception);
+    if (observer_) observer_->on_plan_end(id_);
+    return st;
+  }
+  /// The last plan's full output (null when MH is off).
+  const mh::MediumHorizonOutput<double, 3>* last_plan() const { return mh_out_.get(); }
+  const MhCounters& mh_counters() const { return mh_counters_; }
+  /// True when the last mh_input() started the plan from the executing reference (false: from
+  /// the sensed state, by plan_start or by a reference reset).
+  bool last_plan_from_reference() const { return last_plan_from_reference_; }
+
+  /// The control stage of step(): reference sample, desired acceleration, SH, attitude, thrust,
+  /// rotor speeds, from a perception the caller built.
+  const ControlTick& control(TimeNs now, const model::QuadState& state, const Perception& perception) {
+    if (observer_) observer_->on_control_begin(id_);
+    ControlTick& t = out_.control;
+    const double s = reference_.local_time(now);
+    t.reference.p = reference_.curve.eval(s, 0);
+    t.reference.v = reference_.curve.eval(s, 1);
+    t.reference.a = reference_.curve.eval(s, 2);
+    t.desired_acceleration = controller_.desired_acceleration(state, t.reference);
+    if (modules_.sh) {
+      sh::SafetyFilterInput<double, 3> in;
+      in.desired_acceleration = t.desired_acceleration;
+      in.position = state.p;
+      in.velocity = state.v;
+      in.half_extents = half_extents_;
+      in.teammates = perception.teammates;
+      in.dynamic_obstacles = perception.dynamic_obstacles;
+      in.static_boxes = perception.static_boxes;
+      in.workspace = shrunk(perception.workspace, tilt_margin_);
+      if (observer_) observer_->on_filter_begin(id_);
+      const auto out = filter_.filter(in);
+      if (observer_) observer_->on_filter_end(id_);
+      t.safe_acceleration = out.safe_acceleration;
+      t.sh_outcome = out.outcome;
+    } else {
+      t.safe_acceleration = t.desired_acceleration;
+      t.sh_outcome = sh::Outcome::Unchanged;
+    }
+    t.output = controller_.finish(state, t.reference, t.safe_acceleration);
+    if (observer_) observer_->on_control_end(id_);
+    return t;
+  }
+
+  comm::TaskId task_id() const { return task_id_; }
+  comm::PlanId plan_id() const { return plan_id_; }
+  bool reached() const { return reached_; }
+  const Eigen::Vector3d& goal() const { return goal_; }
+  const TimedTrajectory3& desired() const { return desired_; }
+  const TimedTrajectory3& reference() const { return reference_; }
+  const sh::SafetyFilter<double, 3>& filter() const { return filter_; }
+  const control::LeeController& controller() const { return controller_; }
+  /// The SH parameters in force (after completion from the vehicle).
+  const sh::SafetyFilterParams& sh_params() const { return filter_.params(); }
+
+  /// The filter parameters with α and v_max from the vehicle and Δt from the control loop.
+  static sh::SafetyFilterParams complete(sh::SafetyFilterParams p, const model::VehicleParams& v,
+                                         double control_period_s) {
+    p.max_accel_mps2 = v.max_accel_mps2;
+    p.max_speed_mps = v.max_speed_mps;
+    p.control_period_s = control_period_s;
+    return p;
+  }
+
+ private:
+  // ---- stages of step() ----
+
+  void report_to_lh(const TickInput& in) {
+    const TimeNs now = in.now;
+    const model::QuadState& s = in.state;
+    out_.arrived = check_arrival(s.p, goal_tolerance_m_);
+    out_.task_done.reset();
+    out_.deadlock.reset();
+    out_.state_report.reset();
+    if (out_.arrived || (reached_ && now >= next_done_resend_ns_)) {
+      out_.task_done = comm::TaskDone{id_, task_id_, s.p, now};
+      next_done_resend_ns_ = now + seconds_to_ns(params_.task_done_resend_s);
+    }
+    if (check_deadlock(now, s.p)) out_.deadlock = comm::DeadlockReport{id_, task_id_, plan_id_, s.p, now};
+    if (now >= next_state_report_ns_) {
+      out_.state_report = comm::StateReport{id_, task_id_, plan_id_, s.p, s.v, now};
+      next_state_report_ns_ += seconds_to_ns(params_.state_report_period_s);
+    }
+  }
+  void observe_obstacles(const TickInput& in) {
+    if (!estimator_ || !in.surroundings || in.now % observe_period_ns_ != 0) return;
+    for (const auto& o : in.surroundings->obstacles())
+      observe_obstacle(in.now, o.id, o.position, o.velocity, o.box.half_extents(), in.state);
+  }
+  // MH's perception: the sensed teammates (obstacle boxes unless DSHTs keep them apart) and the
+  // known static boxes of the planning region (a box the robot does not know is free to MH).
+  void plan_stage(const TickInput& in) {
+    mh_teammates_.clear();
+    mh_boxes_.clear();
+    if (in.surroundings) {
+      for (const auto& t : in.surroundings->scene().teammates) mh_teammates_.push_back({t.position, t.box.half_extents()});
+      in.surroundings->static_boxes_in(mh::MediumHorizonPlanner<double, 3>::planning_region(params_.mh, in.state.p, in.workspace),
+                                       mh_boxes_);
+    }
+    MhPerception mp;
+    mp.static_boxes = View<AlignedBox<double, 3>>(mh_boxes_);
+    mp.teammates = View<mh::Teammate<double, 3>>(mh_teammates_);
+    mp.workspace = in.workspace;
+    out_.plan_status = replan(in.now, in.state, mp);
+    out_.plan = mh_out_.get();
+    // Every planning instant, successful or not, the robot tells its teammates what it executes
+    // and which DSHTs it holds (docs/dsht-protocol.md: a robot that stops talking pins old DSHTs).
+    out_.send_plan = make_plan_message(out_.plan_message, in.now);
+  }
+  // SH's perception: the sensed bodies and the known static boxes within the filter's radius.
+  void control_stage(const TickInput& in) {
+    perception_.clear();
+    if (modules_.sh && in.surroundings) {
+      const SensedScene& scene = in.surroundings->scene();
+      for (const auto& t : scene.teammates)
+        perception_.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle_.max_accel_mps2});
+      for (const auto& o : scene.obstacles)
+        perception_.dynamic_obstacles.push_back({o.position, o.velocity, o.box.half_extents(), 0.0});
+      const double radius = sh::static_query_radius<double, 3>(filter_.params(), in.state.v.norm(), half_extents_);
+      in.surroundings->nearest_static_boxes(in.state.p, radius, static_cast<std::size_t>(filter_.params().max_static_boxes),
+                                            perception_.static_boxes);
+      perception_.workspace = in.workspace;
+    }
+    control(in.now, in.state, perception_);
+  }
+
+  /// The broadcast to send to every teammate after a planning instant (false: nothing to send).
+  bool make_plan_message(comm::PlanBroadcast3d& msg, TimeNs now) {
+    if (!dsht_) return false;
+    dsht_->make_broadcast(msg, now);
+    return true;
+  }
+  /// One observation of a moving obstacle (sensor id, centre, velocity, box half extents) at
+  /// `now`, with the robot's own state (the interaction hypotheses are fitted against it). Ignored
+  /// when MH is off. The estimator keeps a bounded window per obstacle.
+  void observe_obstacle(TimeNs now, std::uint32_t id, const Eigen::Vector3d& p, const Eigen::Vector3d& v,
+                        const Eigen::Vector3d& half_extents, const model::QuadState& own) {
+    if (estimator_) estimator_->observe(id, ns_to_seconds(now), p, v, half_extents, own.p, own.v);
+  }
+  /// True once per task when the robot is within `tolerance_m` of its goal.
+  bool check_arrival(const Eigen::Vector3d& p, double tolerance_m) {
+    if (task_id_ == 0 || reached_) return false;
+    if ((p - goal_).norm() > tolerance_m) return false;
+    reached_ = true;
+    return true;
+  }
+  /// True when the robot should report a deadlock to LH now (no progress along the desired
+  /// trajectory for a while, see lh::DeadlockDetector).
+  bool check_deadlock(TimeNs now, const Eigen::Vector3d& p) {
+    if (task_id_ == 0 || reached_ || desired_.empty()) return false;
+    return deadlock_.update(now, desired_.curve, p);
+  }
+
+  int id_;
+  model::VehicleParams vehicle_;
+  OnboardParams params_;
+  Modules modules_;
+  control::LeeController controller_;
+  sh::SafetyFilter<double, 3> filter_;
+  lh::DeadlockDetector deadlock_;
+  Eigen::Vector3d half_extents_;
+  Eigen::Vector3d tilt_margin_;  ///< how far the tilted body reaches past the level box, per axis
+
+  static AlignedBox<double, 3> shrunk(const AlignedBox<double, 3>& b, const Eigen::Vector3d& by) {
+    return b.is_empty() ? b : AlignedBox<double, 3>(b.min + by, b.max - by);
+  }
+  TimedTrajectory3 desired_;
+  std::size_t schedule_piece_ = 0;  ///< the robot's piece of desired_ for lh::schedule_time
+  TimedTrajectory3 reference_;
+  comm::TaskId task_id_ = 0;
+  comm::PlanId plan_id_ = 0;
+  Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
+  bool reached_ = false;
+  StepObserver* observer_ = nullptr;
+  // the step's state and scratch
+  static constexpr TimeNs kNever = std::numeric_limits<TimeNs>::max();
+  TickOutput out_;
+  Perception perception_;
+  std::vector<AlignedBox<double, 3>> mh_boxes_;
+  std::vector<mh::Teammate<double, 3>> mh_teammates_;
+  TimeNs next_state_report_ns_ = 0;
+  TimeNs next_done_resend_ns_ = kNever;
+  double goal_tolerance_m_ = 0.3;
+  TimeNs observe_period_ns_ = 0;  ///< MH's obstacle observations (behaviour estimation)
+  // MH (only when the module is on; heap-held so that the stack stays cheap to move)
+  std::unique_ptr<mh::MediumHorizonPlanner<double, 3>> planner_;
+  std::unique_ptr<mh::MediumHorizonOutput<double, 3>> mh_out_;
+  mh::MediumHorizonInput<double, 3> mh_in_;
+  std::unique_ptr<mh::BehaviorEstimator<double, 3>> estimator_;
+  std::unique_ptr<mh::DshtAgent<double, 3>> dsht_;
+  std::vector<mh::TimedPlane<double, 3>> dsht_rows_;
+  std::vector<const mh::Dsht<double, 3>*> dsht_held_;
+  /// The plan of replan(), between the observer's hooks.
+  Status plan_once(TimeNs now, const model::QuadState& state, const MhPerception& perception) {
     plan_now_ = false;
     while (next_plan_ns_ <= now) next_plan_ns_ += replan_period_ns_;
     mh_input(now, state, perception, mh_in_);
+    if (observer_) observer_->on_plan_input(id_, now, mh_in_);
     ++mh_counters_.plans;
     const Status st = planner_->plan(mh_in_, *mh_out_);
     const auto& dyn = mh_out_->dynamic;
@@ -370,109 +597,6 @@ class OnboardStack {
     }
     return accepted ? Status::Ok : (st == Status::Ok ? Status::Infeasible : st);
   }
-  /// The last plan's full output (null when MH is off).
-  const mh::MediumHorizonOutput<double, 3>* last_plan() const { return mh_out_.get(); }
-  const MhCounters& mh_counters() const { return mh_counters_; }
-  /// True when the last mh_input() started the plan from the executing reference (false: from
-  /// the sensed state, by plan_start or by a reference reset).
-  bool last_plan_from_reference() const { return last_plan_from_reference_; }
-
-  /// One control tick: reference sample, desired acceleration, SH, attitude/thrust/rotor speeds.
-  const ControlTick& control(TimeNs now, const model::QuadState& state, const Perception& perception) {
-    ControlTick& t = tick_;
-    const double s = reference_.local_time(now);
-    t.reference.p = reference_.curve.eval(s, 0);
-    t.reference.v = reference_.curve.eval(s, 1);
-    t.reference.a = reference_.curve.eval(s, 2);
-    t.desired_acceleration = controller_.desired_acceleration(state, t.reference);
-    if (modules_.sh) {
-      sh::SafetyFilterInput<double, 3> in;
-      in.desired_acceleration = t.desired_acceleration;
-      in.position = state.p;
-      in.velocity = state.v;
-      in.half_extents = half_extents_;
-      in.teammates = perception.teammates;
-      in.dynamic_obstacles = perception.dynamic_obstacles;
-      in.static_boxes = perception.static_boxes;
-      in.workspace = shrunk(perception.workspace, tilt_margin_);
-      if (observer_) observer_->on_filter_begin(id_);
-      const auto out = filter_.filter(in);
-      if (observer_) observer_->on_filter_end(id_);
-      t.safe_acceleration = out.safe_acceleration;
-      t.sh_outcome = out.outcome;
-    } else {
-      t.safe_acceleration = t.desired_acceleration;
-      t.sh_outcome = sh::Outcome::Unchanged;
-    }
-    t.output = controller_.finish(state, t.reference, t.safe_acceleration);
-    return t;
-  }
-
-  /// True once per task when the robot is within `tolerance_m` of its goal.
-  bool check_arrival(const Eigen::Vector3d& p, double tolerance_m) {
-    if (task_id_ == 0 || reached_) return false;
-    if ((p - goal_).norm() > tolerance_m) return false;
-    reached_ = true;
-    return true;
-  }
-  /// True when the robot should report a deadlock to LH now (no progress along the desired
-  /// trajectory for a while, see lh::DeadlockDetector).
-  bool check_deadlock(TimeNs now, const Eigen::Vector3d& p) {
-    if (task_id_ == 0 || reached_ || desired_.empty()) return false;
-    return deadlock_.update(now, desired_.curve, p);
-  }
-
-  comm::TaskId task_id() const { return task_id_; }
-  comm::PlanId plan_id() const { return plan_id_; }
-  bool reached() const { return reached_; }
-  const Eigen::Vector3d& goal() const { return goal_; }
-  const TimedTrajectory3& desired() const { return desired_; }
-  const TimedTrajectory3& reference() const { return reference_; }
-  const sh::SafetyFilter<double, 3>& filter() const { return filter_; }
-  const control::LeeController& controller() const { return controller_; }
-  /// The SH parameters in force (after completion from the vehicle).
-  const sh::SafetyFilterParams& sh_params() const { return filter_.params(); }
-
-  /// The filter parameters with α and v_max from the vehicle and Δt from the control loop.
-  static sh::SafetyFilterParams complete(sh::SafetyFilterParams p, const model::VehicleParams& v,
-                                         double control_period_s) {
-    p.max_accel_mps2 = v.max_accel_mps2;
-    p.max_speed_mps = v.max_speed_mps;
-    p.control_period_s = control_period_s;
-    return p;
-  }
-
- private:
-  int id_;
-  model::VehicleParams vehicle_;
-  OnboardParams params_;
-  Modules modules_;
-  control::LeeController controller_;
-  sh::SafetyFilter<double, 3> filter_;
-  lh::DeadlockDetector deadlock_;
-  Eigen::Vector3d half_extents_;
-  Eigen::Vector3d tilt_margin_;  ///< how far the tilted body reaches past the level box, per axis
-
-  static AlignedBox<double, 3> shrunk(const AlignedBox<double, 3>& b, const Eigen::Vector3d& by) {
-    return b.is_empty() ? b : AlignedBox<double, 3>(b.min + by, b.max - by);
-  }
-  TimedTrajectory3 desired_;
-  std::size_t schedule_piece_ = 0;  ///< the robot's piece of desired_ for lh::schedule_time
-  TimedTrajectory3 reference_;
-  comm::TaskId task_id_ = 0;
-  comm::PlanId plan_id_ = 0;
-  Eigen::Vector3d goal_ = Eigen::Vector3d::Zero();
-  bool reached_ = false;
-  ControlTick tick_;
-  FilterObserver* observer_ = nullptr;
-  // MH (only when the module is on; heap-held so that the stack stays cheap to move)
-  std::unique_ptr<mh::MediumHorizonPlanner<double, 3>> planner_;
-  std::unique_ptr<mh::MediumHorizonOutput<double, 3>> mh_out_;
-  mh::MediumHorizonInput<double, 3> mh_in_;
-  std::unique_ptr<mh::BehaviorEstimator<double, 3>> estimator_;
-  std::unique_ptr<mh::DshtAgent<double, 3>> dsht_;
-  std::vector<mh::TimedPlane<double, 3>> dsht_rows_;
-  std::vector<const mh::Dsht<double, 3>*> dsht_held_;
   /// The longest plan the optimiser can return (search pieces at the least speed, every duration
   /// rescale), for the DSHT row filter.
   double dsht_max_plan_duration() const {

@@ -11,6 +11,7 @@
 #include "mrnav/core/box.hpp"
 #include "mrnav/core/fields.hpp"
 #include "mrnav/core/rng.hpp"
+#include "mrnav/robot/tick.hpp"
 #include "mrnav/sim/world.hpp"
 
 namespace mrnav::sim {
@@ -28,24 +29,9 @@ struct SensingParams {
   }
 };
 
-/// A sensed object. The box has the object's true size, centred at the sensed position.
-struct SensedObject {
-  std::uint32_t id = 0;                                ///< teammate index or obstacle id
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  ///< centre [m]
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  ///< [m/s]
-  AlignedBox<double, 3> box;
-};
-
-/// What one robot senses at one instant, ids ascending. Reuse it: sensing clears and refills it
-/// without allocating once it has grown.
-struct SensedScene {
-  std::vector<SensedObject> teammates;
-  std::vector<SensedObject> obstacles;
-  void reserve(std::size_t robots, std::size_t dynamic_obstacles) {
-    teammates.reserve(robots);
-    obstacles.reserve(dynamic_obstacles);
-  }
-};
+/// A sensed object and one robot's sensed scene are the robot's types (robot/tick.hpp).
+using SensedObject = robot::SensedObject;
+using SensedScene = robot::SensedScene;
 
 /// A robot as its teammates see it: centre, velocity, planning box size.
 struct RobotKinematics {

@@ -1,0 +1,169 @@
+// The robot's door per tick (OnboardStack::step): it gives the commands its stages give when the
+// caller drives them by hand with the same perception, it asks its surroundings for what its own
+// parameters say it needs (MH's planning region, SH's radius), and only for what the tick uses.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "mrnav/robot/onboard_stack.hpp"
+#include "mrnav/robot/tick.hpp"
+
+namespace mrnav::robot {
+namespace {
+
+using V = Eigen::Vector3d;
+using Box = AlignedBox<double, 3>;
+
+/// Surroundings served from a fixed scene and static map, counting what the robot asks.
+class FakeSurroundings final : public Surroundings {
+ public:
+  SensedScene seen;        ///< what a sweep senses
+  std::vector<Box> known;  ///< the robot's static map
+  int sweeps = 0, region_queries = 0, nearest_queries = 0;
+  Box last_region = Box::empty();
+  double last_radius = -1;
+  std::size_t last_k = 0;
+
+  void next_tick() { swept_ = false; }
+  const SensedScene& scene() override {
+    sweeps += swept_ ? 0 : 1;
+    swept_ = true;
+    return seen;
+  }
+  const std::vector<SensedObject>& obstacles() override { return seen.obstacles.empty() ? none_ : scene().obstacles; }
+  void static_boxes_in(const Box& region, std::vector<Box>& out) override {
+    ++region_queries;
+    last_region = region;
+    out.clear();
+    for (const Box& b : known)
+      if (b.intersects(region)) out.push_back(b);
+  }
+  void nearest_static_boxes(const V& p, double radius, std::size_t k, std::vector<Box>& out) override {
+    ++nearest_queries;
+    last_radius = radius;
+    last_k = k;
+    out.clear();
+    for (const Box& b : known)
+      if ((b.min - p).cwiseMax(p - b.max).cwiseMax(0.0).norm() <= radius && out.size() < k) out.push_back(b);
+  }
+
+ private:
+  bool swept_ = false;
+  std::vector<SensedObject> none_;
+};
+
+comm::TaskAssignment assignment(const V& from, const V& to) {
+  comm::TaskAssignment a;
+  a.task_id = 1;
+  a.plan_id = 1;
+  a.goal = to;
+  a.desired_trajectory = PiecewiseCurve<double, 3>::piecewise_linear_at_speed({from, to}, 1.0);
+  return a;
+}
+
+SensedObject body(std::uint32_t id, const V& p, const V& v, const V& size) {
+  return SensedObject{id, p, v, Box::from_center_size(p, size)};
+}
+
+const Box kWorkspace(V(-10, -10, 0), V(10, 10, 4));
+
+OnboardParams boxes_params() {
+  OnboardParams params;
+  params.teammates = TeammateMode::Boxes;  // sensed teammates are MH obstacles
+  return params;
+}
+
+// Robot 0 flies at a wall 0.5 m ahead with a teammate beside it. step() and the stages driven by
+// hand (MH on the planning region's boxes, SH on the boxes within its radius, as a caller that
+// knows the robot's parameters would build them) give the same commands, bit for bit, over a few
+// ticks, one of them a planning tick; and the wall makes SH act, so the equality is not vacuous.
+TEST(OnboardStackStep, GivesTheCommandsOfItsStagesDrivenByHand) {
+  const model::VehicleParams vehicle = model::hummingbird();
+  OnboardStack door(0, vehicle, boxes_params(), Modules::parse("lh,mh,sh"), 0.005);
+  OnboardStack by_hand(0, vehicle, boxes_params(), Modules::parse("lh,mh,sh"), 0.005);
+  FakeSurroundings world;
+  world.known = {Box(V(0.5, -2, 0), V(0.8, 2, 3)), Box(V(-6, 5, 0), V(-5, 6, 3))};
+  world.seen.teammates.push_back(body(1, V(-1, 1.5, 1), V(0.2, 0, 0), vehicle.box_size_m));
+  for (OnboardStack* s : {&door, &by_hand}) {
+    s->hold(V(0, 0, 1), 0);
+    s->set_replan_phase(0);
+    ASSERT_TRUE(s->accept(assignment(V(0, 0, 1), V(6, 0, 1)), 0));
+  }
+  model::QuadState state;
+  state.p = V(0, 0, 1);
+  state.v = V(1.5, 0, 0);
+  bool planned = false, filtered = false;
+  for (TimeNs now = 0; now <= 20'000'000; now += 5'000'000) {
+    world.next_tick();
+    TickInput in;
+    in.now = now;
+    in.state = state;
+    in.surroundings = &world;
+    in.workspace = kWorkspace;
+    const bool due = by_hand.replan_due(now);
+    const TickOutput& out = door.step(in);
+    ASSERT_EQ(out.planned, due);
+    if (due) {
+      std::vector<Box> region_boxes;
+      const Box region = mh::MediumHorizonPlanner<double, 3>::planning_region(OnboardParams{}.mh, state.p, kWorkspace);
+      EXPECT_EQ(world.last_region, region);
+      for (const Box& b : world.known)
+        if (b.intersects(region)) region_boxes.push_back(b);
+      std::vector<mh::Teammate<double, 3>> mates;
+      for (const auto& t : world.seen.teammates) mates.push_back({t.position, t.box.half_extents()});
+      MhPerception mp;
+      mp.static_boxes = View<Box>(region_boxes);
+      mp.teammates = View<mh::Teammate<double, 3>>(mates);
+      mp.workspace = kWorkspace;
+      EXPECT_EQ(out.plan_status, by_hand.replan(now, state, mp));
+      planned = true;
+    }
+    const double radius = sh::static_query_radius<double, 3>(by_hand.sh_params(), state.v.norm(), by_hand.half_extents());
+    EXPECT_EQ(world.last_radius, radius);
+    EXPECT_EQ(world.last_k, static_cast<std::size_t>(by_hand.sh_params().max_static_boxes));
+    Perception p;
+    for (const auto& t : world.seen.teammates)
+      p.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle.max_accel_mps2});
+    world.nearest_static_boxes(state.p, radius, world.last_k, p.static_boxes);
+    p.workspace = kWorkspace;
+    const ControlTick& hand = by_hand.control(now, state, p);
+    EXPECT_EQ(out.control.output.rotor_speed_cmd, hand.output.rotor_speed_cmd) << "t = " << now;
+    EXPECT_EQ(out.control.safe_acceleration, hand.safe_acceleration);
+    filtered = filtered || out.control.sh_outcome != sh::Outcome::Unchanged;
+    EXPECT_EQ(world.sweeps, 1) << "one sweep per tick";
+    world.sweeps = 0;
+  }
+  EXPECT_TRUE(planned);
+  EXPECT_TRUE(filtered);
+  EXPECT_EQ(door.reference().start_ns, by_hand.reference().start_ns);
+  EXPECT_EQ(door.reference().curve.eval(0.5, 0), by_hand.reference().curve.eval(0.5, 0));
+}
+
+// A robot without MH and SH only tracks its desired trajectory: a step asks its surroundings for
+// nothing (a sweep would draw sensor noise for no use). With SH alone it asks every tick for the
+// bodies and the boxes within SH's radius, never for a planning region.
+TEST(OnboardStackStep, AsksItsSurroundingsOnlyForWhatTheTickUses) {
+  for (const char* modules : {"lh", "lh,sh"}) {
+    OnboardStack stack(0, model::hummingbird(), OnboardParams{}, Modules::parse(modules), 0.005);
+    stack.hold(V(0, 0, 1), 0);
+    ASSERT_TRUE(stack.accept(assignment(V(0, 0, 1), V(4, 0, 1)), 0));
+    FakeSurroundings world;
+    world.seen.obstacles.push_back(body(0, V(2, 0, 1), V(-1, 0, 0), V(0.5, 0.5, 0.5)));
+    const bool sh = Modules::parse(modules).sh;
+    for (int k = 0; k < 4; ++k) {
+      world.next_tick();
+      TickInput in;
+      in.now = k * 5'000'000;
+      in.state.p = V(0, 0, 1);
+      in.surroundings = &world;
+      in.workspace = kWorkspace;
+      EXPECT_FALSE(stack.step(in).planned);
+    }
+    EXPECT_EQ(world.sweeps, sh ? 4 : 0) << modules;
+    EXPECT_EQ(world.nearest_queries, sh ? 4 : 0) << modules;
+    EXPECT_EQ(world.region_queries, 0) << modules;
+  }
+}
+
+}  // namespace
+}  // namespace mrnav::robot
