@@ -134,6 +134,83 @@ void header_line(Line& line, LogHeader& h) {
   }
 }
 
+/// One record line (not a comment) to the visitor.
+void record_line(Line& line, const LogHeader& header, LogVisitor& v) {
+  const std::string_view tag = line.word(0);
+  switch (tag[0]) {
+    case 'W': {
+      line.need(8, "W", "W id minx miny minz maxx maxy maxz");
+      const Box b{line.vec(2), line.vec(5)};
+      if (b.max.x < b.min.x || b.max.y < b.min.y || b.max.z < b.min.z)
+        line.fail("W record: box max is below its min");
+      v.static_box(static_cast<int>(line.integer(1)), b);
+      break;
+    }
+    case 'O': {
+      line.need(9, "O", "O t id x y z sx sy sz");
+      const std::int64_t id = line.integer(2);
+      if (id < 0) line.fail("O record: negative obstacle id");
+      // Readers keep a slot per id; no scenario has more obstacles (world.dynamic.count).
+      if (id >= 1000000) line.fail("O record: obstacle id " + std::to_string(id) + " above 999999");
+      v.obstacle(line.time(1), static_cast<int>(id), line.vec(3), line.vec(6));
+      break;
+    }
+    case 'S': {
+      line.need(19, "S", "S t robot p xyz v xyz q wxyz a_des xyz a_safe xyz");
+      StateRecord s;
+      s.t_ns = line.time(1);
+      s.robot = line.robot(2, header.robots);
+      s.p = line.vec(3);
+      s.v = line.vec(6);
+      s.qw = line.num(9);
+      s.qx = line.num(10);
+      s.qy = line.num(11);
+      s.qz = line.num(12);
+      s.a_des = line.vec(13);
+      s.a_safe = line.vec(16);
+      v.state(s);
+      break;
+    }
+    case 'T': {
+      line.at_least(5, "T", "T t robot task assigned|reached gx gy gz, or T t robot task abandoned");
+      const std::string_view what = line.word(4);
+      const bool has_p = line.size() >= 8;
+      if (what == "assigned") line.at_least(8, "T", "T t robot task assigned gx gy gz [start_ns desired_duration_s]");
+      if (what == "reached") line.need(8, "T", "T t robot task reached x y z");
+      v.task(line.time(1), line.robot(2, header.robots), line.integer(3), what, has_p, has_p ? line.vec(5) : V3{});
+      break;
+    }
+    case 'C': {
+      line.need(8, "C", "C t robot static|dynamic|teammate|ground|boundary other x y z");
+      v.collision(line.time(1), line.robot(2, header.robots), line.word(3), line.integer(4), line.vec(5));
+      break;
+    }
+    case 'X': {
+      line.need(6, "X", "X t robot kind other duration_s");
+      v.collision_end(line.time(1), line.robot(2, header.robots), line.word(3), line.integer(4), line.num(5));
+      break;
+    }
+    case 'E': {
+      line.need(2, "E", "E t");
+      v.end(line.time(1));
+      break;
+    }
+    case 'P': {
+      line.at_least(5, "P", "P t robot module what [details]");
+      v.plan(line.time(1), line.robot(2, header.robots), line.word(3), line.word(4), line.rest(5));
+      break;
+    }
+    case 'M': {
+      line.need(6, "M", "M t kind from to fate");
+      v.message(line.time(1), line.word(2), static_cast<int>(line.integer(3)), static_cast<int>(line.integer(4)),
+                line.word(5));
+      break;
+    }
+    default:
+      line.fail("unknown record tag '" + std::string(tag) + "' (expected W, O, S, T, C, X, P, M or E)");
+  }
+}
+
 }  // namespace
 
 std::uint64_t read_event_log(const std::string& path, LogVisitor& v) {
@@ -180,78 +257,7 @@ std::uint64_t read_event_log(const std::string& path, LogVisitor& v) {
       header_sent = true;
     }
     if (tag.size() != 1) line.fail("unknown record tag '" + std::string(tag) + "' (expected W, O, S, T, C, X, P, M or E)");
-    switch (tag[0]) {
-      case 'W': {
-        line.need(8, "W", "W id minx miny minz maxx maxy maxz");
-        const Box b{line.vec(2), line.vec(5)};
-        if (b.max.x < b.min.x || b.max.y < b.min.y || b.max.z < b.min.z)
-          line.fail("W record: box max is below its min");
-        v.static_box(static_cast<int>(line.integer(1)), b);
-        break;
-      }
-      case 'O': {
-        line.need(9, "O", "O t id x y z sx sy sz");
-        const std::int64_t id = line.integer(2);
-        if (id < 0) line.fail("O record: negative obstacle id");
-        // Readers keep a slot per id; no scenario has more obstacles (world.dynamic.count).
-        if (id >= 1000000) line.fail("O record: obstacle id " + std::to_string(id) + " above 999999");
-        v.obstacle(line.time(1), static_cast<int>(id), line.vec(3), line.vec(6));
-        break;
-      }
-      case 'S': {
-        line.need(19, "S", "S t robot p xyz v xyz q wxyz a_des xyz a_safe xyz");
-        StateRecord s;
-        s.t_ns = line.time(1);
-        s.robot = line.robot(2, header.robots);
-        s.p = line.vec(3);
-        s.v = line.vec(6);
-        s.qw = line.num(9);
-        s.qx = line.num(10);
-        s.qy = line.num(11);
-        s.qz = line.num(12);
-        s.a_des = line.vec(13);
-        s.a_safe = line.vec(16);
-        v.state(s);
-        break;
-      }
-      case 'T': {
-        line.at_least(5, "T", "T t robot task assigned|reached gx gy gz, or T t robot task abandoned");
-        const std::string_view what = line.word(4);
-        const bool has_p = line.size() >= 8;
-        if (what == "assigned") line.at_least(8, "T", "T t robot task assigned gx gy gz [start_ns desired_duration_s]");
-        if (what == "reached") line.need(8, "T", "T t robot task reached x y z");
-        v.task(line.time(1), line.robot(2, header.robots), line.integer(3), what, has_p, has_p ? line.vec(5) : V3{});
-        break;
-      }
-      case 'C': {
-        line.need(8, "C", "C t robot static|dynamic|teammate|ground|boundary other x y z");
-        v.collision(line.time(1), line.robot(2, header.robots), line.word(3), line.integer(4), line.vec(5));
-        break;
-      }
-      case 'X': {
-        line.need(6, "X", "X t robot kind other duration_s");
-        v.collision_end(line.time(1), line.robot(2, header.robots), line.word(3), line.integer(4), line.num(5));
-        break;
-      }
-      case 'E': {
-        line.need(2, "E", "E t");
-        v.end(line.time(1));
-        break;
-      }
-      case 'P': {
-        line.at_least(5, "P", "P t robot module what [details]");
-        v.plan(line.time(1), line.robot(2, header.robots), line.word(3), line.word(4), line.rest(5));
-        break;
-      }
-      case 'M': {
-        line.need(6, "M", "M t kind from to fate");
-        v.message(line.time(1), line.word(2), static_cast<int>(line.integer(3)), static_cast<int>(line.integer(4)),
-                  line.word(5));
-        break;
-      }
-      default:
-        line.fail("unknown record tag '" + std::string(tag) + "' (expected W, O, S, T, C, X, P, M or E)");
-    }
+    record_line(line, header, v);
   }
   if (std::ferror(f)) throw std::invalid_argument(path + ": read error");
   if (number == 0) throw std::invalid_argument(path + ": the event log is empty");

@@ -189,20 +189,54 @@ std::string series_plot(const std::string& path, Format format, const PlotData& 
   return path;
 }
 
-std::string events_plot(const std::string& path, Format format, const PlotData& d) {
-  const int n = std::max(1, d.h.robots);
-  Page page;
-  page.height = static_cast<int>(std::clamp(120.0 + 26.0 * n, 300.0, 1400.0)) + 200;
-  page.right = 250;
-  Canvas canvas(path, format, page.width, page.height);
-  cairo_t* cr = canvas.cr();
-  // Top: one row per robot with its events; bottom: desired trajectory durations of LH's plans.
-  Axes a{page.left, page.top, page.width - page.left - page.right, page.height - page.top - page.bottom - 200};
-  a.xmin = 0;
-  a.xmax = std::max(d.t_end, 1e-3);
-  a.ymin = -0.5;
-  a.ymax = n - 0.5;
-  cairo_save(cr);
+/// An event style: a vertical offset in the robot's row, a colour and a shape.
+struct EventStyle {
+  double dy;
+  Rgb c;
+  int shape;  // 0 tick, 1 circle, 2 triangle, 3 cross, 4 diamond
+  std::string label;
+};
+
+void event_marker(cairo_t* cr, double x, double y, const EventStyle& s) {
+  set(cr, s.c);
+  cairo_set_line_width(cr, 1.6);
+  const double r = 5;
+  switch (s.shape) {
+    case 0:
+      cairo_move_to(cr, x, y - r - 2);
+      cairo_line_to(cr, x, y + r + 2);
+      cairo_stroke(cr);
+      break;
+    case 1:
+      cairo_arc(cr, x, y, r - 1, 0, 2 * M_PI);
+      cairo_stroke(cr);
+      break;
+    case 2:
+      cairo_move_to(cr, x, y - r);
+      cairo_line_to(cr, x + r, y + r * 0.8);
+      cairo_line_to(cr, x - r, y + r * 0.8);
+      cairo_close_path(cr);
+      cairo_fill(cr);
+      break;
+    case 3:
+      cairo_move_to(cr, x - r, y - r);
+      cairo_line_to(cr, x + r, y + r);
+      cairo_move_to(cr, x - r, y + r);
+      cairo_line_to(cr, x + r, y - r);
+      cairo_stroke(cr);
+      break;
+    default:
+      cairo_move_to(cr, x, y - r);
+      cairo_line_to(cr, x + r, y);
+      cairo_line_to(cr, x, y + r);
+      cairo_line_to(cr, x - r, y);
+      cairo_close_path(cr);
+      cairo_fill(cr);
+  }
+}
+
+/// The events panel's frame: time grid, one row per robot, border, title.
+void event_rows_frame(cairo_t* cr, const Axes& a, const PlotData& d, int n) {
   cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
   cairo_rectangle(cr, a.x0, a.y0, a.w, a.h);
   cairo_fill(cr);
@@ -230,15 +264,11 @@ std::string events_plot(const std::string& path, Format format, const PlotData& 
   cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, a.x0 + a.w / 2, a.y0 - 10, title_of(d.h, "plan, task and collision events"), 15, Align::centre, true);
   text(cr, a.x0 + a.w / 2, a.y0 + a.h + 34, "time [s]", 13, Align::centre);
+}
 
-  // Event styles: a vertical offset in the robot's row, a colour and a shape.
-  struct Style {
-    double dy;
-    Rgb c;
-    int shape;  // 0 tick, 1 circle, 2 triangle, 3 cross, 4 diamond
-    std::string label;
-  };
-  std::map<std::string, Style> styles = {
+/// Every event as a marker in its robot's row, then a legend of the styles that occur.
+void event_markers(cairo_t* cr, const Axes& a, const PlotData& d, int n) {
+  std::map<std::string, EventStyle> styles = {
       {"assigned", {-0.25, {0.17, 0.63, 0.17}, 2, "task assigned (T)"}},
       {"reached", {-0.25, {0.1, 0.1, 0.1}, 1, "goal reached (T)"}},
       {"abandoned", {-0.25, {0.5, 0.5, 0.5}, 3, "task abandoned (T)"}},
@@ -250,62 +280,42 @@ std::string events_plot(const std::string& path, Format format, const PlotData& 
       {"collision teammate", {0.25, {0.85, 0.05, 0.05}, 3, "collision, teammate (C)"}},
   };
   std::map<std::string, int> counts;
-  auto shape = [&](double x, double y, const Style& s) {
-    set(cr, s.c);
-    cairo_set_line_width(cr, 1.6);
-    const double r = 5;
-    switch (s.shape) {
-      case 0:
-        cairo_move_to(cr, x, y - r - 2);
-        cairo_line_to(cr, x, y + r + 2);
-        cairo_stroke(cr);
-        break;
-      case 1:
-        cairo_arc(cr, x, y, r - 1, 0, 2 * M_PI);
-        cairo_stroke(cr);
-        break;
-      case 2:
-        cairo_move_to(cr, x, y - r);
-        cairo_line_to(cr, x + r, y + r * 0.8);
-        cairo_line_to(cr, x - r, y + r * 0.8);
-        cairo_close_path(cr);
-        cairo_fill(cr);
-        break;
-      case 3:
-        cairo_move_to(cr, x - r, y - r);
-        cairo_line_to(cr, x + r, y + r);
-        cairo_move_to(cr, x - r, y + r);
-        cairo_line_to(cr, x + r, y - r);
-        cairo_stroke(cr);
-        break;
-      default:
-        cairo_move_to(cr, x, y - r);
-        cairo_line_to(cr, x + r, y);
-        cairo_line_to(cr, x, y + r);
-        cairo_line_to(cr, x - r, y);
-        cairo_close_path(cr);
-        cairo_fill(cr);
-    }
-  };
   const double row_h = a.h / n;
   for (const Event& e : d.events) {
     auto it = styles.find(e.what);
     if (it == styles.end()) {  // P lines of kinds not listed above get a grey style of their own
-      it = styles.emplace(e.what, Style{0.1, {0.45, 0.45, 0.45}, static_cast<int>(styles.size() % 5),
-                                        e.what + " (P)"}).first;
+      it = styles.emplace(e.what, EventStyle{0.1, {0.45, 0.45, 0.45}, static_cast<int>(styles.size() % 5),
+                                             e.what + " (P)"}).first;
     }
     ++counts[e.what];
-    shape(a.px(e.t), a.py(n - 1 - e.robot) + it->second.dy * row_h, it->second);
+    event_marker(cr, a.px(e.t), a.py(n - 1 - e.robot) + it->second.dy * row_h, it->second);
   }
-  // Legend of the styles that occur.
   double ly = a.y0 + 8;
   for (const auto& [what, s] : styles) {
     if (!counts.count(what)) continue;
-    shape(a.x0 + a.w + 24, ly + 6, s);
+    event_marker(cr, a.x0 + a.w + 24, ly + 6, s);
     cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, a.x0 + a.w + 38, ly + 6, s.label + ", " + std::to_string(counts[what]), 12, Align::left, false, true);
     ly += 20;
   }
+}
+
+std::string events_plot(const std::string& path, Format format, const PlotData& d) {
+  const int n = std::max(1, d.h.robots);
+  Page page;
+  page.height = static_cast<int>(std::clamp(120.0 + 26.0 * n, 300.0, 1400.0)) + 200;
+  page.right = 250;
+  Canvas canvas(path, format, page.width, page.height);
+  cairo_t* cr = canvas.cr();
+  // Top: one row per robot with its events; bottom: desired trajectory durations of LH's plans.
+  Axes a{page.left, page.top, page.width - page.left - page.right, page.height - page.top - page.bottom - 200};
+  a.xmin = 0;
+  a.xmax = std::max(d.t_end, 1e-3);
+  a.ymin = -0.5;
+  a.ymax = n - 0.5;
+  cairo_save(cr);
+  event_rows_frame(cr, a, d, n);
+  event_markers(cr, a, d, n);
   cairo_restore(cr);
 
   // Bottom panel: duration of the desired trajectory in each accepted LH plan.
@@ -633,12 +643,21 @@ std::vector<std::string> plot_run(const std::string& run_dir, const std::string&
   return written;
 }
 
-std::string plot_ablation(const std::string& csv, const std::string& out, Format format) {
-  std::ifstream f(csv);
-  if (!f) throw std::invalid_argument(csv + ": cannot open the ablation CSV");
-  std::string line;
-  if (!std::getline(f, line)) throw std::invalid_argument(csv + ":1: empty file, expected a header row");
-  const std::vector<std::string> head = split_csv(line);
+namespace {
+
+/// The ablation CSV's rows with status ok, grouped by (scenario, combination) in first-seen order.
+struct AblationTable {
+  std::vector<std::string> scenarios, combos;
+  std::map<std::pair<std::string, std::string>, Group> groups;
+  int skipped = 0;  ///< rows with another status (failed, n/a)
+};
+
+/// The columns plot_ablation reads, by index into the header (-1: absent and optional).
+struct AblationColumns {
+  int scen, comb, tasks, coll, comp, rob, dead, nav, status;
+};
+
+AblationColumns ablation_columns(const std::string& csv, const std::vector<std::string>& head) {
   auto col = [&](std::initializer_list<const char*> names, bool required) -> int {
     for (const char* name : names)
       for (std::size_t i = 0; i < head.size(); ++i)
@@ -650,19 +669,67 @@ std::string plot_ablation(const std::string& csv, const std::string& out, Format
     }
     return -1;
   };
-  const int c_scen = col({"scenario"}, false);
-  const int c_comb = col({"combination", "modules"}, true);
-  const int c_tasks = col({"tasks"}, true);
-  const int c_coll = col({"tasks_collided"}, true);
-  const int c_comp = col({"tasks_completed"}, true);
-  const int c_rob = col({"robots"}, true);
-  const int c_dead = col({"robots_deadlocked"}, true);
-  const int c_nav = col({"avg_navigation_duration_s"}, false);
-  const int c_status = col({"status"}, false);  // mrnav ablation: ok, failed or n/a (module not in the build)
-  int skipped = 0;
+  AblationColumns c;
+  c.scen = col({"scenario"}, false);
+  c.comb = col({"combination", "modules"}, true);
+  c.tasks = col({"tasks"}, true);
+  c.coll = col({"tasks_collided"}, true);
+  c.comp = col({"tasks_completed"}, true);
+  c.rob = col({"robots"}, true);
+  c.dead = col({"robots_deadlocked"}, true);
+  c.nav = col({"avg_navigation_duration_s"}, false);
+  c.status = col({"status"}, false);  // mrnav ablation: ok, failed or n/a (module not in the build)
+  return c;
+}
 
-  std::vector<std::string> scenarios, combos;
-  std::map<std::pair<std::string, std::string>, Group> groups;
+/// One data row (line `number` of the file) added to its group.
+void add_ablation_row(const std::string& csv, int number, const std::vector<std::string>& head,
+                      const std::vector<std::string>& v, const AblationColumns& c, AblationTable& t) {
+  auto num = [&](int k) {
+    if (k < 0) return kNaN;
+    const std::string& s = v[static_cast<std::size_t>(k)];
+    if (s.empty() || s == "nan" || s == "NaN" || s == "-") return kNaN;
+    try {
+      std::size_t used = 0;
+      const double x = std::stod(s, &used);
+      if (used != s.size()) throw std::invalid_argument(s);
+      return x;
+    } catch (const std::exception&) {
+      throw std::invalid_argument(csv + ":" + std::to_string(number) + ": column '" + head[static_cast<std::size_t>(k)] +
+                                  "': '" + s + "' is not a number");
+    }
+  };
+  if (c.status >= 0 && v[static_cast<std::size_t>(c.status)] != "ok") {
+    ++t.skipped;
+    return;
+  }
+  const std::string scen = c.scen >= 0 ? v[static_cast<std::size_t>(c.scen)] : "";
+  const std::string comb = v[static_cast<std::size_t>(c.comb)];
+  if (std::find(t.scenarios.begin(), t.scenarios.end(), scen) == t.scenarios.end()) t.scenarios.push_back(scen);
+  if (std::find(t.combos.begin(), t.combos.end(), comb) == t.combos.end()) t.combos.push_back(comb);
+  Group& g = t.groups[{scen, comb}];
+  const double tasks = num(c.tasks), completed = num(c.comp);
+  g.tasks += std::isfinite(tasks) ? tasks : 0;
+  g.collided += std::isfinite(num(c.coll)) ? num(c.coll) : 0;
+  g.completed += std::isfinite(completed) ? completed : 0;
+  g.robots += std::isfinite(num(c.rob)) ? num(c.rob) : 0;
+  g.deadlocked += std::isfinite(num(c.dead)) ? num(c.dead) : 0;
+  const double nav = num(c.nav);
+  if (std::isfinite(nav) && std::isfinite(completed) && completed > 0) {
+    g.nav_weighted += nav * completed;
+    g.nav_weight += completed;
+  }
+  ++g.runs;
+}
+
+AblationTable read_ablation_csv(const std::string& csv) {
+  std::ifstream f(csv);
+  if (!f) throw std::invalid_argument(csv + ": cannot open the ablation CSV");
+  std::string line;
+  if (!std::getline(f, line)) throw std::invalid_argument(csv + ":1: empty file, expected a header row");
+  const std::vector<std::string> head = split_csv(line);
+  const AblationColumns columns = ablation_columns(csv, head);
+  AblationTable t;
   int number = 1;
   while (std::getline(f, line)) {
     ++number;
@@ -671,54 +738,94 @@ std::string plot_ablation(const std::string& csv, const std::string& out, Format
     if (v.size() != head.size())
       throw std::invalid_argument(csv + ":" + std::to_string(number) + ": " + std::to_string(v.size()) +
                                   " columns, the header has " + std::to_string(head.size()));
-    auto num = [&](int c) {
-      if (c < 0) return kNaN;
-      const std::string& s = v[static_cast<std::size_t>(c)];
-      if (s.empty() || s == "nan" || s == "NaN" || s == "-") return kNaN;
-      try {
-        std::size_t used = 0;
-        const double x = std::stod(s, &used);
-        if (used != s.size()) throw std::invalid_argument(s);
-        return x;
-      } catch (const std::exception&) {
-        throw std::invalid_argument(csv + ":" + std::to_string(number) + ": column '" + head[static_cast<std::size_t>(c)] +
-                                    "': '" + s + "' is not a number");
-      }
-    };
-    if (c_status >= 0 && v[static_cast<std::size_t>(c_status)] != "ok") {
-      ++skipped;
-      continue;
-    }
-    const std::string scen = c_scen >= 0 ? v[static_cast<std::size_t>(c_scen)] : "";
-    const std::string comb = v[static_cast<std::size_t>(c_comb)];
-    if (std::find(scenarios.begin(), scenarios.end(), scen) == scenarios.end()) scenarios.push_back(scen);
-    if (std::find(combos.begin(), combos.end(), comb) == combos.end()) combos.push_back(comb);
-    Group& g = groups[{scen, comb}];
-    const double tasks = num(c_tasks), completed = num(c_comp);
-    g.tasks += std::isfinite(tasks) ? tasks : 0;
-    g.collided += std::isfinite(num(c_coll)) ? num(c_coll) : 0;
-    g.completed += std::isfinite(completed) ? completed : 0;
-    g.robots += std::isfinite(num(c_rob)) ? num(c_rob) : 0;
-    g.deadlocked += std::isfinite(num(c_dead)) ? num(c_dead) : 0;
-    const double nav = num(c_nav);
-    if (std::isfinite(nav) && std::isfinite(completed) && completed > 0) {
-      g.nav_weighted += nav * completed;
-      g.nav_weight += completed;
-    }
-    ++g.runs;
+    add_ablation_row(csv, number, head, v, columns, t);
   }
-  if (groups.empty())
+  if (t.groups.empty())
     throw std::invalid_argument(csv + ": no data rows below the header" +
-                                (skipped ? " with status 'ok' (" + std::to_string(skipped) + " others)" : std::string()));
+                                (t.skipped ? " with status 'ok' (" + std::to_string(t.skipped) + " others)" : std::string()));
+  return t;
+}
 
+/// A panel's metric of a group.
+struct AblationMetric {
+  const char* title;
+  const char* unit;
+  bool percent;
+  double (*value)(const Group&);
+};
+
+/// A panel's frame: background, y grid with labels, border, title and unit (no x ticks: the
+/// x axis holds categories).
+void ablation_frame(cairo_t* cr, const Axes& a, const AblationMetric& mt) {
+  cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
+  cairo_rectangle(cr, a.x0, a.y0, a.w, a.h);
+  cairo_fill(cr);
+  const double ys = nice_step(a.ymax - a.ymin, 5);
+  cairo_set_line_width(cr, 1);
+  for (double y = a.ymin; y <= a.ymax + 1e-9; y += ys) {
+    cairo_set_source_rgb(cr, 0.86, 0.86, 0.86);
+    cairo_move_to(cr, a.x0, std::round(a.py(y)) + 0.5);
+    cairo_line_to(cr, a.x0 + a.w, std::round(a.py(y)) + 0.5);
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    text(cr, a.x0 - 6, a.py(y), fmt(y, ys), 12, Align::right, false, true);
+  }
+  cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+  cairo_rectangle(cr, a.x0 + 0.5, a.y0 + 0.5, a.w, a.h);
+  cairo_stroke(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  text(cr, a.x0 + a.w / 2, a.y0 - 10, mt.title, 14, Align::centre, true);
+  cairo_save(cr);
+  cairo_translate(cr, a.x0 - 50, a.y0 + a.h / 2);
+  cairo_rotate(cr, -M_PI / 2);
+  text(cr, 0, 0, mt.unit, 13, Align::centre);
+  cairo_restore(cr);
+}
+
+/// One panel: per scenario a group of bars, one per module combination.
+void ablation_panel(cairo_t* cr, Axes a, const AblationMetric& mt, const AblationTable& t) {
+  a.xmin = 0;
+  a.xmax = static_cast<double>(t.scenarios.size());
+  double hi = 0;
+  for (const auto& [k, g] : t.groups) {
+    const double v = mt.value(g) * (mt.percent ? 100 : 1);
+    if (std::isfinite(v)) hi = std::max(hi, v);
+  }
+  if (mt.percent) hi = std::max(hi, 1.0);
+  a.fit_y(0, mt.percent ? std::min(100.0, hi * 1.12) : hi * 1.12, true);
+  ablation_frame(cr, a, mt);
+  const double gw = a.w / static_cast<double>(t.scenarios.size());
+  const double bw = std::min(40.0, (gw - 20) / static_cast<double>(t.combos.size()));
+  for (std::size_t s = 0; s < t.scenarios.size(); ++s) {
+    const double gx = a.x0 + gw * static_cast<double>(s) + (gw - bw * static_cast<double>(t.combos.size())) / 2;
+    for (std::size_t c = 0; c < t.combos.size(); ++c) {
+      const auto it = t.groups.find({t.scenarios[s], t.combos[c]});
+      if (it == t.groups.end()) continue;
+      const double v = mt.value(it->second) * (mt.percent ? 100 : 1);
+      const double x = gx + bw * static_cast<double>(c);
+      if (!std::isfinite(v)) {
+        cairo_set_source_rgb(cr, 0.5, 0.5, 0.5);
+        text(cr, x + bw / 2, a.py(0) - 4, "–", 11, Align::centre);
+        continue;
+      }
+      set(cr, robot_colour(static_cast<int>(c)));
+      cairo_rectangle(cr, x + 1, a.py(v), bw - 2, a.py(0) - a.py(v));
+      cairo_fill(cr);
+      cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+      text(cr, x + bw / 2, a.py(v) - 4, fmt_fixed(v, mt.percent ? (v < 10 ? 1 : 0) : 1), 10, Align::centre);
+    }
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, a.x0 + gw * (static_cast<double>(s) + 0.5), a.y0 + a.h + 18,
+         t.scenarios[s].empty() ? "(all)" : t.scenarios[s], 12, Align::centre, true);
+  }
+}
+
+}  // namespace
+
+std::string plot_ablation(const std::string& csv, const std::string& out, Format format) {
+  const AblationTable t = read_ablation_csv(csv);
   // Four panels (2 × 2); in each, per scenario a group of bars, one per module combination.
-  struct Metric {
-    const char* title;
-    const char* unit;
-    bool percent;
-    double (*value)(const Group&);
-  };
-  const Metric metrics[] = {
+  const AblationMetric metrics[] = {
       {"deadlock rate (robots deadlocked / robots)", "%", true,
        [](const Group& g) { return g.robots > 0 ? g.deadlocked / g.robots : kNaN; }},
       {"collision rate (tasks collided / tasks)", "%", true,
@@ -728,89 +835,31 @@ std::string plot_ablation(const std::string& csv, const std::string& out, Format
       {"average navigation duration", "s", false,
        [](const Group& g) { return g.nav_weight > 0 ? g.nav_weighted / g.nav_weight : kNaN; }},
   };
-  const int pw = std::max(560, static_cast<int>(120 + scenarios.size() * (combos.size() * 26 + 30)));
+  const int pw = std::max(560, static_cast<int>(120 + t.scenarios.size() * (t.combos.size() * 26 + 30)));
   const int ph = 380;
   const int width = 2 * pw, height = 2 * ph + 90;
   Canvas canvas(out, format, width, height);
   cairo_t* cr = canvas.cr();
   cairo_set_source_rgb(cr, 0, 0, 0);
   int runs = 0;
-  for (const auto& [k, g] : groups) runs += g.runs;
+  for (const auto& [k, g] : t.groups) runs += g.runs;
   text(cr, 20, 28, "ablation: " + std::filesystem::path(csv).filename().string() + " — " + std::to_string(runs) +
-                       " runs" + (skipped ? " (" + std::to_string(skipped) + " failed or n/a left out)" : std::string()) +
+                       " runs" + (t.skipped ? " (" + std::to_string(t.skipped) + " failed or n/a left out)" : std::string()) +
                        ", rates pooled over seeds (Σ numerator / Σ denominator)",
        16, Align::left, true);
-  for (int p = 0; p < 4; ++p) {
-    const Metric& mt = metrics[p];
-    Axes a{static_cast<double>((p % 2) * pw + 80), static_cast<double>((p / 2) * ph + 80), pw - 110.0, ph - 130.0};
-    a.xmin = 0;
-    a.xmax = static_cast<double>(scenarios.size());
-    double hi = 0;
-    for (const auto& [k, g] : groups) {
-      const double v = mt.value(g) * (mt.percent ? 100 : 1);
-      if (std::isfinite(v)) hi = std::max(hi, v);
-    }
-    if (mt.percent) hi = std::max(hi, 1.0);
-    a.fit_y(0, mt.percent ? std::min(100.0, hi * 1.12) : hi * 1.12, true);
-    // Frame without x ticks (categories).
-    cairo_set_source_rgb(cr, 0.97, 0.97, 0.97);
-    cairo_rectangle(cr, a.x0, a.y0, a.w, a.h);
-    cairo_fill(cr);
-    const double ys = nice_step(a.ymax - a.ymin, 5);
-    cairo_set_line_width(cr, 1);
-    for (double y = a.ymin; y <= a.ymax + 1e-9; y += ys) {
-      cairo_set_source_rgb(cr, 0.86, 0.86, 0.86);
-      cairo_move_to(cr, a.x0, std::round(a.py(y)) + 0.5);
-      cairo_line_to(cr, a.x0 + a.w, std::round(a.py(y)) + 0.5);
-      cairo_stroke(cr);
-      cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-      text(cr, a.x0 - 6, a.py(y), fmt(y, ys), 12, Align::right, false, true);
-    }
-    cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
-    cairo_rectangle(cr, a.x0 + 0.5, a.y0 + 0.5, a.w, a.h);
-    cairo_stroke(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, a.x0 + a.w / 2, a.y0 - 10, mt.title, 14, Align::centre, true);
-    cairo_save(cr);
-    cairo_translate(cr, a.x0 - 50, a.y0 + a.h / 2);
-    cairo_rotate(cr, -M_PI / 2);
-    text(cr, 0, 0, mt.unit, 13, Align::centre);
-    cairo_restore(cr);
-    const double gw = a.w / static_cast<double>(scenarios.size());
-    const double bw = std::min(40.0, (gw - 20) / static_cast<double>(combos.size()));
-    for (std::size_t s = 0; s < scenarios.size(); ++s) {
-      const double gx = a.x0 + gw * static_cast<double>(s) + (gw - bw * static_cast<double>(combos.size())) / 2;
-      for (std::size_t c = 0; c < combos.size(); ++c) {
-        const auto it = groups.find({scenarios[s], combos[c]});
-        if (it == groups.end()) continue;
-        const double v = mt.value(it->second) * (mt.percent ? 100 : 1);
-        const double x = gx + bw * static_cast<double>(c);
-        if (!std::isfinite(v)) {
-          cairo_set_source_rgb(cr, 0.5, 0.5, 0.5);
-          text(cr, x + bw / 2, a.py(0) - 4, "–", 11, Align::centre);
-          continue;
-        }
-        set(cr, robot_colour(static_cast<int>(c)));
-        cairo_rectangle(cr, x + 1, a.py(v), bw - 2, a.py(0) - a.py(v));
-        cairo_fill(cr);
-        cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-        text(cr, x + bw / 2, a.py(v) - 4, fmt_fixed(v, mt.percent ? (v < 10 ? 1 : 0) : 1), 10, Align::centre);
-      }
-      cairo_set_source_rgb(cr, 0, 0, 0);
-      text(cr, a.x0 + gw * (static_cast<double>(s) + 0.5), a.y0 + a.h + 18,
-           scenarios[s].empty() ? "(all)" : scenarios[s], 12, Align::centre, true);
-    }
-  }
+  for (int p = 0; p < 4; ++p)
+    ablation_panel(cr, Axes{static_cast<double>((p % 2) * pw + 80), static_cast<double>((p / 2) * ph + 80), pw - 110.0, ph - 130.0},
+                   metrics[p], t);
   // Legend of the module combinations.
   double lx = 20;
   const double ly = height - 24.0;
-  for (std::size_t c = 0; c < combos.size(); ++c) {
+  for (std::size_t c = 0; c < t.combos.size(); ++c) {
     set(cr, robot_colour(static_cast<int>(c)));
     cairo_rectangle(cr, lx, ly - 11, 14, 14);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, lx + 20, ly, combos[c], 13);
-    lx += 40 + text_width(cr, combos[c], 13);
+    text(cr, lx + 20, ly, t.combos[c], 13);
+    lx += 40 + text_width(cr, t.combos[c], 13);
   }
   canvas.finish();
   return out;
