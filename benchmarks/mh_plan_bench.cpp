@@ -333,11 +333,25 @@ void BM_OptimizeScaling(benchmark::State& state) {
 // carries the hypotheses an estimator reports after a few seconds: rotation (its true model) with
 // the rest split over constant velocity and zero; range(1) = 1 puts 0.8 / 0.2 on rotation /
 // constant velocity (two hypotheses above the threshold), 0 puts 0.985 / 0.01 / 0.005 (one).
-void BM_PlanDynamicForest(benchmark::State& state) {
+namespace {
+
+/// One plan instance of BM_PlanDynamicForest.
+struct DynamicForestInstance {
+  PiecewiseCurve<double, 3> desired;
+  Eigen::Vector3d start;
+  std::vector<AlignedBox<double, 3>> boxes;
+  std::vector<mh::PredictedObstacle<double, 3>> obs;
+};
+const Eigen::Vector3d kDynamicForestHalf(0.25, 0.25, 0.15);
+const AlignedBox<double, 3> kDynamicForestWorkspace(Eigen::Vector3d(-15, -15, 0), Eigen::Vector3d(15, 15, 6));
+
+/// The 80 pillars, `obstacles` rotating boxes and 60 instances of BM_PlanDynamicForest; `two`: two
+/// hypotheses above the threshold per obstacle.
+std::vector<DynamicForestInstance> dynamic_forest_instances(int obstacles, bool two) {
   using V = Eigen::Vector3d;
   using B = AlignedBox<double, 3>;
   Rng rng(2024);
-  const B workspace(V(-15, -15, 0), V(15, 15, 6));
+  const B workspace = kDynamicForestWorkspace;
   std::vector<B> pillars;
   for (int i = 0; i < 80; ++i) {
     const double w = rng.uniform(0.3, 0.6);
@@ -350,20 +364,13 @@ void BM_PlanDynamicForest(benchmark::State& state) {
     bool cw;
   };
   std::vector<Obstacle> dyn;
-  for (int i = 0; i < state.range(0); ++i) {
+  for (int i = 0; i < obstacles; ++i) {
     const double r = rng.uniform(1.0, 14.0), a = rng.uniform(0, 6.283185307179586);
     const double edge = rng.uniform(1.2, 1.6) / std::sqrt(3.0);
     dyn.push_back({V(r * std::cos(a), r * std::sin(a), rng.uniform(0.8, 5.2)), V::Constant(edge / 2), rng.uniform(0.25, 0.35), false});
   }
-  const V half(0.25, 0.25, 0.15);
-  struct Instance {
-    PiecewiseCurve<double, 3> desired;
-    V start;
-    std::vector<B> boxes;
-    std::vector<mh::PredictedObstacle<double, 3>> obs;
-  };
-  std::vector<Instance> instances;
-  const bool two = state.range(1) != 0;
+  const V half = kDynamicForestHalf;
+  std::vector<DynamicForestInstance> instances;
   while (instances.size() < 60) {
     const V p(rng.uniform(-12, 12), rng.uniform(-12, 12), rng.uniform(1.0, 5.0));
     const B robot(p - half, p + half);
@@ -371,7 +378,7 @@ void BM_PlanDynamicForest(benchmark::State& state) {
     for (const auto& b : pillars) free &= !robot.inflated(0.3).intersects(b);
     for (const auto& o : dyn) free &= !robot.inflated(0.3).intersects(B(o.p - o.half, o.p + o.half));
     if (!free) continue;
-    Instance in;
+    DynamicForestInstance in;
     const double a = rng.uniform(0, 6.283185307179586);
     V end = p + 8.0 * V(std::cos(a), std::sin(a), 0);
     end = end.cwiseMax(workspace.min + V::Constant(0.5)).cwiseMin(workspace.max - V::Constant(0.5));
@@ -399,6 +406,14 @@ void BM_PlanDynamicForest(benchmark::State& state) {
     }
     instances.push_back(std::move(in));
   }
+  return instances;
+}
+
+}  // namespace
+
+void BM_PlanDynamicForest(benchmark::State& state) {
+  const std::vector<DynamicForestInstance> instances =
+      dynamic_forest_instances(static_cast<int>(state.range(0)), state.range(1) != 0);
   mh::MediumHorizonParams params;
   mh::MediumHorizonPlanner<double, 3> planner(params);
   StageTimer timer;
@@ -409,8 +424,8 @@ void BM_PlanDynamicForest(benchmark::State& state) {
     mh::MediumHorizonInput<double, 3> in;
     in.desired = &inst.desired;
     in.position = inst.start;
-    in.half_extents = half;
-    in.workspace = workspace;
+    in.half_extents = kDynamicForestHalf;
+    in.workspace = kDynamicForestWorkspace;
     in.static_boxes = inst.boxes;
     in.dynamic_obstacles = inst.obs;
     ins.push_back(in);
@@ -624,7 +639,7 @@ void BM_PlanDsht(benchmark::State& state) {
   state.SetLabel(dsht ? "dsht" : "teammate_boxes");
 }
 
-// Recorded forest_400 plans (issue 7): every input as the full stack planned it in the simulator
+// Recorded forest_400 plans: every input as the full stack planned it in the simulator
 // (`mrnav run scenarios/forest_400.yaml --modules lh,mh,sh --seed 1 --mh-record FILE
 // --mh-record-every K`, see benchmarks/data/README.md) — static boxes, moving obstacles with their
 // behaviour hypotheses, DSHT rows and held DSHTs — replayed through a planner with the recorded
@@ -634,96 +649,96 @@ void BM_PlanDsht(benchmark::State& state) {
 // medians, p99s and each stage's share of the total time), and what the search and the optimiser
 // did. The slowest instances are listed on stderr once (where the tail comes from). Arg 1 replays
 // without the vertical-escape search (other plans, for attribution only).
-void BM_PlanRecordedForest400(benchmark::State& state) {
-  const auto& inputs = plans("forest_400");
-  if (inputs.empty()) {
-    state.SkipWithError("no recorded plan inputs (benchmarks/data/mh_plan_forest_400.txt)");
-    return;
-  }
-  // One planner per distinct recorded parameter set (the run has one).
+namespace {
+
+/// One planner per distinct recorded parameter set (a run has one), and each input's planner.
+struct RecordedPlanners {
   std::vector<std::string> keys;
   std::vector<std::unique_ptr<mh::MediumHorizonPlanner<double, 3>>> planners;
   std::vector<std::size_t> planner_of;
-  for (const auto& r : inputs) {
-    mh::MediumHorizonParams prm = r.params ? *r.params : mh::MediumHorizonParams{};
-    if (state.range(0) == 1) prm.dynamic_vertical_escape = false;  // (attribution: what the escape search costs)
+};
+
+RecordedPlanners recorded_planners(const std::vector<mh::RecordedPlanInput>& inputs, bool no_vertical_escape) {
+  RecordedPlanners r;
+  for (const auto& rec : inputs) {
+    mh::MediumHorizonParams prm = rec.params ? *rec.params : mh::MediumHorizonParams{};
+    if (no_vertical_escape) prm.dynamic_vertical_escape = false;  // (attribution: what the escape search costs)
     const std::string key = mh::params_to_text(prm);
     std::size_t k = 0;
-    while (k < keys.size() && keys[k] != key) ++k;
-    if (k == keys.size()) {
-      keys.push_back(key);
-      planners.push_back(std::make_unique<mh::MediumHorizonPlanner<double, 3>>(prm));
+    while (k < r.keys.size() && r.keys[k] != key) ++k;
+    if (k == r.keys.size()) {
+      r.keys.push_back(key);
+      r.planners.push_back(std::make_unique<mh::MediumHorizonPlanner<double, 3>>(prm));
     }
-    planner_of.push_back(k);
+    r.planner_of.push_back(k);
   }
-  StageTimer timer;
-  for (auto& p : planners) p->set_observer(&timer);
-  mh::MediumHorizonOutput<double, 3> out;
-  std::vector<mh::MediumHorizonInput<double, 3>> ins;
-  for (const auto& r : inputs) ins.push_back(r.input());
-  const std::size_t n_in = ins.size();
-  for (std::size_t i = 0; i < n_in; ++i) planners[planner_of[i]]->plan(ins[i], out);  // warm-up
-  std::vector<std::vector<double>> per(n_in), stage_per[3];
-  for (auto& s3 : stage_per) s3.assign(n_in, {});
-  for (auto& v : timer.us) {
-    v.clear();
-    v.reserve(1u << 16);
+  return r;
+}
+
+/// What BM_PlanRecordedForest400 counts: per instance its CPU times over the passes (total and per
+/// stage) and what its latest plan did, and the sums over every plan.
+struct RecordedTally {
+  explicit RecordedTally(std::size_t n)
+      : per(n), status(n), inst_exp(n), inst_solves(n), inst_hyps(n), inst_rows(n), inst_wait(n), inst_escape(n) {
+    for (auto& s3 : stage_per) s3.assign(n, {});
+    pooled.reserve(1u << 20);
+    for (auto& v : per) v.reserve(4096);
   }
-  std::vector<double> pooled;
-  pooled.reserve(1u << 20);
-  for (auto& v : per) v.reserve(4096);
+  /// Instance i planned in `t` us, its stages in `stage_us`, with output `out`.
+  void add(std::size_t i, double t, const double stage_us[3], const mh::MediumHorizonOutput<double, 3>& out) {
+    per[i].push_back(t);
+    pooled.push_back(t);
+    total_sum += t;
+    for (int k = 0; k < 3; ++k) {
+      stage_per[k][i].push_back(stage_us[k]);
+      stage_sum[k] += stage_us[k];
+    }
+    failures += out.status != Status::Ok;
+    soft += out.optimization.soft_used;
+    waits += out.search.wait_searched;
+    escapes += out.search.escape_searched;
+    expansions += static_cast<double>(out.search.expansions);
+    rows += out.optimization.inequalities;
+    dyn_rows += out.optimization.dynamic_rows;
+    dsht_rows += out.optimization.dsht_rows;
+    hyps += out.dynamic.hypotheses_considered;
+    inter += out.dynamic.interactive_hypotheses;
+    dyn_obs += out.dynamic.obstacles_considered;
+    dsht_relevant += out.dsht.relevant;
+    solves += out.optimization.solves;
+    status[i] = out.status;
+    inst_exp[i] = static_cast<int>(out.search.expansions);
+    inst_solves[i] = out.optimization.solves;
+    inst_hyps[i] = out.dynamic.hypotheses_considered;
+    inst_rows[i] = out.optimization.inequalities;
+    inst_wait[i] = out.search.wait_searched;
+    inst_escape[i] = out.search.escape_searched;
+  }
+  /// Per instance, the median over the passes of its total (med) and of each stage (med_stage).
+  void medians() {
+    const std::size_t n_in = per.size();
+    med.resize(n_in);
+    for (std::size_t i = 0; i < n_in; ++i) med[i] = quantile(per[i], 0.5);
+    for (int k = 0; k < 3; ++k) {
+      med_stage[k].resize(n_in);
+      for (std::size_t i = 0; i < n_in; ++i) med_stage[k][i] = quantile(stage_per[k][i], 0.5);
+    }
+  }
+  void report(benchmark::State& state) const;
+  void list_slowest(const std::vector<mh::RecordedPlanInput>& inputs) const;
+
+  std::vector<std::vector<double>> per, stage_per[3];
+  std::vector<double> pooled, med, med_stage[3];
   int failures = 0, soft = 0, waits = 0, escapes = 0;
   double expansions = 0, rows = 0, dyn_rows = 0, dsht_rows = 0, hyps = 0, inter = 0, solves = 0, dyn_obs = 0,
          dsht_relevant = 0, stage_sum[3] = {0, 0, 0}, total_sum = 0;
-  std::vector<Status> status(n_in);
-  std::vector<int> inst_exp(n_in), inst_solves(n_in), inst_hyps(n_in), inst_rows(n_in);
-  std::vector<bool> inst_wait(n_in), inst_escape(n_in);
-  const std::size_t allocations_before = g_allocations;
-  for (auto _ : state) {
-    for (std::size_t i = 0; i < n_in; ++i) {
-      const std::size_t before[3] = {timer.us[0].size(), timer.us[1].size(), timer.us[2].size()};
-      const double t0 = cpu_us();
-      planners[planner_of[i]]->plan(ins[i], out);
-      const double t = cpu_us() - t0;
-      per[i].push_back(t);
-      pooled.push_back(t);
-      total_sum += t;
-      for (int k = 0; k < 3; ++k) {
-        double st = 0;
-        for (std::size_t j = before[k]; j < timer.us[k].size(); ++j) st += timer.us[k][j];
-        stage_per[k][i].push_back(st);
-        stage_sum[k] += st;
-      }
-      failures += out.status != Status::Ok;
-      soft += out.optimization.soft_used;
-      waits += out.search.wait_searched;
-      escapes += out.search.escape_searched;
-      expansions += static_cast<double>(out.search.expansions);
-      rows += out.optimization.inequalities;
-      dyn_rows += out.optimization.dynamic_rows;
-      dsht_rows += out.optimization.dsht_rows;
-      hyps += out.dynamic.hypotheses_considered;
-      inter += out.dynamic.interactive_hypotheses;
-      dyn_obs += out.dynamic.obstacles_considered;
-      dsht_relevant += out.dsht.relevant;
-      solves += out.optimization.solves;
-      status[i] = out.status;
-      inst_exp[i] = static_cast<int>(out.search.expansions);
-      inst_solves[i] = out.optimization.solves;
-      inst_hyps[i] = out.dynamic.hypotheses_considered;
-      inst_rows[i] = out.optimization.inequalities;
-      inst_wait[i] = out.search.wait_searched;
-      inst_escape[i] = out.search.escape_searched;
-    }
-  }
+  std::vector<Status> status;
+  std::vector<int> inst_exp, inst_solves, inst_hyps, inst_rows;
+  std::vector<bool> inst_wait, inst_escape;
+};
+
+void RecordedTally::report(benchmark::State& state) const {
   const double n = static_cast<double>(pooled.size());
-  std::vector<double> med(n_in), med_stage[3];
-  for (std::size_t i = 0; i < n_in; ++i) med[i] = quantile(per[i], 0.5);
-  for (int k = 0; k < 3; ++k) {
-    med_stage[k].resize(n_in);
-    for (std::size_t i = 0; i < n_in; ++i) med_stage[k][i] = quantile(stage_per[k][i], 0.5);
-  }
-  state.counters["allocs_per_plan"] = static_cast<double>(g_allocations - allocations_before) / n;
   // CPU time per plan (Google Benchmark's own time columns are per pass over all instances).
   state.counters["cpu_per_plan"] = benchmark::Counter(n, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["median_ms"] = quantile(med, 0.5) * 1e-3;
@@ -750,24 +765,70 @@ void BM_PlanRecordedForest400(benchmark::State& state) {
   state.counters["mean_dyn_hypotheses"] = hyps / n;
   state.counters["mean_interactive_hyps"] = inter / n;
   state.counters["mean_dsht_relevant"] = dsht_relevant / n;
-  state.counters["plans"] = static_cast<double>(n_in);
-  state.SetLabel(std::string(keys.size() == 1 ? "recorded params" : std::to_string(keys.size()) + " param sets") +
+  state.counters["plans"] = static_cast<double>(per.size());
+}
+
+// Where the tail comes from: the slowest instances.
+void RecordedTally::list_slowest(const std::vector<mh::RecordedPlanInput>& inputs) const {
+  const std::size_t n_in = per.size();
+  std::vector<std::size_t> order(n_in);
+  for (std::size_t i = 0; i < n_in; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return med[a] > med[b]; });
+  std::fprintf(stderr, "slowest recorded forest_400 plans (CPU ms: total goal/search/opt; expansions, qp solves, hypotheses, rows, wait/escape search, status):\n");
+  for (std::size_t j = 0; j < std::min<std::size_t>(8, n_in); ++j) {
+    const std::size_t i = order[j];
+    std::fprintf(stderr, "  %-28s %7.2f  %5.2f/%6.2f/%6.2f  exp %6d  solves %d  hyps %3d  rows %4d  %s%s  %s\n",
+                 inputs[i].name.c_str(), med[i] * 1e-3, med_stage[0][i] * 1e-3, med_stage[1][i] * 1e-3,
+                 med_stage[2][i] * 1e-3, inst_exp[i], inst_solves[i], inst_hyps[i], inst_rows[i],
+                 inst_wait[i] ? "W" : "-", inst_escape[i] ? "E" : "-", to_string(status[i]));
+  }
+}
+
+}  // namespace
+
+void BM_PlanRecordedForest400(benchmark::State& state) {
+  const auto& inputs = plans("forest_400");
+  if (inputs.empty()) {
+    state.SkipWithError("no recorded plan inputs (benchmarks/data/mh_plan_forest_400.txt)");
+    return;
+  }
+  RecordedPlanners rp = recorded_planners(inputs, state.range(0) == 1);
+  StageTimer timer;
+  for (auto& p : rp.planners) p->set_observer(&timer);
+  mh::MediumHorizonOutput<double, 3> out;
+  std::vector<mh::MediumHorizonInput<double, 3>> ins;
+  for (const auto& r : inputs) ins.push_back(r.input());
+  const std::size_t n_in = ins.size();
+  for (std::size_t i = 0; i < n_in; ++i) rp.planners[rp.planner_of[i]]->plan(ins[i], out);  // warm-up
+  for (auto& v : timer.us) {
+    v.clear();
+    v.reserve(1u << 16);
+  }
+  RecordedTally tally(n_in);
+  const std::size_t allocations_before = g_allocations;
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < n_in; ++i) {
+      const std::size_t before[3] = {timer.us[0].size(), timer.us[1].size(), timer.us[2].size()};
+      const double t0 = cpu_us();
+      rp.planners[rp.planner_of[i]]->plan(ins[i], out);
+      const double t = cpu_us() - t0;
+      double stage_us[3] = {0, 0, 0};
+      for (int k = 0; k < 3; ++k)
+        for (std::size_t j = before[k]; j < timer.us[k].size(); ++j) stage_us[k] += timer.us[k][j];
+      tally.add(i, t, stage_us, out);
+    }
+  }
+  tally.medians();
+  state.counters["allocs_per_plan"] =
+      static_cast<double>(g_allocations - allocations_before) / static_cast<double>(tally.pooled.size());
+  tally.report(state);
+  state.SetLabel(std::string(rp.keys.size() == 1 ? "recorded params" : std::to_string(rp.keys.size()) + " param sets") +
                  (state.range(0) == 1 ? ", no vertical escape (not the simulator's plans)" : ""));
-  // Where the tail comes from: the slowest instances, once per process and variant.
+  // The slowest instances, once per process and variant.
   static bool listed[2] = {false, false};
   if (!listed[state.range(0) != 0]) {
     listed[state.range(0) != 0] = true;
-    std::vector<std::size_t> order(n_in);
-    for (std::size_t i = 0; i < n_in; ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return med[a] > med[b]; });
-    std::fprintf(stderr, "slowest recorded forest_400 plans (CPU ms: total goal/search/opt; expansions, qp solves, hypotheses, rows, wait/escape search, status):\n");
-    for (std::size_t j = 0; j < std::min<std::size_t>(8, n_in); ++j) {
-      const std::size_t i = order[j];
-      std::fprintf(stderr, "  %-28s %7.2f  %5.2f/%6.2f/%6.2f  exp %6d  solves %d  hyps %3d  rows %4d  %s%s  %s\n",
-                   inputs[i].name.c_str(), med[i] * 1e-3, med_stage[0][i] * 1e-3, med_stage[1][i] * 1e-3,
-                   med_stage[2][i] * 1e-3, inst_exp[i], inst_solves[i], inst_hyps[i], inst_rows[i],
-                   inst_wait[i] ? "W" : "-", inst_escape[i] ? "E" : "-", to_string(status[i]));
-    }
+    tally.list_slowest(inputs);
   }
 }
 
