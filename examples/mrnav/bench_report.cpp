@@ -177,27 +177,65 @@ std::string render_bench_markdown(const BenchSpec& spec, const std::vector<Bench
   return md;
 }
 
+namespace {
+
+/// A bench CSV column read from a run's summary.json: its name, JSON pointer and kind.
+struct BenchColumn {
+  enum Kind { Count, Real, Flag, Text };
+  const char* name;
+  const char* pointer;
+  Kind kind;
+};
+
+/// The columns after channel, delay_ms, combination, seed and status; collision_free is computed.
+const std::vector<BenchColumn>& bench_columns() {
+  static const std::vector<BenchColumn> c = {
+      {"collision_free", "", BenchColumn::Flag},
+      {"linf_violations", "/benchmark/linf_violations", BenchColumn::Count},
+      {"min_linf_m", "/benchmark/min_linf_m", BenchColumn::Real},
+      {"collision_episodes", "/collisions/episodes", BenchColumn::Count},
+      {"all_arrived", "/benchmark/all_arrived", BenchColumn::Flag},
+      {"robots_arrived", "/benchmark/robots_arrived", BenchColumn::Count},
+      {"travel_time_s", "/benchmark/travel_time_s", BenchColumn::Real},
+      {"distance_mean_m", "/benchmark/distance_mean_m", BenchColumn::Real},
+      {"stops_mean", "/benchmark/stops_mean", BenchColumn::Real},
+      {"accel_sq_mean", "/benchmark/accel_sq_mean", BenchColumn::Real},
+      {"jerk_sq_mean", "/benchmark/jerk_sq_mean", BenchColumn::Real},
+      {"sim_time_s", "/sim_time_s", BenchColumn::Real},
+      {"log_hash", "/log_hash", BenchColumn::Text},
+      {"wall_time_s", "/wall_time_s", BenchColumn::Real},
+  };
+  return c;
+}
+
+std::string bench_cell(const json& s, const BenchColumn& c) {
+  if (!*c.pointer) return collision_free(s) ? "1" : "0";
+  const json& v = s.at(json::json_pointer(c.pointer));
+  switch (c.kind) {
+    case BenchColumn::Count: return std::to_string(v.get<int>());
+    case BenchColumn::Real: return ablation::format_double(v.get<double>());
+    case BenchColumn::Flag: return v.get<bool>() ? "1" : "0";
+    case BenchColumn::Text: return v.get<std::string>();
+  }
+  return "";
+}
+
+}  // namespace
+
 std::string render_bench_csv(const std::vector<BenchRecord>& records) {
-  std::string out =
-      "channel,delay_ms,combination,seed,status,collision_free,linf_violations,min_linf_m,collision_episodes,"
-      "all_arrived,robots_arrived,travel_time_s,distance_mean_m,stops_mean,accel_sq_mean,jerk_sq_mean,sim_time_s,"
-      "log_hash,wall_time_s\n";
+  std::string out = "channel,delay_ms,combination,seed,status";
+  for (const auto& c : bench_columns()) out += std::string(",") + c.name;
+  out += "\n";
   for (const auto& r : records) {
     out += ablation::csv_field(r.channel.label) + "," + std::to_string(r.channel.delay_ms) + "," + r.run.modules.label() + "," +
            std::to_string(r.run.seed) + ",";
     if (r.run.status != ablation::RunStatus::Ok) {
-      out += "failed" + std::string(14, ',') + "\n";
+      out += "failed" + std::string(bench_columns().size(), ',') + "\n";
       continue;
     }
-    const json& s = r.run.summary;
-    const json& b = s.at("benchmark");
-    auto num = [](const json& v) { return ablation::format_double(v.get<double>()); };
-    out += "ok," + std::string(collision_free(s) ? "1" : "0") + "," + std::to_string(b.at("linf_violations").get<int>()) +
-           "," + num(b.at("min_linf_m")) + "," + std::to_string(s.at("collisions").at("episodes").get<int>()) + "," +
-           (b.at("all_arrived").get<bool>() ? "1" : "0") + "," + std::to_string(b.at("robots_arrived").get<int>()) + "," +
-           num(b.at("travel_time_s")) + "," + num(b.at("distance_mean_m")) + "," + num(b.at("stops_mean")) + "," +
-           num(b.at("accel_sq_mean")) + "," + num(b.at("jerk_sq_mean")) + "," + num(s.at("sim_time_s")) + "," +
-           s.at("log_hash").get<std::string>() + "," + num(s.at("wall_time_s")) + "\n";
+    out += "ok";
+    for (const auto& c : bench_columns()) out += "," + bench_cell(r.run.summary, c);
+    out += "\n";
   }
   return out;
 }

@@ -300,6 +300,53 @@ struct TeamRun {
   std::uint64_t messages = 0, dropped = 0;
 };
 
+const B3 kTeamWorkspace(V3(-10, -10, 0), V3(10, 10, 2));
+
+/// Robot `agent`'s planning instant at `t` from its executing reference (p, v, a): the plan with
+/// its DSHT rows and held DSHTs, every held DSHT checked over the plan, the agent's verdict; all
+/// tallied into `res`.
+void plan_instant(TimeNs t, const Curve& desired, const V3& p, const V3& v, const V3& a, DshtAgent<double, 3>& agent,
+                  MediumHorizonPlanner<double, 3>& planner, std::vector<TimedPlane<double, 3>>& rows,
+                  std::vector<const Dsht<double, 3>*>& held, MediumHorizonOutput<double, 3>& out, TeamRun& res) {
+  const V3 half = kHalf;
+  const TimeNs sample = 5 * kMs;
+  ++res.plans;
+  rows.clear();
+  agent.constraints_for_new_plan(t, rows);
+  agent.held_dshts(held);
+  MediumHorizonInput<double, 3> in;
+  in.desired = &desired;
+  in.desired_time = ns_to_seconds(t);
+  in.position = p;
+  in.velocity = v;
+  in.acceleration = a;
+  in.half_extents = half;
+  in.workspace = kTeamWorkspace;
+  in.timed_planes = rows;
+  in.dshts = held;
+  in.plan_start_ns = t;
+  const Status st = planner.plan(in, out);
+  res.timed_planes += rows.size();
+  res.rows += static_cast<std::uint64_t>(out.dsht.rows);
+  res.refused += out.dsht.refused_attempts > 0 && out.dsht.refused_attempts == out.optimization.attempts;
+  res.relevant += static_cast<std::uint64_t>(out.dsht.relevant);
+  if (st == Status::Ok) {
+    ++res.ok;
+    res.violating_paths += out.dsht.violations > 0;
+    // Every held DSHT at 5 ms samples over the plan and 1 s of rest after it.
+    const TimedTrajectory<double, 3> traj{out.reference, t};
+    for (const auto* d : held) {
+      const TimeNs to = traj.end_ns() + 1000 * kMs;
+      res.samples += static_cast<std::uint64_t>((to - t) / sample + 1);
+      res.side_violations += worst_side_distance(*d, traj, half, t, to, sample) > 0.0;
+    }
+    if (agent.on_plan_success(out.reference, t) == PlanVerdict::Accepted) ++res.accepted;
+    else ++res.rejected;
+  } else {
+    ++res.failures[static_cast<int>(out.failed_stage)];
+  }
+}
+
 TeamRun run_team(int n, double radius, std::uint64_t seed, double drop_p, TimeNs max_delay, double duration_s) {
   Rng rng = Rng(seed).stream("planner_dsht_swap");
   TeamRun res;
@@ -323,7 +370,6 @@ TeamRun run_team(int n, double radius, std::uint64_t seed, double drop_p, TimeNs
     agents.emplace_back(DshtParams{}, r, team, 0);
     planners.push_back(std::make_unique<MediumHorizonPlanner<double, 3>>(prm));
   }
-  const B3 ws(V3(-10, -10, 0), V3(10, 10, 2));
   struct Event {
     TimeNs t;
     std::uint64_t seq;
@@ -370,41 +416,8 @@ TeamRun run_team(int n, double radius, std::uint64_t seed, double drop_p, TimeNs
     const bool at_goal = (p - g).norm() < 0.1;
     if (at_goal && arrival[static_cast<std::size_t>(ev.robot)] < 0) arrival[static_cast<std::size_t>(ev.robot)] = ns_to_seconds(ev.t);
     if (!at_goal || v.norm() > 0.05) {
-      ++res.plans;
-      rows.clear();
-      agent.constraints_for_new_plan(ev.t, rows);
-      agent.held_dshts(held);
-      MediumHorizonInput<double, 3> in;
-      in.desired = &desired[static_cast<std::size_t>(ev.robot)];
-      in.desired_time = ns_to_seconds(ev.t);
-      in.position = p;
-      in.velocity = v;
-      in.acceleration = a;
-      in.half_extents = half;
-      in.workspace = ws;
-      in.timed_planes = rows;
-      in.dshts = held;
-      in.plan_start_ns = ev.t;
-      const Status st = planners[static_cast<std::size_t>(ev.robot)]->plan(in, out);
-      res.timed_planes += rows.size();
-      res.rows += static_cast<std::uint64_t>(out.dsht.rows);
-      res.refused += out.dsht.refused_attempts > 0 && out.dsht.refused_attempts == out.optimization.attempts;
-      res.relevant += static_cast<std::uint64_t>(out.dsht.relevant);
-      if (st == Status::Ok) {
-        ++res.ok;
-        res.violating_paths += out.dsht.violations > 0;
-        // Every held DSHT at 5 ms samples over the plan and 1 s of rest after it.
-        const TimedTrajectory<double, 3> traj{out.reference, ev.t};
-        for (const auto* d : held) {
-          const TimeNs to = traj.end_ns() + 1000 * kMs;
-          res.samples += static_cast<std::uint64_t>((to - ev.t) / sample + 1);
-          res.side_violations += worst_side_distance(*d, traj, half, ev.t, to, sample) > 0.0;
-        }
-        if (agent.on_plan_success(out.reference, ev.t) == PlanVerdict::Accepted) ++res.accepted;
-        else ++res.rejected;
-      } else {
-        ++res.failures[static_cast<int>(out.failed_stage)];
-      }
+      plan_instant(ev.t, desired[static_cast<std::size_t>(ev.robot)], p, v, a, agent,
+                   *planners[static_cast<std::size_t>(ev.robot)], rows, held, out, res);
     }
     // Broadcast every period (also after a failure or at the goal: fresh listings let the
     // teammates prune).
