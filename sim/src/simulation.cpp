@@ -59,6 +59,24 @@ map::StaticMap build_true_map(const World& w) {
 
 }  // namespace
 
+/// The loop's clocks: the physics steps and the periods of what happens on them.
+struct Clocks {
+  Clocks() = default;
+  explicit Clocks(const ScenarioParams& sc)
+      : dt_ns(seconds_to_ns(sc.timing.physics_step_s)),
+        control_every(static_cast<int>(std::llround(sc.timing.control_period_s / sc.timing.physics_step_s))),
+        end_ns(seconds_to_ns(sc.duration_s)),
+        state_period_ns(seconds_to_ns(sc.recorder.state_period_s)),
+        obstacle_period_ns(seconds_to_ns(sc.recorder.obstacle_period_s)) {}
+  TimeNs now() const { return step * dt_ns; }
+
+  TimeNs dt_ns = 0;           ///< one physics step
+  int control_every = 1;      ///< physics steps per control tick
+  std::int64_t step = 0;      ///< physics steps done
+  TimeNs end_ns = 0;          ///< the run's end (benchmark.stop_when_arrived may move it earlier)
+  TimeNs state_period_ns = 0, obstacle_period_ns = 0;  ///< S and O records
+};
+
 struct Simulation::Impl {
   ScenarioParams sc;
   RunOptions options;
@@ -84,12 +102,7 @@ struct Simulation::Impl {
   std::vector<robot::OnboardStack> stacks;
   std::unique_ptr<WorkerPool> pool;
 
-  // clocks
-  TimeNs dt_ns = 0;
-  int control_every = 1;
-  std::int64_t step = 0;
-  TimeNs end_ns = 0;
-  TimeNs state_period_ns = 0, obstacle_period_ns = 0;
+  Clocks clock;
 
   // per robot
   std::vector<model::QuadState> states;             ///< robot states read once per control tick
@@ -149,11 +162,7 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
   sc.validate();
   checker.set_static_boxes(true_map.known_boxes());  // box ids of static contacts; exact box distances for clearances
   checker.set_workspace(world.workspace);
-  dt_ns = seconds_to_ns(sc.timing.physics_step_s);
-  control_every = static_cast<int>(std::llround(sc.timing.control_period_s / sc.timing.physics_step_s));
-  end_ns = seconds_to_ns(sc.duration_s);
-  state_period_ns = seconds_to_ns(sc.recorder.state_period_s);
-  obstacle_period_ns = seconds_to_ns(sc.recorder.obstacle_period_s);
+  clock = Clocks(sc);
   sc.placement.robot_size_m = vehicle.box_size_m;
   peer = make_peer_metrics(sc);
   peer_sample_every = std::max<std::int64_t>(1, std::llround(sc.benchmark.sample_period_s / sc.timing.physics_step_s));
@@ -178,7 +187,7 @@ void Simulation::Impl::start() {
   lh.start(prior_map, *goals_in, world.workspace, rng.stream("lh"), &stack_metrics.lh_observer(), starts,
            vehicle.box_size_m);
   record_states(recorder, 0, dynamics, last_tick);
-  if (obstacle_period_ns > 0) record_obstacles(recorder, 0, obstacles);
+  if (clock.obstacle_period_ns > 0) record_obstacles(recorder, 0, obstacles);
 }
 
 std::vector<Eigen::Vector3d> Simulation::Impl::robot_starts() {
@@ -313,7 +322,7 @@ void Simulation::Impl::commit_robot(TimeNs now, int i) {
 // An MH plan's outcome: metrics, estimator scoring, a failure record, the broadcast.
 void Simulation::Impl::commit_plan(TimeNs now, int i, const robot::TickOutput& out) {
   metrics.mh_plan(now, i, out.plan_status == Status::Ok);
-  stack_metrics.plan_done(now, i, out, stacks[static_cast<std::size_t>(i)].predicted_obstacles(), obstacles);
+  stack_metrics.plan_done(now, i, out, obstacles);
   if (out.plan_status != Status::Ok) {
     const char* stage = out.plan->status == Status::Ok ? "dsht_check" : mh::to_string(out.plan->failed_stage);
     recorder.begin('P').add(now).add(i).add("mh").add("failed").add(stage).add(to_string(out.plan_status)).end();
@@ -338,7 +347,7 @@ void Simulation::Impl::advance_physics() {
   if (interactive) obstacles.step(sc.timing.physics_step_s, obstacle_robot_p, obstacle_robot_v);
   else obstacles.step(sc.timing.physics_step_s);
   if (sc.timing.ideal_tracking) {
-    const TimeNs t = (step + 1) * dt_ns;
+    const TimeNs t = (clock.step + 1) * clock.dt_ns;
     for (int i = 0; i < sc.robots; ++i) {
       const auto& ref = stacks[static_cast<std::size_t>(i)].reference();
       model::QuadState q;
@@ -360,7 +369,7 @@ void Simulation::Impl::check_collisions(TimeNs now) {
   checker.check(bodies, obstacles.boxes(), contacts);
   stack_metrics.add_collision_us(elapsed_us(t0));
   metrics.contacts(now, contacts, bodies);
-  if (step % sc.timing.clearance_every_steps == 0) {
+  if (clock.step % sc.timing.clearance_every_steps == 0) {
     checker.clearances(bodies, obstacles.boxes(), sc.timing.clearance_cutoff_m, clearances);
     metrics.clearances(clearances);
   }
@@ -369,7 +378,7 @@ void Simulation::Impl::check_collisions(TimeNs now) {
 // The peer metrics' checks: separation and arrival every physics step, the samples at their period.
 void Simulation::Impl::peer_step(TimeNs now) {
   peer_p.resize(static_cast<std::size_t>(sc.robots));
-  const bool sample = step % peer_sample_every == 0;
+  const bool sample = clock.step % peer_sample_every == 0;
   for (int i = 0; i < sc.robots; ++i) {
     const model::QuadState q = dynamics.state(i);
     peer_p[static_cast<std::size_t>(i)] = q.p;
@@ -378,30 +387,30 @@ void Simulation::Impl::peer_step(TimeNs now) {
   peer->positions(now, peer_p);
   if (sc.benchmark.stop_when_arrived && peer->all_arrived() && !stopped_early) {
     stopped_early = true;
-    end_ns = now;
+    clock.end_ns = now;
   }
 }
 
 void Simulation::Impl::step_once() {
-  const TimeNs now = step * dt_ns;
+  const TimeNs now = clock.now();
   deliver(now);
-  if (step % control_every == 0) control_tick(now);
+  if (clock.step % clock.control_every == 0) control_tick(now);
   advance_physics();
-  ++step;
-  const TimeNs after = step * dt_ns;
-  if (step % sc.timing.collision_every_steps == 0) check_collisions(after);
+  ++clock.step;
+  const TimeNs after = clock.now();
+  if (clock.step % sc.timing.collision_every_steps == 0) check_collisions(after);
   if (peer) peer_step(after);
-  if (after % state_period_ns == 0) record_states(recorder, after, dynamics, last_tick);
+  if (after % clock.state_period_ns == 0) record_states(recorder, after, dynamics, last_tick);
   stack_metrics.score_due(after, obstacles);
-  if (obstacle_period_ns > 0 && after % obstacle_period_ns == 0) record_obstacles(recorder, after, obstacles);
+  if (clock.obstacle_period_ns > 0 && after % clock.obstacle_period_ns == 0) record_obstacles(recorder, after, obstacles);
 }
 
 void Simulation::Impl::run_until(TimeNs t) {
   const auto t0 = Clock::now();
   const double cpu0 = process_cpu_s();
   // end_ns may move earlier while stepping (benchmark.stop_when_arrived).
-  while (step * dt_ns < std::min(t, end_ns)) step_once();
-  if (step * dt_ns >= end_ns) metrics.finish(step * dt_ns);
+  while (clock.now() < std::min(t, clock.end_ns)) step_once();
+  if (clock.now() >= clock.end_ns) metrics.finish(clock.now());
   recorder.flush();
   wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
   cpu_s += process_cpu_s() - cpu0;
@@ -414,8 +423,8 @@ Simulation::Simulation(const ScenarioParams& scenario, const RunOptions& options
 Simulation::~Simulation() = default;
 
 void Simulation::run_until(TimeNs t) { impl_->run_until(t); }
-TimeNs Simulation::now() const { return impl_->step * impl_->dt_ns; }
-TimeNs Simulation::end_time() const { return impl_->end_ns; }
+TimeNs Simulation::now() const { return impl_->clock.now(); }
+TimeNs Simulation::end_time() const { return impl_->clock.end_ns; }
 const ScenarioParams& Simulation::scenario() const { return impl_->sc; }
 const World& Simulation::world() const { return impl_->world; }
 int Simulation::num_robots() const { return impl_->sc.robots; }

@@ -58,9 +58,7 @@ lh::PlanObserver& StackMetrics::lh_observer() { return *lh_timer_; }
 
 void StackMetrics::control_done(int i) { control_us_.add(probes_[static_cast<std::size_t>(i)]->control_us); }
 
-void StackMetrics::plan_done(TimeNs now, int i, const robot::TickOutput& out,
-                             const std::vector<mh::PredictedObstacle<double, 3>>& predicted,
-                             const DynamicObstacleSet& truth) {
+void StackMetrics::plan_done(TimeNs now, int i, const robot::TickOutput& out, const DynamicObstacleSet& truth) {
   const auto iu = static_cast<std::size_t>(i);
   mh_ms_.add(probes_[iu]->mh_ms);
   if (out.plan) {
@@ -70,11 +68,11 @@ void StackMetrics::plan_done(TimeNs now, int i, const robot::TickOutput& out,
     kept = out.plan->scratch_kept_bytes;
     scratch_kept_max_ = std::max(scratch_kept_max_, scratch_kept_sum_);
   }
-  score_estimator(now, predicted, truth);
+  score_estimator(now, out.predictions, truth);
 }
 
 // Estimator accuracy against the simulator's ground truth (the robot never reads it).
-void StackMetrics::score_estimator(TimeNs now, const std::vector<mh::PredictedObstacle<double, 3>>& predicted,
+void StackMetrics::score_estimator(TimeNs now, View<mh::PredictedObstacle<double, 3>> predicted,
                                    const DynamicObstacleSet& truth) {
   for (const auto& o : predicted) {
     if (o.num_hypotheses == 0 || o.id >= truth.size()) continue;

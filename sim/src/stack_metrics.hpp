@@ -43,8 +43,7 @@ class StackMetrics {
   void control_done(int i);
   /// Robot i planned at `now`: the plan's time and scratch, and its predictions of the moving
   /// obstacles, to be scored against `truth` kPredictionCheckHorizon_s later.
-  void plan_done(TimeNs now, int i, const robot::TickOutput& out,
-                 const std::vector<mh::PredictedObstacle<double, 3>>& predicted, const DynamicObstacleSet& truth);
+  void plan_done(TimeNs now, int i, const robot::TickOutput& out, const DynamicObstacleSet& truth);
   /// Scores the predictions due by `now` against where the obstacles are.
   void score_due(TimeNs now, const DynamicObstacleSet& truth);
   void add_physics_us(double us) { physics_us_.add(us); }
@@ -61,8 +60,7 @@ class StackMetrics {
     std::uint32_t id;
     Eigen::Vector3d predicted;
   };
-  void score_estimator(TimeNs now, const std::vector<mh::PredictedObstacle<double, 3>>& predicted,
-                       const DynamicObstacleSet& truth);
+  void score_estimator(TimeNs now, View<mh::PredictedObstacle<double, 3>> predicted, const DynamicObstacleSet& truth);
 
   PlanInputRecording& recording_;
   LatencyHistogram lh_ms_, control_us_, physics_us_, collision_us_, mh_ms_;

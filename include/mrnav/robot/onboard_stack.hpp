@@ -265,6 +265,7 @@ class OnboardStack {
     out_.planned = replan_due(in.now);
     observe_obstacles(in);
     out_.plan = nullptr;
+    out_.predictions = {};
     out_.send_plan = false;
     if (out_.planned) plan_stage(in);
     control_stage(in);
@@ -477,6 +478,7 @@ class OnboardStack {
     mp.workspace = in.workspace;
     out_.plan_status = replan(in.now, in.state, mp);
     out_.plan = mh_out_.get();
+    out_.predictions = View<mh::PredictedObstacle<double, 3>>(predicted_);
     // Every planning instant, successful or not, the robot tells its teammates what it executes
     // and which DSHTs it holds (docs/dsht-protocol.md: a robot that stops talking pins old DSHTs).
     out_.send_plan = make_plan_message(out_.plan_message, in.now);

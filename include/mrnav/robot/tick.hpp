@@ -89,6 +89,7 @@ struct TickOutput {
   bool planned = false;                          ///< an MH plan ran at this tick ...
   Status plan_status = Status::Ok;               ///< ... with this result
   const mh::MediumHorizonOutput<double, 3>* plan = nullptr;  ///< ... and this output (when planned)
+  View<mh::PredictedObstacle<double, 3>> predictions;        ///< the moving obstacles as the plan predicted them
   bool send_plan = false;                        ///< plan_message goes to every teammate
   comm::PlanBroadcast3d plan_message;
 };
