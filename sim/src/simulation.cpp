@@ -1,232 +1,43 @@
-// The simulation loop (see simulation.hpp and DESIGN §5).
+// The simulation loop (see simulation.hpp and DESIGN §5). Impl owns the world, the robots and
+// the simulator's parts, and calls them in a fixed order every step:
+//   perception.hpp     what each robot is handed at a tick (sensor sweeps, local maps)
+//   lh_link.hpp        the coordinator, the robot <-> LH channel and the protocol's messages
+//   recording.hpp      the event log's header, state and obstacle records; MH plan inputs
+//   run_metrics.hpp    tasks, collision episodes, failure streaks, clearances (logged)
+//   stack_metrics.hpp  module timings, MH scratch memory, the estimator against the truth
+//   run_summary.hpp    the summary's sums over the robots and the maps
 #include "mrnav/sim/simulation.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <deque>
 #include <filesystem>
-#include <fstream>
 #include <optional>
-#include <sstream>
-#include <stdexcept>
-#include <variant>
 
-#include <sys/resource.h>
-
-#include "mrnav/comm/messages.hpp"
-#include "mrnav/lh/coordinator.hpp"
+#include "mrnav/comm/plan_messages.hpp"
 #include "mrnav/map/static_map.hpp"
-#include "mrnav/mh/planner.hpp"
-#include "mrnav/mh/recording.hpp"
 #include "mrnav/robot/onboard_stack.hpp"
 #include "mrnav/sim/channel.hpp"
 #include "mrnav/sim/collision.hpp"
-#include "mrnav/sim/local_map.hpp"
+#include "mrnav/sim/peer_metrics.hpp"
 #include "mrnav/sim/quadrotor_dynamics.hpp"
 #include "mrnav/sim/recorder.hpp"
 #include "mrnav/sim/run_metrics.hpp"
-#include "mrnav/sim/sensing.hpp"
 #include "mrnav/sim/worker_pool.hpp"
 #include "mrnav/sim/world_prior.hpp"
+#include "lh_link.hpp"
+#include "perception.hpp"
+#include "recording.hpp"
+#include "run_summary.hpp"
+#include "stack_metrics.hpp"
 
 namespace mrnav::sim {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-using LhMessage = std::variant<comm::TaskAssignment, comm::TaskDone, comm::DeadlockReport, comm::StateReport>;
-
-const char* message_kind(const LhMessage& m) {
-  switch (m.index()) {
-    case 0: return "assignment";
-    case 1: return "task_done";
-    case 2: return "deadlock";
-    case 3: return "state";
-  }
-  return "?";
-}
-
-double elapsed_us(Clock::time_point since) {
-  return std::chrono::duration<double, std::micro>(Clock::now() - since).count();
-}
-
-/// Measures the coordinator's planner calls (wall time, for timing.lh_plan_ms only).
-class LhTimer : public lh::PlanObserver {
- public:
-  explicit LhTimer(LatencyHistogram& h) : h_(h) {}
-  void on_plan_begin(int) override { start_ = Clock::now(); }
-  void on_plan_end(int, const lh::LongHorizonResult&) override { h_.add(elapsed_us(start_) / 1000.0); }
-
- private:
-  LatencyHistogram& h_;
-  Clock::time_point start_;
-};
-
-/// Measures the SH filter calls (wall time, for timing.sh_solve_us only).
-class ShTimer : public robot::FilterObserver {
- public:
-  explicit ShTimer(LatencyHistogram& h) : h_(h) {}
-  void on_filter_begin(int) override { start_ = Clock::now(); }
-  void on_filter_end(int) override { h_.add(elapsed_us(start_)); }
-
- private:
-  LatencyHistogram& h_;
-  Clock::time_point start_;
-};
-
-/// Measures MH plans: the whole plan() call and its stages (wall time, for timing.mh_* only).
-class MhTimer : public mh::PlanObserver {
- public:
-  MhTimer(LatencyHistogram& goal, LatencyHistogram& search, LatencyHistogram& opt) : h_{&goal, &search, &opt} {}
-  void on_stage_begin(mh::Stage) override { start_ = Clock::now(); }
-  void on_stage_end(mh::Stage s, Status) override { h_[static_cast<int>(s)]->add(elapsed_us(start_) / 1000.0); }
-
- private:
-  LatencyHistogram* h_[3];
-  Clock::time_point start_;
-};
-
-}  // namespace
-
-struct Simulation::Impl {
-  ScenarioParams sc;
-  RunOptions options;
-  robot::Modules modules;
-  model::VehicleParams vehicle;
-  Rng rng;
-  World world;
-  map::StaticMap true_map;
-  map::StaticMap prior_map;
-  PriorWorld prior;                        ///< how prior_map differs from the truth
-  map::StaticMap goal_map;                 ///< truth and an imperfect prior together (LH's goals are free in both)
-  const map::StaticMap* goals_in = nullptr;  ///< the map LH draws goals free in
-  std::vector<LocalMap> local_maps;        ///< per robot: the static boxes it has sensed
-  QuadrotorDynamics dynamics;
-  DynamicObstacleSet obstacles;
-  Sensor sensor;
-  CollisionChecker checker;
-  Channel<LhMessage> lh_channel;
-  Channel<comm::PlanBroadcast3d> mh_channel;  ///< robot-to-robot plan broadcasts (DSHTs)
-  std::unique_ptr<lh::Coordinator> coordinator;
-  std::vector<robot::OnboardStack> stacks;
-  Recorder recorder;
-  RunMetrics metrics;
-
-  // clocks
-  TimeNs dt_ns = 0;
-  int control_every = 1;
-  std::int64_t step = 0;
-  TimeNs end_ns = 0;
-  TimeNs state_period_ns = 0, obstacle_period_ns = 0;
-
-  // per robot
-  std::vector<TimeNs> next_state_report;
-  std::vector<TimeNs> next_done_resend;
-  std::vector<RobotKinematics> kinematics;
-  std::vector<model::QuadState> states;  ///< robot states read once per control tick
-  std::vector<RobotBody> bodies;
-  std::vector<robot::ControlTick> last_tick;
-  std::vector<Eigen::Vector3d> obstacle_robot_p, obstacle_robot_v;  ///< robot states interactive obstacles react to
-  std::vector<int> waiting;  ///< robots whose script start_s has not come yet, by start time
-  std::optional<PeerMetrics> peer;
-  std::vector<Eigen::Vector3d> peer_p;
-  std::int64_t peer_sample_every = 1;  ///< physics steps per peer-metric sample
-  bool stopped_early = false;
-  int coordinator_id = 0;
-
-  // One robot's part of a control tick. The robots' work in a tick runs on the worker pool, each
-  // robot writing only its own RobotWork; what the work produced is logged, sent and counted
-  // afterwards in robot order (control_tick), so the log does not depend on the thread count.
-  struct RobotWork {
-    SensedScene scene;
-    robot::Perception perception;
-    std::vector<AlignedBox<double, 3>> mh_boxes;
-    std::vector<mh::Teammate<double, 3>> mh_teammates;
-    std::string held_log;             ///< the records of the robot's side of the LH protocol this tick
-    std::uint64_t mh_unknown_boxes = 0;  ///< true boxes in the planning regions the robot did not know, all its plans
-    bool planned = false;             ///< an MH plan ran this tick ...
-    Status plan_status = Status::Ok;  ///< ... with this result
-    bool send_plan = false;           ///< plan_msg goes to every teammate
-    comm::PlanBroadcast3d plan_msg;
-    double mh_ms = 0, control_us = 0;
-    LatencyHistogram h_sh_us, h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms;
-    ShTimer sh_timer{h_sh_us};
-    MhTimer mh_timer{h_mh_goal_ms, h_mh_search_ms, h_mh_opt_ms};
-  };
-  std::unique_ptr<RobotWork[]> work;  ///< per robot; never moved (the timers point into it)
-  std::unique_ptr<WorkerPool> pool;
-
-  // scratch
-  mh::MediumHorizonInput<double, 3> mh_record_in;
-  mh::MediumHorizonParams mh_record_params;  ///< the robots' planner parameters, as recorded with each input
-  std::uint64_t mh_recorded = 0;
-  std::uint64_t mh_scratch_released = 0;
-  std::vector<std::size_t> mh_scratch_kept;  ///< per robot, after its latest plan [bytes]
-  std::size_t mh_scratch_kept_sum = 0, mh_scratch_kept_max = 0;
-  std::uint64_t mh_record_extra_resets = 0, mh_record_extra_rows = 0;  ///< counted by the recording's mh_input calls
-  TimeNs observe_period_ns = 0;  ///< MH's obstacle observations (behaviour estimation)
-  std::uint64_t est_predictions = 0, est_top_correct = 0, est_rotation_fits = 0;
-  double est_center_error_sum = 0;
-  // Each plan's top-hypothesis prediction of each obstacle kPredictionCheckHorizon_s ahead, scored
-  // against where the obstacle really is then (due times are non-decreasing: a FIFO).
-  struct PendingPrediction {
-    TimeNs due;
-    std::uint32_t id;
-    Eigen::Vector3d predicted;
-  };
-  std::deque<PendingPrediction> est_pending;
-  LatencyHistogram h_est_error_m;
-  std::vector<Contact> contacts;
-  std::vector<double> clearances;
-  std::vector<comm::TaskAssignment> out;
-
-  // metrics
-  std::uint64_t deadlock_reports = 0;
-  LatencyHistogram h_lh_ms, h_control_us, h_physics_us, h_collision_us, h_mh_ms;
-  LhTimer lh_timer{h_lh_ms};
-  double wall_s = 0, cpu_s = 0;
-
-  Impl(const ScenarioParams& s, const RunOptions& o);
-  void start();
-  void build_prior_map(const std::vector<Eigen::Vector3d>& starts);
-  void record_header();
-  void run_until(TimeNs t);
-  void step_once();
-  void deliver(TimeNs now);
-  void control_tick(TimeNs now);
-  void lh_protocol(TimeNs now, int i);
-  void robot_work(TimeNs now, int i);
-  void medium_horizon(TimeNs now, int i, const model::QuadState& s);
-  void record_plan_input(TimeNs now, int i, const model::QuadState& s, const robot::MhPerception& mp);
-  void commit_robot(TimeNs now, int i);
-  void score_estimator(TimeNs now, int i);
-  TimeNs replan_phase(int i) const;
-  void check_collisions(TimeNs now);
-  void start_waiting_robots(TimeNs now);
-  void peer_step(TimeNs now);
-  void record_states(TimeNs now);
-  void record_obstacles(TimeNs now);
-  void send(TimeNs now, int from, int to, LhMessage m);
-  void send_assignments(TimeNs now);
-  void on_assignment(int robot, const comm::TaskAssignment& a, TimeNs now);
-};
-
-namespace {
-
-robot::Modules parse_modules(const std::string& s) { return robot::Modules::parse(s); }
 
 std::string events_path(const RunOptions& o) {
   if (o.out_dir.empty() || !o.write_log) return {};
   std::filesystem::create_directories(o.out_dir);
   return (std::filesystem::path(o.out_dir) / "events.log").string();
-}
-
-/// Per robot, the number of tasks after which it expects no new one: its scripted goals (-1: none).
-std::vector<int> task_limits(const ScenarioParams& sc) {
-  std::vector<int> limits;
-  for (const auto& r : sc.script) limits.push_back(static_cast<int>(r.goals.size()));
-  return limits;
 }
 
 /// The peer metrics of a scripted scenario: each robot's last goal, its start time.
@@ -248,10 +59,91 @@ map::StaticMap build_true_map(const World& w) {
 
 }  // namespace
 
+/// The loop's clocks: the physics steps and the periods of what happens on them.
+struct Clocks {
+  Clocks() = default;
+  explicit Clocks(const ScenarioParams& sc)
+      : dt_ns(seconds_to_ns(sc.timing.physics_step_s)),
+        control_every(static_cast<int>(std::llround(sc.timing.control_period_s / sc.timing.physics_step_s))),
+        end_ns(seconds_to_ns(sc.duration_s)),
+        state_period_ns(seconds_to_ns(sc.recorder.state_period_s)),
+        obstacle_period_ns(seconds_to_ns(sc.recorder.obstacle_period_s)) {}
+  TimeNs now() const { return step * dt_ns; }
+
+  TimeNs dt_ns = 0;           ///< one physics step
+  int control_every = 1;      ///< physics steps per control tick
+  std::int64_t step = 0;      ///< physics steps done
+  TimeNs end_ns = 0;          ///< the run's end (benchmark.stop_when_arrived may move it earlier)
+  TimeNs state_period_ns = 0, obstacle_period_ns = 0;  ///< S and O records
+};
+
+struct Simulation::Impl {
+  ScenarioParams sc;
+  RunOptions options;
+  robot::Modules modules;
+  model::VehicleParams vehicle;
+  Rng rng;
+  World world;
+  map::StaticMap true_map;
+  map::StaticMap prior_map;
+  PriorWorld prior;                          ///< how prior_map differs from the truth
+  map::StaticMap goal_map;                   ///< truth and an imperfect prior together (LH's goals are free in both)
+  const map::StaticMap* goals_in = nullptr;  ///< the map LH draws goals free in
+  QuadrotorDynamics dynamics;
+  DynamicObstacleSet obstacles;
+  CollisionChecker checker;
+  Recorder recorder;
+  RunMetrics metrics;
+  PlanInputRecording recording;
+  StackMetrics stack_metrics;
+  Perception perception;
+  LhLink lh;
+  Channel<comm::PlanBroadcast3d> mh_channel;  ///< robot-to-robot plan broadcasts (DSHTs)
+  std::vector<robot::OnboardStack> stacks;
+  std::unique_ptr<WorkerPool> pool;
+
+  Clocks clock;
+
+  // per robot
+  std::vector<model::QuadState> states;             ///< robot states read once per control tick
+  std::vector<const robot::TickOutput*> outputs;    ///< each robot's output of the tick, written by its step only
+  std::vector<robot::ControlTick> last_tick;        ///< for the S records
+  std::vector<RobotBody> bodies;
+  std::vector<Eigen::Vector3d> obstacle_robot_p, obstacle_robot_v;  ///< robot states interactive obstacles react to
+  std::vector<Contact> contacts;
+  std::vector<double> clearances;
+
+  // peer metrics (scripted benchmarks)
+  std::optional<PeerMetrics> peer;
+  std::vector<Eigen::Vector3d> peer_p;
+  std::int64_t peer_sample_every = 1;  ///< physics steps per peer-metric sample
+  bool stopped_early = false;
+
+  double wall_s = 0, cpu_s = 0;
+
+  Impl(const ScenarioParams& s, const RunOptions& o);
+  void start();
+  std::vector<Eigen::Vector3d> robot_starts();
+  void add_robots(const std::vector<Eigen::Vector3d>& starts);
+  void build_prior_map(const std::vector<Eigen::Vector3d>& starts);
+  TimeNs replan_phase(int i) const;
+  void run_until(TimeNs t);
+  void step_once();
+  void deliver(TimeNs now);
+  void on_assignment(int robot, const comm::TaskAssignment& a, TimeNs now);
+  void control_tick(TimeNs now);
+  void robot_step(TimeNs now, int i);
+  void commit_robot(TimeNs now, int i);
+  void commit_plan(TimeNs now, int i, const robot::TickOutput& out);
+  void advance_physics();
+  void check_collisions(TimeNs now);
+  void peer_step(TimeNs now);
+};
+
 Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
     : sc(s),
       options(o),
-      modules(parse_modules(s.modules)),
+      modules(robot::Modules::parse(s.modules)),
       vehicle(model::preset(s.vehicle)),
       rng(s.seed),
       world(generate_world(s.world, rng.stream("world"))),
@@ -259,154 +151,81 @@ Simulation::Impl::Impl(const ScenarioParams& s, const RunOptions& o)
       prior_map(true_map.resolution()),
       dynamics(QuadrotorDynamicsParams{}),
       obstacles(world),
-      sensor(s.sensing, static_cast<std::size_t>(s.robots), rng.stream("sensing")),
       checker(world.static_boxes.empty() ? nullptr : &true_map.octree(), s.collision),
-      lh_channel(s.channel, rng.stream("lh_channel")),
-      mh_channel(s.channel, rng.stream("mh_channel")),
       recorder(events_path(o)),
-      metrics(s.robots, s.tasks, task_limits(s), s.timing.clearance_cutoff_m, recorder) {
+      metrics(s.robots, s.tasks, task_limits(s), s.timing.clearance_cutoff_m, recorder),
+      recording(o, s, modules.mh),
+      stack_metrics(s.robots, recording),
+      perception(s.sensing, s.robots, true_map, rng.stream("sensing")),
+      lh(sc, rng.stream("lh_channel"), recorder),
+      mh_channel(s.channel, rng.stream("mh_channel")) {
   sc.validate();
   checker.set_static_boxes(true_map.known_boxes());  // box ids of static contacts; exact box distances for clearances
   checker.set_workspace(world.workspace);
-  dt_ns = seconds_to_ns(sc.timing.physics_step_s);
-  control_every = static_cast<int>(std::llround(sc.timing.control_period_s / sc.timing.physics_step_s));
-  {
-    // Obstacle observations for MH's behaviour estimation: at the estimator's sample interval,
-    // rounded up to whole control periods.
-    const TimeNs control_ns = seconds_to_ns(sc.timing.control_period_s);
-    const TimeNs want = seconds_to_ns(sc.robot.estimation.min_sample_interval_s);
-    observe_period_ns = std::max<TimeNs>(1, (want + control_ns - 1) / control_ns) * control_ns;
-  }
-  end_ns = seconds_to_ns(sc.duration_s);
-  state_period_ns = seconds_to_ns(sc.recorder.state_period_s);
-  obstacle_period_ns = seconds_to_ns(sc.recorder.obstacle_period_s);
-  coordinator_id = sc.robots;
+  clock = Clocks(sc);
   sc.placement.robot_size_m = vehicle.box_size_m;
   peer = make_peer_metrics(sc);
   peer_sample_every = std::max<std::int64_t>(1, std::llround(sc.benchmark.sample_period_s / sc.timing.physics_step_s));
   start();
 }
 
-// The event log's header: the scenario in short, the world's boxes.
-void Simulation::Impl::record_header() {
-  recorder.comment("mrnav event log v1");
-  recorder.comment("scenario " + sc.name);
-  recorder.comment("seed " + std::to_string(sc.seed));
-  recorder.comment("modules " + modules.to_string());
-  recorder.comment("robots " + std::to_string(sc.robots));
-  {
-    std::ostringstream ws;
-    ws.precision(17);
-    ws << "workspace " << world.workspace.min.transpose() << " " << world.workspace.max.transpose();
-    recorder.comment(ws.str());
-    std::ostringstream rs;
-    rs.precision(17);
-    rs << "robot_size " << vehicle.box_size_m.transpose();
-    recorder.comment(rs.str());
-    std::ostringstream ts;
-    ts.precision(17);
-    ts << "tasks " << sc.tasks.goal_tolerance_m << " " << sc.tasks.deadlock_min_s << " " << sc.tasks.deadlock_factor;
-    recorder.comment(ts.str());
-    if (!sc.script.empty()) {
-      std::string limits = "task_limits";
-      for (int l : task_limits(sc)) limits += " " + std::to_string(l);
-      recorder.comment(limits);
-    }
-  }
-  for (std::size_t i = 0; i < world.static_boxes.size(); ++i) {
-    const auto& b = world.static_boxes[i];
-    recorder.begin('W').add(static_cast<std::int64_t>(i));
-    for (int k = 0; k < 3; ++k) recorder.add(b.min[k]);
-    for (int k = 0; k < 3; ++k) recorder.add(b.max[k]);
-    recorder.end();
-  }
+void Simulation::Impl::start() {
+  const auto n = static_cast<std::size_t>(sc.robots);
+  record_header(recorder, sc, modules, world, vehicle);
+  validate_script(sc, world);
+  const std::vector<Eigen::Vector3d> starts = robot_starts();
+  // Recording writes plan inputs to one file as the plans run: one thread keeps them in order.
+  pool = std::make_unique<WorkerPool>(options.mh_record_path.empty() ? std::min(options.threads, sc.robots) : 1);
+  states.resize(n);
+  outputs.assign(n, nullptr);
+  bodies.resize(n);
+  last_tick.resize(n);
+  obstacle_robot_p.resize(n);
+  obstacle_robot_v.resize(n);
+  add_robots(starts);
+  build_prior_map(starts);
+  lh.start(prior_map, *goals_in, world.workspace, rng.stream("lh"), &stack_metrics.lh_observer(), starts,
+           vehicle.box_size_m);
+  record_states(recorder, 0, dynamics, last_tick);
+  if (clock.obstacle_period_ns > 0) record_obstacles(recorder, 0, obstacles);
 }
 
-void Simulation::Impl::start() {
-  const int n = sc.robots;
-  record_header();
-
-  validate_script(sc, world);
+std::vector<Eigen::Vector3d> Simulation::Impl::robot_starts() {
+  if (sc.script.empty())
+    return sample_starts(world, static_cast<std::size_t>(sc.robots), sc.placement, rng.stream("placement"));
   std::vector<Eigen::Vector3d> starts;
-  if (sc.script.empty()) {
-    starts = sample_starts(world, static_cast<std::size_t>(n), sc.placement, rng.stream("placement"));
-  } else {
-    for (const auto& r : sc.script) starts.push_back(r.start);
-  }
+  for (const auto& r : sc.script) starts.push_back(r.start);
+  return starts;
+}
+
+// The robots' bodies hovering at their starts and their stacks holding station there; with
+// DSHTs, the team's first DSHTs between the start boxes.
+void Simulation::Impl::add_robots(const std::vector<Eigen::Vector3d>& starts) {
+  const int n = sc.robots;
   stacks.reserve(static_cast<std::size_t>(n));
-  work = std::make_unique<RobotWork[]>(static_cast<std::size_t>(n));
-  // Recording writes plan inputs to one file as the plans run: one thread keeps them in order.
-  pool = std::make_unique<WorkerPool>(options.mh_record_path.empty() ? std::min(options.threads, n) : 1);
-  kinematics.resize(static_cast<std::size_t>(n));
-  states.resize(static_cast<std::size_t>(n));
-  bodies.resize(static_cast<std::size_t>(n));
-  last_tick.resize(static_cast<std::size_t>(n));
-  obstacle_robot_p.resize(static_cast<std::size_t>(n));
-  obstacle_robot_v.resize(static_cast<std::size_t>(n));
-  mh_scratch_kept.assign(static_cast<std::size_t>(n), 0);
-  next_state_report.assign(static_cast<std::size_t>(n), 0);
-  next_done_resend.assign(static_cast<std::size_t>(n), std::numeric_limits<TimeNs>::max());
-  const model::RotorArray hover = [&] {
-    model::RotorArray r{};
-    r.fill(model::hover_rotor_speed(vehicle));
-    return r;
-  }();
+  model::RotorArray hover{};
+  hover.fill(model::hover_rotor_speed(vehicle));
   for (int i = 0; i < n; ++i) {
-    dynamics.add(vehicle, starts[static_cast<std::size_t>(i)], 0.0);
+    const Eigen::Vector3d& p = starts[static_cast<std::size_t>(i)];
+    dynamics.add(vehicle, p, 0.0);
     dynamics.set_rotor_speeds(i, hover);
     dynamics.set_rotor_commands(i, hover);
-    stacks.emplace_back(i, vehicle, sc.robot, modules, sc.timing.control_period_s, dynamics.gravity_mps2());
-    stacks.back().hold(starts[static_cast<std::size_t>(i)], 0);
-    stacks.back().set_filter_observer(&work[static_cast<std::size_t>(i)].sh_timer);
-    stacks.back().set_plan_observer(&work[static_cast<std::size_t>(i)].mh_timer);
-    stacks.back().set_replan_phase(replan_phase(i));
+    robot::OnboardStack& st = stacks.emplace_back(i, vehicle, sc.robot, modules, sc.timing.control_period_s,
+                                                  dynamics.gravity_mps2());
+    st.hold(p, 0);
+    stack_metrics.attach(st);
+    st.set_replan_phase(replan_phase(i));
     // Stagger the periodic reports so that robots do not all talk in the same tick.
-    next_state_report[static_cast<std::size_t>(i)] =
-        seconds_to_ns(sc.robot.state_report_period_s * (1.0 + static_cast<double>(i) / n));
+    st.set_first_state_report(seconds_to_ns(sc.robot.state_report_period_s * (1.0 + static_cast<double>(i) / n)));
+    st.set_goal_tolerance(sc.tasks.goal_tolerance_m);
+    st.reserve(static_cast<std::size_t>(n), obstacles.size());
   }
-  for (int i = 0; i < n; ++i) {
-    RobotWork& w = work[static_cast<std::size_t>(i)];
-    w.scene.reserve(static_cast<std::size_t>(n), obstacles.size());
-    w.perception.teammates.reserve(static_cast<std::size_t>(n));
-    w.perception.dynamic_obstacles.reserve(obstacles.size());
-    w.perception.static_boxes.reserve(static_cast<std::size_t>(std::max(16, sc.robot.sh.max_static_boxes)));
-    w.mh_teammates.reserve(static_cast<std::size_t>(n));
-  }
-  if (modules.mh && !options.mh_record_path.empty()) {
-    std::ofstream(options.mh_record_path, std::ios::trunc);  // a fresh file; records are appended
-    mh_record_params = sc.robot.mh;
-  }
-  lh_channel.reserve(static_cast<std::size_t>(4 * n + 16));
-
   if (modules.mh && sc.robot.teammates == robot::TeammateMode::Dsht) {
     std::vector<mh::TeamMember<double, 3>> team(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i)
-      team[static_cast<std::size_t>(i)] = {starts[static_cast<std::size_t>(i)], vehicle.box_size_m / 2.0};
+    for (int i = 0; i < n; ++i) team[static_cast<std::size_t>(i)] = {starts[static_cast<std::size_t>(i)], vehicle.box_size_m / 2.0};
     for (auto& st : stacks) st.enable_dsht(team, 0);
     mh_channel.reserve(static_cast<std::size_t>(2 * n * n + 16));
   }
-  build_prior_map(starts);
-  local_maps.reserve(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) local_maps.emplace_back(true_map, sc.sensing.range_m);
-  coordinator = std::make_unique<lh::Coordinator>(prior_map, *goals_in, world.workspace, sc.lh, rng.stream("lh"));
-  coordinator->set_plan_observer(&lh_timer);
-  const map::Box3 robot_box = map::Box3::from_center_size(Eigen::Vector3d::Zero(), vehicle.box_size_m);
-  for (int i = 0; i < n; ++i) {
-    // A scripted robot with a later start joins the coordinator then (start_waiting_robots).
-    if (!sc.script.empty() && sc.script[static_cast<std::size_t>(i)].start_s > 0) {
-      waiting.push_back(i);
-      continue;
-    }
-    out.clear();
-    coordinator->add_robot(i, robot_box, starts[static_cast<std::size_t>(i)], 0, out,
-                           sc.script.empty() ? nullptr : &sc.script[static_cast<std::size_t>(i)].goals);
-    send_assignments(0);
-  }
-  std::stable_sort(waiting.begin(), waiting.end(), [&](int a, int b) {
-    return sc.script[static_cast<std::size_t>(a)].start_s < sc.script[static_cast<std::size_t>(b)].start_s;
-  });
-  record_states(0);
-  if (obstacle_period_ns > 0) record_obstacles(0);
 }
 
 // LH's prior map: the truth, an imperfect copy of it (world.prior), or nothing (the LH ablation).
@@ -425,8 +244,7 @@ void Simulation::Impl::build_prior_map(const std::vector<Eigen::Vector3d>& start
   both.insert(both.end(), prior.boxes.begin(), prior.boxes.end());
   goal_map = map::StaticMap::from_boxes(both, true_map.resolution());
   goals_in = &goal_map;
-  recorder.comment("prior missing " + std::to_string(prior.missing.size()) + " moved " +
-                   std::to_string(prior.moved.size()) + " extra " + std::to_string(prior.extra));
+  record_prior(recorder, prior);
 }
 
 // The first MH planning instant of robot i (timing.mh_phase_slots).
@@ -437,16 +255,9 @@ TimeNs Simulation::Impl::replan_phase(int i) const {
   return seconds_to_ns(period * static_cast<double>(i % slots) / slots);
 }
 
-void Simulation::Impl::send(TimeNs now, int from, int to, LhMessage m) {
-  const char* kind = message_kind(m);
-  const SendFate fate = lh_channel.send(now, from, to, std::move(m));
-  if (sc.recorder.messages)
-    recorder.begin('M').add(now).add(kind).add(from).add(to).add(to_string(fate)).end();
-}
-
-void Simulation::Impl::send_assignments(TimeNs now) {
-  for (auto& a : out) send(now, coordinator_id, a.robot, a);
-  out.clear();
+void Simulation::Impl::deliver(TimeNs now) {
+  while (auto e = mh_channel.pop_due(now)) stacks[static_cast<std::size_t>(e->to)].on_plan_message(e->message, now);
+  lh.deliver(now, [&](int robot, const comm::TaskAssignment& a) { on_assignment(robot, a, now); });
 }
 
 void Simulation::Impl::on_assignment(int robot, const comm::TaskAssignment& a, TimeNs now) {
@@ -455,56 +266,25 @@ void Simulation::Impl::on_assignment(int robot, const comm::TaskAssignment& a, T
   if (!stack.accept(a, now)) return;
   recorder.begin('P').add(now).add(robot).add("lh").add("accepted").add(static_cast<std::int64_t>(a.task_id))
       .add(static_cast<std::int64_t>(a.plan_id)).add(a.desired_trajectory.duration()).end();
-  if (a.task_id != previous_task) {
-    // A task runs from LH's assignment (the plan's start time) to the arrival.
+  // A task runs from LH's assignment (the plan's start time) to the arrival.
+  if (a.task_id != previous_task)
     metrics.task_assigned(now, robot, static_cast<int>(a.task_id), a.start_time, a.desired_trajectory.duration(),
                           a.goal);
-    next_done_resend[static_cast<std::size_t>(robot)] = std::numeric_limits<TimeNs>::max();
-  }
 }
 
-void Simulation::Impl::deliver(TimeNs now) {
-  while (auto e = mh_channel.pop_due(now)) stacks[static_cast<std::size_t>(e->to)].on_plan_message(e->message, now);
-  while (auto e = lh_channel.pop_due(now)) {
-    if (e->to == coordinator_id) {
-      out.clear();
-      std::visit(
-          [&](const auto& m) {
-            using M = std::decay_t<decltype(m)>;
-            if constexpr (!std::is_same_v<M, comm::TaskAssignment>) coordinator->handle(m, now, out);
-          },
-          e->message);
-      send_assignments(now);
-    } else if (const auto* a = std::get_if<comm::TaskAssignment>(&e->message)) {
-      on_assignment(e->to, *a, now);
-    }
-  }
-}
-
-// A control tick in three passes. The robots' sides of the LH protocol first, in robot order
-// (they send to the coordinator; each robot's records are held). Then every robot's own work —
-// sensing, MH, SH and the controller — on the worker pool: it reads the tick's shared inputs
-// (states, obstacles, maps) and writes only the robot's stack and RobotWork. Last, in robot order,
-// each robot's held records and what its work produced go to the log, the channels and the
-// metrics: the log is the one a single thread writes robot by robot.
+// A control tick in two passes. Every robot's step — its side of the LH protocol, sensing, MH,
+// SH and the controller — on the worker pool: it reads the tick's shared inputs (states,
+// obstacles, maps) and writes only the robot's stack, surroundings and output. Then, in robot
+// order, what each step produced goes to the log, the channels and the metrics: the log is the
+// one a single thread writes robot by robot.
 void Simulation::Impl::control_tick(TimeNs now) {
   const int n = sc.robots;
-  if (!waiting.empty()) start_waiting_robots(now);
-  for (int i = 0; i < n; ++i) {
-    const auto iu = static_cast<std::size_t>(i);
-    states[iu] = dynamics.state(i);
-    kinematics[iu] = RobotKinematics{states[iu].p, states[iu].v, vehicle.box_size_m};
-  }
-  for (int i = 0; i < n; ++i) {
-    RobotWork& w = work[static_cast<std::size_t>(i)];
-    w.held_log.clear();
-    recorder.hold(&w.held_log);
-    lh_protocol(now, i);
-  }
-  recorder.hold(nullptr);
-  auto task = [this, now](std::size_t i) { robot_work(now, static_cast<int>(i)); };
-  // Without two MH plans in the tick the robots' work is a few microseconds each, less than
-  // waking the workers costs: it runs on this thread (the result is the same either way).
+  if (lh.has_waiting()) lh.start_waiting(now, [&](int i) { return dynamics.state(i).p; });
+  for (int i = 0; i < n; ++i) states[static_cast<std::size_t>(i)] = dynamics.state(i);
+  perception.begin_tick(states, vehicle.box_size_m, obstacles);
+  auto task = [this, now](std::size_t i) { robot_step(now, static_cast<int>(i)); };
+  // Without two MH plans in the tick the robots' steps are a few microseconds each, less than
+  // waking the workers costs: they run on this thread (the result is the same either way).
   int plans = 0;
   for (const auto& stack : stacks) plans += stack.replan_due(now) ? 1 : 0;
   if (plans >= 2) {
@@ -515,248 +295,47 @@ void Simulation::Impl::control_tick(TimeNs now) {
   for (int i = 0; i < n; ++i) commit_robot(now, i);
 }
 
-// Robot side of the LH protocol: arrival, deadlock and state reports to the coordinator.
-void Simulation::Impl::lh_protocol(TimeNs now, int i) {
+// Robot i's step (runs on the pool): what it senses in, what it commands and sends out.
+void Simulation::Impl::robot_step(TimeNs now, int i) {
   const auto iu = static_cast<std::size_t>(i);
-  auto& stack = stacks[iu];
-  const model::QuadState& s = states[iu];
-  if (stack.check_arrival(s.p, sc.tasks.goal_tolerance_m)) {
-    metrics.task_reached(now, i, static_cast<int>(stack.task_id()), s.p);
-    send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
-    next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
-  } else if (stack.reached() && now >= next_done_resend[iu]) {
-    send(now, i, coordinator_id, comm::TaskDone{i, stack.task_id(), s.p, now});
-    next_done_resend[iu] = now + seconds_to_ns(sc.robot.task_done_resend_s);
-  }
-  if (stack.check_deadlock(now, s.p)) {
-    ++deadlock_reports;
-    recorder.begin('P').add(now).add(i).add("robot").add("deadlock_report")
-        .add(static_cast<std::int64_t>(stack.task_id())).add(static_cast<std::int64_t>(stack.plan_id())).end();
-    send(now, i, coordinator_id, comm::DeadlockReport{i, stack.task_id(), stack.plan_id(), s.p, now});
-  }
-  if (now >= next_state_report[iu]) {
-    send(now, i, coordinator_id, comm::StateReport{i, stack.task_id(), stack.plan_id(), s.p, s.v, now});
-    next_state_report[iu] += seconds_to_ns(sc.robot.state_report_period_s);
-  }
+  robot::TickInput in;
+  in.now = now;
+  in.state = states[iu];
+  in.surroundings = &perception.of(i);
+  in.workspace = world.workspace;
+  outputs[iu] = &stacks[iu].step(in);
 }
 
-// Robot i's own work in a tick (runs on the pool): it senses, observes the moving obstacles,
-// plans when its MH clock is due, and runs SH and the controller.
-void Simulation::Impl::robot_work(TimeNs now, int i) {
-  const auto iu = static_cast<std::size_t>(i);
-  auto& stack = stacks[iu];
-  RobotWork& w = work[iu];
-  const model::QuadState& s = states[iu];
-  w.perception.clear();
-  w.planned = stack.replan_due(now);
-  const bool observe_now = modules.mh && !obstacles.empty() && now % observe_period_ns == 0;
-  if (modules.sh || w.planned || observe_now) sensor.sense(iu, kinematics, obstacles, w.scene);
-  if (observe_now)
-    for (const auto& o : w.scene.obstacles) stack.observe_obstacle(now, o.id, o.position, o.velocity, o.box.half_extents(), s);
-  if (w.planned) medium_horizon(now, i, s);
-  if (modules.sh) {
-    for (const auto& t : w.scene.teammates)
-      w.perception.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle.max_accel_mps2});
-    for (const auto& o : w.scene.obstacles)
-      w.perception.dynamic_obstacles.push_back({o.position, o.velocity, o.box.half_extents(), 0.0});
-    // Sensing again whenever the latest instant leaves a box within SH's radius unsensed keeps
-    // SH's boxes those of the truth (docs/simulator.md, "Sensing").
-    const double radius = sh::static_query_radius<double, 3>(stack.sh_params(), s.v.norm(), stack.half_extents());
-    LocalMap& local = local_maps[iu];
-    if (!local.covers(s.p, radius)) local.sense(s.p);
-    local.nearest_boxes(s.p, radius, static_cast<std::size_t>(stack.sh_params().max_static_boxes),
-                        w.perception.static_boxes);
-    w.perception.workspace = world.workspace;
-  }
-  const auto t0 = Clock::now();
-  last_tick[iu] = stack.control(now, s, w.perception);
-  w.control_us = elapsed_us(t0);
-}
-
-// One MH plan of robot i (its re-planning clock is due): the robot senses, and its static boxes
-// are those of its local map in the planning region (a box it has not sensed is free to MH), the
-// teammates are the sensed ones (obstacle boxes for MH unless it keeps clear of them by DSHTs).
-void Simulation::Impl::medium_horizon(TimeNs now, int i, const model::QuadState& s) {
-  auto& stack = stacks[static_cast<std::size_t>(i)];
-  RobotWork& w = work[static_cast<std::size_t>(i)];
-  LocalMap& local = local_maps[static_cast<std::size_t>(i)];
-  const Box3 region = stack.mh_region(s.p, world.workspace);
-  local.sense(s.p);
-  true_map.boxes_in(region, w.mh_boxes);
-  w.mh_unknown_boxes += w.mh_boxes.size();
-  local.boxes_in(region, w.mh_boxes);
-  w.mh_unknown_boxes -= w.mh_boxes.size();
-  w.mh_teammates.clear();
-  for (const auto& t : w.scene.teammates) w.mh_teammates.push_back({t.position, t.box.half_extents()});
-  robot::MhPerception mp;
-  mp.static_boxes = View<AlignedBox<double, 3>>(w.mh_boxes);
-  mp.teammates = View<mh::Teammate<double, 3>>(w.mh_teammates);
-  mp.workspace = world.workspace;
-  record_plan_input(now, i, s, mp);
-  const auto t0 = Clock::now();
-  w.plan_status = stack.replan(now, s, mp);
-  w.mh_ms = elapsed_us(t0) / 1000.0;
-  // Every planning instant, successful or not, the robot tells its teammates what it executes and
-  // which DSHTs it holds (docs/dsht-protocol.md: a robot that stops talking pins old DSHTs).
-  w.send_plan = stack.make_plan_message(w.plan_msg, now);
-}
-
-// With --mh-record, every n-th plan input of the robot goes to the recording file. The pool then
-// has one thread (see start()), so the file's order is the robots' order.
-void Simulation::Impl::record_plan_input(TimeNs now, int i, const model::QuadState& s, const robot::MhPerception& mp) {
-  auto& stack = stacks[static_cast<std::size_t>(i)];
-  const std::uint64_t plan_number = stack.mh_counters().plans;
-  const std::uint64_t record_first = static_cast<std::uint64_t>(std::max(0, options.mh_record_first));
-  if (options.mh_record_path.empty() || options.mh_record_every <= 0 || plan_number < record_first ||
-      (plan_number - record_first) % static_cast<std::uint64_t>(options.mh_record_every) != 0)
-    return;
-  // mh_input() is the one replan() calls next (same result); the counters it bumps are taken
-  // back out of the summary, so that recording does not change it.
-  const std::uint64_t resets = stack.mh_counters().reference_resets;
-  const std::uint64_t rows = stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0;
-  stack.mh_input(now, s, mp, mh_record_in);
-  mh_record_extra_resets += stack.mh_counters().reference_resets - resets;
-  mh_record_extra_rows += (stack.dsht_agent() ? stack.dsht_agent()->counters().timed_planes : 0) - rows;
-  mh::write_plan_input(options.mh_record_path, mh_record_in,
-                       sc.name + "_r" + std::to_string(i) + "_t" + std::to_string(now / 1000000), true,
-                       &mh_record_params);
-  ++mh_recorded;
-}
-
-// The ordered part of robot i's tick: its held LH records, then its plan's outcome (metrics,
-// scoring, failure record, broadcast), then its rotor commands.
+// The ordered part of robot i's tick: its reports to the coordinator, then its plan's outcome,
+// then its rotor commands.
 void Simulation::Impl::commit_robot(TimeNs now, int i) {
   const auto iu = static_cast<std::size_t>(i);
-  RobotWork& w = work[iu];
-  recorder.splice(w.held_log);
-  if (w.planned) {
-    auto& stack = stacks[iu];
-    h_mh_ms.add(w.mh_ms);
-    metrics.mh_plan(now, i, w.plan_status == Status::Ok);
-    if (const auto* out = stack.last_plan()) {
-      mh_scratch_released += static_cast<std::uint64_t>(out->scratch_released);
-      auto& kept = mh_scratch_kept[iu];
-      mh_scratch_kept_sum += out->scratch_kept_bytes - kept;
-      kept = out->scratch_kept_bytes;
-      mh_scratch_kept_max = std::max(mh_scratch_kept_max, mh_scratch_kept_sum);
-    }
-    score_estimator(now, i);
-    if (w.plan_status != Status::Ok) {
-      const auto* out = stack.last_plan();
-      const char* stage = out->status == Status::Ok ? "dsht_check" : mh::to_string(out->failed_stage);
-      recorder.begin('P').add(now).add(i).add("mh").add("failed").add(stage).add(to_string(w.plan_status)).end();
-    }
-    if (w.send_plan)
-      for (int j = 0; j < sc.robots; ++j)
-        if (j != i) mh_channel.send(now, i, j, w.plan_msg);
-  }
-  h_control_us.add(w.control_us);
-  dynamics.set_rotor_commands(i, last_tick[iu].output.rotor_speed_cmd);
+  const robot::TickOutput& out = *outputs[iu];
+  if (out.arrived) metrics.task_reached(now, i, static_cast<int>(out.task_done->task_id), out.task_done->position);
+  lh.send_reports(now, i, out);
+  if (out.planned) commit_plan(now, i, out);
+  stack_metrics.control_done(i);
+  last_tick[iu] = out.control;
+  dynamics.set_rotor_commands(i, out.control.output.rotor_speed_cmd);
 }
 
-// Estimator accuracy against the simulator's ground truth (the robot never reads it).
-void Simulation::Impl::score_estimator(TimeNs now, int i) {
-  for (const auto& o : stacks[static_cast<std::size_t>(i)].predicted_obstacles()) {
-    if (o.num_hypotheses == 0 || o.id >= obstacles.size()) continue;
-    int top = 0;
-    for (int h = 1; h < o.num_hypotheses; ++h)
-      if (o.hypotheses[static_cast<std::size_t>(h)].probability > o.hypotheses[static_cast<std::size_t>(top)].probability) top = h;
-    const auto& guess = o.hypotheses[static_cast<std::size_t>(top)].model;
-    const auto& truth = obstacles.behavior(o.id);
-    // A scripted motion has no true hypothesis to name: only its position prediction is scored.
-    const bool modelled = obstacles.has_behavior_model(o.id);
-    est_predictions += modelled;
-    if (modelled && guess.movement.kind == truth.movement.kind && guess.interaction.kind == truth.interaction.kind) ++est_top_correct;
-    // The same model rolled forward with the robot held where it is (what the model predicts for
-    // a hovering robot; exact for the non-interactive ones).
-    est_pending.push_back({now + seconds_to_ns(kPredictionCheckHorizon_s), o.id,
-                           guess.rollout(o.position, kPredictionCheckHorizon_s)});
-    if (modelled && guess.movement.kind == mh::MovementKind::Rotation && truth.movement.kind == mh::MovementKind::Rotation) {
-      ++est_rotation_fits;
-      est_center_error_sum += (guess.movement.center - truth.movement.center).head<2>().norm();
-    }
+// An MH plan's outcome: metrics, estimator scoring, a failure record, the broadcast.
+void Simulation::Impl::commit_plan(TimeNs now, int i, const robot::TickOutput& out) {
+  metrics.mh_plan(now, i, out.plan_status == Status::Ok);
+  stack_metrics.plan_done(now, i, out, obstacles);
+  if (out.plan_status != Status::Ok) {
+    const char* stage = out.plan->status == Status::Ok ? "dsht_check" : mh::to_string(out.plan->failed_stage);
+    recorder.begin('P').add(now).add(i).add("mh").add("failed").add(stage).add(to_string(out.plan_status)).end();
   }
+  if (out.send_plan)
+    for (int j = 0; j < sc.robots; ++j)
+      if (j != i) mh_channel.send(now, i, j, out.plan_message);
 }
 
-void Simulation::Impl::check_collisions(TimeNs now) {
-  const int n = sc.robots;
-  for (int i = 0; i < n; ++i) {
-    const model::QuadState s = dynamics.state(i);
-    bodies[static_cast<std::size_t>(i)] = RobotBody{s.p, s.rotation(), vehicle.box_size_m};
-  }
+// Physics for one step: the bodies, then the obstacles (interactive ones react to the robots'
+// states at the step's start); with ideal tracking the robots are put on their references.
+void Simulation::Impl::advance_physics() {
   const auto t0 = Clock::now();
-  checker.check(bodies, obstacles.boxes(), contacts);
-  h_collision_us.add(elapsed_us(t0));
-  metrics.contacts(now, contacts, bodies);
-  if (step % sc.timing.clearance_every_steps == 0) {
-    checker.clearances(bodies, obstacles.boxes(), sc.timing.clearance_cutoff_m, clearances);
-    metrics.clearances(clearances);
-  }
-}
-
-// Scripted robots whose start time has come get their first goal from the coordinator, from
-// where they are (they have hovered at their starts).
-void Simulation::Impl::start_waiting_robots(TimeNs now) {
-  const map::Box3 robot_box = map::Box3::from_center_size(Eigen::Vector3d::Zero(), vehicle.box_size_m);
-  std::size_t started = 0;
-  for (; started < waiting.size(); ++started) {
-    const int i = waiting[started];
-    const auto& r = sc.script[static_cast<std::size_t>(i)];
-    if (seconds_to_ns(r.start_s) > now) break;
-    out.clear();
-    coordinator->add_robot(i, robot_box, dynamics.state(i).p, now, out, &r.goals);
-    send_assignments(now);
-  }
-  waiting.erase(waiting.begin(), waiting.begin() + static_cast<std::ptrdiff_t>(started));
-}
-
-// The peer metrics' checks: separation and arrival every physics step, the samples at their period.
-void Simulation::Impl::peer_step(TimeNs now) {
-  peer_p.resize(static_cast<std::size_t>(sc.robots));
-  const bool sample = step % peer_sample_every == 0;
-  for (int i = 0; i < sc.robots; ++i) {
-    const model::QuadState q = dynamics.state(i);
-    peer_p[static_cast<std::size_t>(i)] = q.p;
-    if (sample) peer->sample(now, i, q.p, q.v);
-  }
-  peer->positions(now, peer_p);
-  if (sc.benchmark.stop_when_arrived && peer->all_arrived() && !stopped_early) {
-    stopped_early = true;
-    end_ns = now;
-  }
-}
-
-void Simulation::Impl::record_states(TimeNs now) {
-  for (int i = 0; i < sc.robots; ++i) {
-    const model::QuadState s = dynamics.state(i);
-    const auto& tick = last_tick[static_cast<std::size_t>(i)];
-    recorder.begin('S').add(now).add(i);
-    for (int k = 0; k < 3; ++k) recorder.add(s.p[k]);
-    for (int k = 0; k < 3; ++k) recorder.add(s.v[k]);
-    recorder.add(s.q.w()).add(s.q.x()).add(s.q.y()).add(s.q.z());
-    for (int k = 0; k < 3; ++k) recorder.add(tick.desired_acceleration[k]);
-    for (int k = 0; k < 3; ++k) recorder.add(tick.safe_acceleration[k]);
-    recorder.end();
-  }
-}
-
-void Simulation::Impl::record_obstacles(TimeNs now) {
-  const auto& boxes = obstacles.boxes();
-  for (std::size_t j = 0; j < boxes.size(); ++j) {
-    const Eigen::Vector3d c = boxes[j].center(), sz = boxes[j].size();
-    recorder.begin('O').add(now).add(static_cast<std::int64_t>(j));
-    for (int k = 0; k < 3; ++k) recorder.add(c[k]);
-    for (int k = 0; k < 3; ++k) recorder.add(sz[k]);
-    recorder.end();
-  }
-}
-
-void Simulation::Impl::step_once() {
-  const TimeNs now = step * dt_ns;
-  deliver(now);
-  if (step % control_every == 0) control_tick(now);
-  const auto t0 = Clock::now();
-  // Interactive obstacles react to the robots' states at the step's start.
   const bool interactive = obstacles.any_interactive();
   if (interactive)
     for (int i = 0; i < sc.robots; ++i) {
@@ -768,7 +347,7 @@ void Simulation::Impl::step_once() {
   if (interactive) obstacles.step(sc.timing.physics_step_s, obstacle_robot_p, obstacle_robot_v);
   else obstacles.step(sc.timing.physics_step_s);
   if (sc.timing.ideal_tracking) {
-    const TimeNs t = (step + 1) * dt_ns;
+    const TimeNs t = (clock.step + 1) * clock.dt_ns;
     for (int i = 0; i < sc.robots; ++i) {
       const auto& ref = stacks[static_cast<std::size_t>(i)].reference();
       model::QuadState q;
@@ -777,26 +356,61 @@ void Simulation::Impl::step_once() {
       dynamics.set_state(i, q);
     }
   }
-  h_physics_us.add(elapsed_us(t0));
-  ++step;
-  const TimeNs after = step * dt_ns;
-  if (step % sc.timing.collision_every_steps == 0) check_collisions(after);
-  if (peer) peer_step(after);
-  if (after % state_period_ns == 0) record_states(after);
-  while (!est_pending.empty() && est_pending.front().due <= after) {
-    const PendingPrediction& e = est_pending.front();
-    h_est_error_m.add((e.predicted - obstacles.positions()[e.id]).norm());
-    est_pending.pop_front();
+  stack_metrics.add_physics_us(elapsed_us(t0));
+}
+
+void Simulation::Impl::check_collisions(TimeNs now) {
+  const int n = sc.robots;
+  for (int i = 0; i < n; ++i) {
+    const model::QuadState s = dynamics.state(i);
+    bodies[static_cast<std::size_t>(i)] = RobotBody{s.p, s.rotation(), vehicle.box_size_m};
   }
-  if (obstacle_period_ns > 0 && after % obstacle_period_ns == 0) record_obstacles(after);
+  const auto t0 = Clock::now();
+  checker.check(bodies, obstacles.boxes(), contacts);
+  stack_metrics.add_collision_us(elapsed_us(t0));
+  metrics.contacts(now, contacts, bodies);
+  if (clock.step % sc.timing.clearance_every_steps == 0) {
+    checker.clearances(bodies, obstacles.boxes(), sc.timing.clearance_cutoff_m, clearances);
+    metrics.clearances(clearances);
+  }
+}
+
+// The peer metrics' checks: separation and arrival every physics step, the samples at their period.
+void Simulation::Impl::peer_step(TimeNs now) {
+  peer_p.resize(static_cast<std::size_t>(sc.robots));
+  const bool sample = clock.step % peer_sample_every == 0;
+  for (int i = 0; i < sc.robots; ++i) {
+    const model::QuadState q = dynamics.state(i);
+    peer_p[static_cast<std::size_t>(i)] = q.p;
+    if (sample) peer->sample(now, i, q.p, q.v);
+  }
+  peer->positions(now, peer_p);
+  if (sc.benchmark.stop_when_arrived && peer->all_arrived() && !stopped_early) {
+    stopped_early = true;
+    clock.end_ns = now;
+  }
+}
+
+void Simulation::Impl::step_once() {
+  const TimeNs now = clock.now();
+  deliver(now);
+  if (clock.step % clock.control_every == 0) control_tick(now);
+  advance_physics();
+  ++clock.step;
+  const TimeNs after = clock.now();
+  if (clock.step % sc.timing.collision_every_steps == 0) check_collisions(after);
+  if (peer) peer_step(after);
+  if (after % clock.state_period_ns == 0) record_states(recorder, after, dynamics, last_tick);
+  stack_metrics.score_due(after, obstacles);
+  if (clock.obstacle_period_ns > 0 && after % clock.obstacle_period_ns == 0) record_obstacles(recorder, after, obstacles);
 }
 
 void Simulation::Impl::run_until(TimeNs t) {
   const auto t0 = Clock::now();
   const double cpu0 = process_cpu_s();
   // end_ns may move earlier while stepping (benchmark.stop_when_arrived).
-  while (step * dt_ns < std::min(t, end_ns)) step_once();
-  if (step * dt_ns >= end_ns) metrics.finish(step * dt_ns);
+  while (clock.now() < std::min(t, clock.end_ns)) step_once();
+  if (clock.now() >= clock.end_ns) metrics.finish(clock.now());
   recorder.flush();
   wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
   cpu_s += process_cpu_s() - cpu0;
@@ -809,8 +423,8 @@ Simulation::Simulation(const ScenarioParams& scenario, const RunOptions& options
 Simulation::~Simulation() = default;
 
 void Simulation::run_until(TimeNs t) { impl_->run_until(t); }
-TimeNs Simulation::now() const { return impl_->step * impl_->dt_ns; }
-TimeNs Simulation::end_time() const { return impl_->end_ns; }
+TimeNs Simulation::now() const { return impl_->clock.now(); }
+TimeNs Simulation::end_time() const { return impl_->clock.end_ns; }
 const ScenarioParams& Simulation::scenario() const { return impl_->sc; }
 const World& Simulation::world() const { return impl_->world; }
 int Simulation::num_robots() const { return impl_->sc.robots; }
@@ -819,83 +433,6 @@ bool Simulation::finished() const { return impl_->metrics.finished(); }
 const TaskBook& Simulation::task_book() const { return impl_->metrics.task_book(); }
 double Simulation::min_clearance_m() const { return impl_->metrics.min_clearance_m(); }
 std::string Simulation::log_hash() const { return impl_->recorder.hash_hex(); }
-
-namespace {
-
-TimingStats timing_of(const LatencyHistogram& h) {
-  return TimingStats{h.quantile(0.5), h.quantile(0.99), h.max(), h.mean(), h.count()};
-}
-
-MessageCounts message_counts(const ChannelStats& c) { return {c.sent, c.dropped, c.delivered, c.reordered}; }
-
-ShSummary sh_summary(const std::vector<robot::OnboardStack>& stacks) {
-  ShSummary s;
-  for (const auto& st : stacks) {
-    const auto& c = st.filter().counters();
-    s.calls += c.calls;
-    s.interventions += c.interventions;
-    s.infeasible += c.infeasible;
-    s.fallbacks += c.fallbacks();
-    s.braking += c.braking;
-    s.least_violation += c.least_violation;
-    s.pinch_escapes += c.pinch_escapes;
-    s.intervention_max_mps2 = std::max(s.intervention_max_mps2, c.intervention_max_mps2);
-    s.intervention_mean_mps2 += c.intervention_sum_mps2;
-  }
-  if (s.calls) s.intervention_mean_mps2 /= static_cast<double>(s.calls);
-  return s;
-}
-
-/// The planners' counters summed over the robots.
-void add_mh_counters(const std::vector<robot::OnboardStack>& stacks, MhSummary& s) {
-  for (const auto& st : stacks) {
-    const auto& c = st.mh_counters();
-    s.plans += c.plans;
-    s.failures += c.failures;
-    s.failures_goal += c.failures_by_stage[0];
-    s.failures_search += c.failures_by_stage[1];
-    s.failures_optimize += c.failures_by_stage[2];
-    s.soft_used += c.soft_used;
-    s.partial += c.partial;
-    s.truncated += c.truncated;
-    s.dynamic_obstacles += c.dynamic_obstacles;
-    s.dynamic_considered += c.dynamic_considered;
-    s.hypotheses_considered += c.hypotheses_considered;
-    s.dynamic_rows += c.dynamic_rows;
-    s.unseparable_windows += c.unseparable;
-    s.dsht_rejected += c.dsht_rejected;
-    s.reference_resets += c.reference_resets;
-    if (const auto* a = st.dsht_agent()) {
-      const auto& d = a->counters();
-      s.dsht_rows += d.timed_planes;
-      s.pruned += d.pruned + d.released;
-      s.dsht_not_formed += d.not_formed;
-    }
-  }
-}
-
-MapSummary map_summary(const World& world, const map::StaticMap& prior_map, const PriorWorld& prior,
-                       const std::vector<LocalMap>& local_maps) {
-  MapSummary s;
-  s.true_boxes = world.static_boxes.size();
-  s.prior_boxes = prior_map.known_boxes().size();
-  s.prior_missing = prior.missing.size();
-  s.prior_moved = prior.moved.size();
-  s.prior_extra = prior.extra;
-  if (local_maps.empty()) return s;
-  s.local_boxes_min = std::numeric_limits<std::uint64_t>::max();
-  for (const auto& m : local_maps) {
-    s.local_boxes_min = std::min<std::uint64_t>(s.local_boxes_min, m.size());
-    s.local_boxes_max = std::max<std::uint64_t>(s.local_boxes_max, m.size());
-    s.local_boxes_mean += static_cast<double>(m.size());
-    s.sensings += m.sensings();
-  }
-  s.local_boxes_mean /= static_cast<double>(local_maps.size());
-  if (s.true_boxes) s.local_known_share = s.local_boxes_mean / static_cast<double>(s.true_boxes);
-  return s;
-}
-
-}  // namespace
 
 RunSummary Simulation::summary() const {
   const Impl& m = *impl_;
@@ -910,77 +447,22 @@ RunSummary Simulation::summary() const {
   if (m.peer) s.benchmark = m.peer->summary(m.stopped_early);
   s.log_hash = m.recorder.hash_hex();
   s.log_lines = m.recorder.lines();
-  LatencyHistogram sh_us, goal_ms, search_ms, opt_ms;
-  for (int i = 0; i < m.sc.robots; ++i) {
-    const auto& w = m.work[static_cast<std::size_t>(i)];
-    sh_us.merge(w.h_sh_us);
-    goal_ms.merge(w.h_mh_goal_ms);
-    search_ms.merge(w.h_mh_search_ms);
-    opt_ms.merge(w.h_mh_opt_ms);
-  }
-  s.timing = {timing_of(m.h_lh_ms),      timing_of(sh_us),            timing_of(m.h_control_us),
-              timing_of(m.h_physics_us), timing_of(m.h_collision_us), timing_of(m.h_mh_ms),
-              timing_of(goal_ms),        timing_of(search_ms),        timing_of(opt_ms)};
+  m.stack_metrics.fill(s);
   s.threads = m.pool->threads();
   s.cpu_time_s = m.cpu_s;
-  s.messages = message_counts(m.lh_channel.stats());
+  m.lh.fill(s);
   s.sh = sh_summary(m.stacks);
   add_mh_counters(m.stacks, s.mh);
   s.mh.messages = message_counts(m.mh_channel.stats());
-  s.mh.recorded = m.mh_recorded;
-  s.mh.scratch = {m.mh_scratch_released, static_cast<double>(m.mh_scratch_kept_sum) / (1024.0 * 1024.0),
-                  static_cast<double>(m.mh_scratch_kept_max) / (1024.0 * 1024.0)};
-  s.mh.reference_resets -= m.mh_record_extra_resets;
-  s.mh.dsht_rows -= m.mh_record_extra_rows;
-  EstimationSummary& e = s.mh.estimation;
-  e.predictions = m.est_predictions;
-  e.top_hypothesis_correct = m.est_top_correct;
-  e.top_hypothesis_accuracy = m.est_predictions ? static_cast<double>(m.est_top_correct) / static_cast<double>(m.est_predictions) : 0.0;
-  e.rotation_fits = m.est_rotation_fits;
-  e.rotation_center_error_mean_m = m.est_rotation_fits ? m.est_center_error_sum / static_cast<double>(m.est_rotation_fits) : 0.0;
-  e.prediction_errors = m.h_est_error_m.count();
-  e.prediction_error_mean_m = m.h_est_error_m.mean();
-  e.prediction_error_p50_m = m.h_est_error_m.quantile(0.5);
-  e.prediction_error_p95_m = m.h_est_error_m.quantile(0.95);
-  const auto& ls = m.coordinator->stats();
-  s.lh = {ls.tasks_assigned, ls.replans, ls.replan_failures, ls.goals_changed_on_deadlock, ls.plan_failures,
-          ls.resends, m.deadlock_reports};
-  s.maps = map_summary(m.world, m.prior_map, m.prior, m.local_maps);
-  for (int i = 0; i < m.sc.robots; ++i) s.maps.mh_unknown_boxes += m.work[static_cast<std::size_t>(i)].mh_unknown_boxes;
+  s.mh.recorded = m.recording.recorded();
+  const auto& local_maps = m.perception.local_maps();
+  s.maps = map_summary(m.world, m.prior_map, m.prior, local_maps);
+  s.maps.mh_unknown_boxes = m.perception.mh_unknown_boxes();
   for (auto& r : s.per_robot)
-    if (r.robot >= 0 && r.robot < static_cast<int>(m.local_maps.size()))
-      r.local_boxes = m.local_maps[static_cast<std::size_t>(r.robot)].size();
+    if (r.robot >= 0 && r.robot < static_cast<int>(local_maps.size()))
+      r.local_boxes = local_maps[static_cast<std::size_t>(r.robot)].size();
   s.peak_rss_mb = peak_rss_mb();
   return s;
 }
-
-double process_cpu_s() {
-  struct rusage ru {};
-  if (getrusage(RUSAGE_SELF, &ru) != 0) return 0.0;
-  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
-  return sec(ru.ru_utime) + sec(ru.ru_stime);
-}
-
-namespace {
-
-/// A "Key:   N kB" line of /proc/self/status in MB (0 if absent).
-double proc_status_mb(const std::string& key) {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.rfind(key, 0) == 0) {
-      std::istringstream is(line.substr(key.size()));
-      double kb = 0;
-      is >> kb;
-      return kb / 1024.0;
-    }
-  }
-  return 0.0;
-}
-
-}  // namespace
-
-double peak_rss_mb() { return proc_status_mb("VmHWM:"); }
-double current_rss_mb() { return proc_status_mb("VmRSS:"); }
 
 }  // namespace mrnav::sim
