@@ -32,7 +32,7 @@ struct Totals {
   std::uint64_t side_violations = 0; // samples where a box left its side of the common DSHT
   std::uint64_t overlaps = 0;        // samples where two boxes overlapped
   std::uint64_t bad_schedules = 0;   // schedules with any of the three
-  std::uint64_t pruned = 0, released = 0, adopted = 0, confirmed = 0, refused = 0, evicted = 0, not_formed = 0;
+  std::uint64_t pruned = 0, released = 0, adopted = 0, confirmed = 0, refused = 0, evicted = 0, not_formed = 0, far = 0;
   std::uint64_t timed_planes = 0, held_samples = 0, held_sum = 0, held_max = 0;
 };
 
@@ -44,7 +44,8 @@ class ScheduleRunner {
   using Agent = DshtAgent<double, DIM>;
   using Curve = PiecewiseCurve<double, DIM>;
 
-  ScheduleRunner(std::uint64_t seed, PruningRule rule, Totals& totals) : rng_(seed), rule_(rule), t_(totals) {}
+  ScheduleRunner(std::uint64_t seed, PruningRule rule, Totals& totals)
+      : rng_(seed), far_rng_(Rng(seed).stream("far_gap", 0)), rule_(rule), t_(totals) {}
 
   /// Runs one schedule; returns true if nothing was violated.
   bool run() {
@@ -76,6 +77,7 @@ class ScheduleRunner {
       t_.refused += c.refused;
       t_.evicted += c.evicted;
       t_.not_formed += c.not_formed;
+      t_.far += c.far;
       t_.timed_planes += c.timed_planes;
     }
     ++t_.schedules;
@@ -101,6 +103,9 @@ class ScheduleRunner {
     params_.rate_hz = rng_.bernoulli(0.8) ? 20.0 : 40.0;
     params_.max_held_per_teammate = static_cast<int>(rng_.uniform_int(2, 8));
     params_.plan_history = static_cast<int>(rng_.uniform_int(1, 8));
+    // Half of the schedules with one-plane DSHTs for plans far enough apart (a stream of its own,
+    // so the rest of the schedule is drawn as without).
+    params_.far_gap_m = far_rng_.bernoulli(0.5) ? far_rng_.uniform(0.02, 1.0) : 0.0;
     drop_p_ = rng_.uniform(0.0, 0.9);
     dup_p_ = rng_.uniform(0.0, 0.3);
     resend_p_ = rng_.uniform(0.0, 1.0);
@@ -306,6 +311,7 @@ class ScheduleRunner {
   }
 
   Rng rng_;
+  Rng far_rng_;
   PruningRule rule_;
   Totals& t_;
   DshtParams params_;
@@ -328,7 +334,7 @@ void print(const char* name, const Totals& t, double seconds) {
       "rejections), messages %llu sent / %llu dropped / %llu delivered (%llu duplicates queued, %llu "
       "re-ordered), %llu pair checks, %llu samples; violations: no common DSHT after %llu events, %llu "
       "side, %llu overlap samples, %llu bad schedules; agents: %llu pruned, %llu released, %llu adopted, %llu confirmed, "
-      "%llu refused, %llu evicted, %llu not formed, %llu TimedPlanes; held per robot mean %.2f max %llu; "
+      "%llu refused, %llu evicted, %llu not formed, %llu one-plane, %llu TimedPlanes; held per robot mean %.2f max %llu; "
       "%.2f s\n",
       name, (unsigned long long)t.schedules, (unsigned long long)t.events, (unsigned long long)t.plan_attempts,
       (unsigned long long)t.plans_accepted, (unsigned long long)t.plan_failures,
@@ -338,7 +344,7 @@ void print(const char* name, const Totals& t, double seconds) {
       (unsigned long long)t.side_violations, (unsigned long long)t.overlaps, (unsigned long long)t.bad_schedules,
       (unsigned long long)t.pruned, (unsigned long long)t.released, (unsigned long long)t.adopted, (unsigned long long)t.confirmed,
       (unsigned long long)t.refused, (unsigned long long)t.evicted, (unsigned long long)t.not_formed,
-      (unsigned long long)t.timed_planes, t.held_samples ? double(t.held_sum) / double(t.held_samples) : 0.0,
+      (unsigned long long)t.far, (unsigned long long)t.timed_planes, t.held_samples ? double(t.held_sum) / double(t.held_samples) : 0.0,
       (unsigned long long)t.held_max, seconds);
 }
 
@@ -373,6 +379,7 @@ TEST(DshtInvariant, HoldsUnderRandomSchedulesAndMessageFates) {
   EXPECT_GT(totals.released, 0u);
   EXPECT_GT(totals.adopted, 0u);
   EXPECT_GT(totals.reordered, 0u);
+  EXPECT_GT(totals.far, 0u);
   EXPECT_GT(totals.plans_accepted, totals.schedules);
 }
 

@@ -56,10 +56,11 @@ bool satisfies_rows(const Curve& c, const std::vector<TimedPlane<double, 2>>& ro
 
 // n robots on a circle of radius `radius`, each going to the opposite point.
 SwapResult run_swap(int n, double radius, std::uint64_t seed, double drop_p, TimeNs max_delay, double duration_s,
-                    int max_held = 8, bool use_filter = false) {
+                    int max_held = 8, bool use_filter = false, double far_gap_m = DshtParams{}.far_gap_m) {
   Rng rng(seed);
   DshtParams params;
   params.max_held_per_teammate = max_held;
+  params.far_gap_m = far_gap_m;
   const V2 half(0.25, 0.25);
   std::vector<TeamMember<double, 2>> team(static_cast<std::size_t>(n));
   std::vector<V2> goal(static_cast<std::size_t>(n));
@@ -168,6 +169,7 @@ SwapResult run_swap(int n, double radius, std::uint64_t seed, double drop_p, Tim
     res.totals.timed_planes += c.timed_planes;
     res.totals.check_failed += c.check_failed;
     res.totals.not_formed += c.not_formed;
+    res.totals.far += c.far;
   }
   return res;
 }
@@ -179,27 +181,34 @@ TEST(DshtLiveness, RobotsSwapThroughTheCentreUnderAFaultyChannel) {
     TimeNs delay;
     int max_held = 8;
     bool filter = false;
+    double far_gap_m = DshtParams{}.far_gap_m;
   };
   for (const Case c : {Case{2, 3.0, 0.0, 0}, Case{2, 3.0, 0.5, 1000 * kMs}, Case{4, 3.0, 0.0, 0},
                        Case{4, 3.0, 0.5, 1000 * kMs}, Case{8, 4.0, 0.0, 0}, Case{8, 4.0, 0.5, 1000 * kMs},
-                       Case{8, 4.0, 0.5, 1000 * kMs, 8, true}}) {
+                       Case{8, 4.0, 0.5, 1000 * kMs, 8, true},
+                       // On a wide circle, far pairs hold one-plane DSHTs until they close in.
+                       Case{8, 8.0, 0.0, 0, 8, true, 4.0}, Case{8, 8.0, 0.5, 1000 * kMs, 8, true, 4.0}}) {
     int all = 0;
     const std::uint64_t seeds = test::volume(10, 2);
     for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
-      const SwapResult r = run_swap(c.n, c.radius, seed, c.drop, c.delay, 60.0, c.max_held, c.filter);
+      const SwapResult r = run_swap(c.n, c.radius, seed, c.drop, c.delay, 60.0, c.max_held, c.filter, c.far_gap_m);
       EXPECT_EQ(r.overlaps, 0u);
+      if (c.radius > c.far_gap_m) {
+        EXPECT_GT(r.totals.far, 0u);
+      }
       EXPECT_EQ(r.rejections, 0u);  // the rows (filtered or not) are at least as strict as the agent's check
       all += r.arrived == r.robots;
       std::printf(
           "[swap n=%d drop=%.1f delay<=%.1fs filter=%d seed=%llu] arrived %d/%d (last %.1f s), plans %llu, failures %llu, "
-          "held max %llu, pruned %llu, released %llu, adopted %llu, refused %llu, check_failed %llu, not_formed %llu, rows/plan %.0f\n",
+          "held max %llu, pruned %llu, released %llu, adopted %llu, refused %llu, check_failed %llu, not_formed %llu, one-plane %llu, "
+          "rows/plan %.0f\n",
           c.n, c.drop, ns_to_seconds(c.delay), int(c.filter), (unsigned long long)seed, r.arrived, r.robots, r.last_arrival_s,
           (unsigned long long)r.plans, (unsigned long long)r.failures, (unsigned long long)r.held_max,
           (unsigned long long)r.totals.pruned, (unsigned long long)r.totals.released, (unsigned long long)r.totals.adopted,
           (unsigned long long)r.totals.refused, (unsigned long long)r.totals.check_failed,
-          (unsigned long long)r.totals.not_formed, r.plans ? double(r.totals.timed_planes) / double(r.plans) : 0.0);
+          (unsigned long long)r.totals.not_formed, (unsigned long long)r.totals.far, r.plans ? double(r.totals.timed_planes) / double(r.plans) : 0.0);
     }
-    std::printf("[swap n=%d drop=%.1f filter=%d] all arrived in %d of %llu seeds\n", c.n, c.drop, int(c.filter), all,
+    std::printf("[swap n=%d r=%.0f drop=%.1f filter=%d] all arrived in %d of %llu seeds\n", c.n, c.radius, c.drop, int(c.filter), all,
                 (unsigned long long)seeds);
     // A regression guard for the protocol's progress (deterministic seeds): before re-sends and
     // rule (c) the 8-robot faulty case completed in 0 of 10.

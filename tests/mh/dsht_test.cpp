@@ -135,6 +135,57 @@ TEST(DshtCompute, NotFormedWhenTooCloseOrTooLong) {
   EXPECT_EQ(compute_dsht(a, h, far, h, params, d), DshtBuild::Ok);
 }
 
+// Far plans get one plane for all time: the same verdict and the flipped plane on both sides,
+// the plane keeps both boxes apart at every time (also before the starts and after the ends),
+// and plans that are not far get exactly the DSHT they get with far_gap_m off.
+TEST(DshtCompute, FarPlansGetOnePlaneAndNearOnesTheWindows) {
+  Rng rng(17);
+  DshtParams params, off;
+  params.far_gap_m = 2.0;
+  off.far_gap_m = 0.0;
+  SatisfactionScratch<double, 2> scratch;
+  int far = 0, near = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const V2 ha(rng.uniform(0.1, 0.3), rng.uniform(0.1, 0.3)), hb(rng.uniform(0.1, 0.3), rng.uniform(0.1, 0.3));
+    const TimedTrajectory<double, 2> a{random_curve<2>(rng, V2::Zero(), 0.4), rng.uniform_int(0, 900) * kMs};
+    const TimedTrajectory<double, 2> b{random_curve<2>(rng, V2(rng.uniform(-8, 8), rng.uniform(-8, 8)), 0.4),
+                                       rng.uniform_int(0, 900) * kMs};
+    Dsht<double, 2> ab, ba, unbounded;
+    const DshtBuild r = compute_dsht(a, ha, b, hb, params, ab);
+    ASSERT_EQ(compute_dsht(b, hb, a, ha, params, ba), r);
+    const DshtBuild r_off = compute_dsht(a, ha, b, hb, off, unbounded);
+    const auto gap = separating_hyperplane_with_margin<double, 2>(plan_sweep(a, ha), plan_sweep(b, hb));
+    const bool is_far = gap && 2 * gap->margin > params.far_gap_m;
+    ASSERT_EQ(ab.far, is_far);
+    ASSERT_EQ(ba.far, is_far);
+    if (!is_far) {
+      ++near;
+      ASSERT_EQ(r, r_off);
+      ASSERT_EQ(ab.first_ns, unbounded.first_ns);
+      ASSERT_EQ(ab.size(), unbounded.size());
+      for (std::size_t k = 0; k < ab.size(); ++k) {
+        ASSERT_VEC_BITEQ(ab.planes[k].normal, unbounded.planes[k].normal);
+        ASSERT_BITEQ(ab.planes[k].offset, unbounded.planes[k].offset);
+      }
+      continue;
+    }
+    ++far;
+    ASSERT_EQ(r, DshtBuild::Ok);
+    ASSERT_EQ(ab.size(), 1u);
+    ASSERT_EQ(ab.first_ns, unbounded.first_ns);
+    ASSERT_VEC_BITEQ(ab.planes[0].normal, ba.planes[0].flipped().normal);
+    ASSERT_BITEQ(ab.planes[0].offset, ba.planes[0].flipped().offset);
+    EXPECT_TRUE(trajectory_satisfies(ab, a, ha, ab.first_ns, params.check_tolerance_m, scratch));
+    EXPECT_TRUE(trajectory_satisfies(ba, b, hb, ab.first_ns, params.check_tolerance_m, scratch));
+    for (TimeNs t = 0; t <= std::max(a.end_ns(), b.end_ns()) + 500 * kMs; t += 9'973'000) {
+      ASSERT_LE(ab.plane_at(t).max_signed_distance(box_at<2>(a.position(t), ha)), -params.far_gap_m / 2 + 1e-9);
+      ASSERT_GE(ab.plane_at(t).min_signed_distance(box_at<2>(b.position(t), hb)), params.far_gap_m / 2 - 1e-9);
+    }
+  }
+  EXPECT_GT(far, 300);
+  EXPECT_GT(near, 300);
+}
+
 TEST(DshtSatisfies, DetectsALateCrossingAndIgnoresThePast) {
   DshtParams params;
   const V2 h(0.1, 0.1);
@@ -293,6 +344,70 @@ TEST(DshtAgent, BootstrapPlanCheckAndBroadcast) {
 }
 
 using Agent2 = DshtAgent<double, 2>;
+
+// Two robots 20 m apart fly past each other (3 m apart sideways, 1 m/s, a 1.2 s plan every
+// 0.2 s, messages delivered at once). While their plans are far apart they hold one-plane DSHTs
+// that give no row and no search term; as they close in they get per-window DSHTs, before a far
+// plane could reach a plan; apart again, they are back to one plane.
+TEST(DshtAgent, FarTeammateGivesNoRowsUntilThePlansComeNear) {
+  DshtParams params;
+  params.far_gap_m = 5.0;
+  auto team = two_robots();
+  team[1].start_position = V2(20, 3);
+  std::vector<Agent2> agents{Agent2(params, 0, team), Agent2(params, 1, team)};
+  ASSERT_TRUE(agents[0].store(1).entry(0).dsht.far);
+  const V2 half = team[0].half_extents;
+  const V2 dir[2] = {V2(1, 0), V2(-1, 0)};
+  std::vector<TimedPlane<double, 2>> rows, far_rows;
+  std::vector<const Dsht<double, 2>*> held;
+  DshtEvaluator<double, 2> ev;
+  bool near = false, far_again = false;
+  int near_plans_with_rows = 0;
+  for (TimeNs t = 200 * kMs; t <= 16'000 * kMs; t += 200 * kMs) {
+    for (int r = 0; r < 2; ++r) {
+      Agent2& agent = agents[static_cast<std::size_t>(r)];
+      Agent2& other = agents[static_cast<std::size_t>(1 - r)];
+      const V2 p = agent.executing().position(t);
+      RowFilter<double, 2> filter;
+      filter.position = p;
+      filter.max_speed_mps = V2(1, 1);
+      filter.max_duration_s = 1.2;
+      rows.clear();
+      const std::size_t n_rows = agent.constraints_for_new_plan(t, rows, &filter);
+      agent.held_dshts(held);
+      ev.reset(held, t, half, AlignedBox<double, 2>(p - V2(1.2, 1.2), p + V2(1.2, 1.2)));
+      bool all_far = true;
+      for (const auto* d : held) {
+        all_far &= d->far;
+        far_rows.clear();
+        if (d->far) {
+          EXPECT_EQ(append_timed_planes(*d, t, params.plane_margin_m, 0, half, &filter, far_rows), 0u) << t;
+        }
+      }
+      if (all_far) {
+        far_again |= near;
+        EXPECT_EQ(n_rows, 0u) << t;
+        EXPECT_EQ(ev.num_relevant(), 0u) << t;
+      } else {
+        near = true;
+        near_plans_with_rows += n_rows > 0;
+      }
+      const auto plan = PiecewiseCurve<double, 2>::piecewise_linear({p, p + 1.2 * dir[r]}, {1.2});
+      agent.on_plan_success(plan, t);
+      comm::PlanBroadcast<double, 2> m;
+      agent.make_broadcast(m, t);
+      other.on_message(m, t);
+    }
+    const V2 a = agents[0].executing().position(t), b = agents[1].executing().position(t);
+    ASSERT_FALSE(box_at<2>(a, half).overlaps_interior(box_at<2>(b, half))) << t;
+  }
+  EXPECT_TRUE(near);
+  EXPECT_TRUE(far_again);  // apart again, they are back to one plane
+  EXPECT_GT(near_plans_with_rows, 0);
+  EXPECT_GT(agents[0].counters().far, 0u);
+  EXPECT_GT(agents[0].executing().position(16'000 * kMs).x(), 12.0);  // they got past each other
+}
+
 
 TEST(DshtAgent, RejectsOverlappingStartsAndBadParameters) {
   auto team = two_robots();

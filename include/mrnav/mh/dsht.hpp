@@ -41,6 +41,12 @@ struct DshtParams {
   int max_windows = 600;              ///< longest DSHT (600 = 30 s at 20 Hz); longer horizons are not formed, >= 2
   int max_held_per_teammate = 8;      ///< DSHTs held per teammate (bounded memory and rows), >= 2
   int plan_history = 8;               ///< own and received plans kept per robot, to compute DSHTs named in messages, >= 1
+  /// Plans whose boxes swept over the whole plans are more than this far apart get a one-plane
+  /// DSHT (the separator of those two boxes, for all time) instead of one plane per window [m],
+  /// 0 (off) or >= min_gap_m. Keep it above twice the distance from a robot to the farthest
+  /// point its next few plans can reach (MH: the planning region's half diagonal plus the box),
+  /// so that such a plane stays outside every plan region while it is in force.
+  double far_gap_m = 15.0;
 
   /// The window δ in integer nanoseconds (the grid all robots share).
   TimeNs window_ns() const { return static_cast<TimeNs>(std::llround(1e9 / rate_hz)); }
@@ -54,6 +60,8 @@ struct DshtParams {
     v.field("max_windows", max_windows, "longest DSHT in windows", range::in(2, 1e5));
     v.field("max_held_per_teammate", max_held_per_teammate, "DSHTs held per teammate", range::in(2, 1000));
     v.field("plan_history", plan_history, "own and received plans kept per robot", range::in(1, 1000));
+    v.field("far_gap_m", far_gap_m, "plans whose whole swept boxes are this far apart get a one-plane DSHT (0: off) [m]",
+            range::in(0.0, 1e6));
   }
 };
 
@@ -69,6 +77,7 @@ struct Dsht {
   MhPlanId other_plan = 0;  ///< the teammate's plan it was computed from
   TimeNs first_ns = 0;      ///< start of window 0, on the grid [ns]
   TimeNs window_ns = 1;     ///< δ [ns], > 0
+  bool far = false;         ///< formed from plans at least far_gap_m apart: one plane, for all time
   std::vector<Hyperplane<T, DIM>> planes;  ///< own side; non-empty when formed
 
   std::size_t size() const { return planes.size(); }
@@ -169,29 +178,51 @@ class WindowSweeps {
   std::vector<Box> boxes_;  ///< window origin_ + i delta_
 };
 
-/// Computes the DSHT between `own` (box half extents own_half) and `other`, own side first: for
-/// every window of the grid from the later start (rounded down to the grid) to the first grid
-/// time at which both hold their last points, the max-margin separator of the two swept boxes.
+/// The box a robot (box half extents `half`) following `traj` occupies at some time: the box
+/// around all control points grown by the robot's box (it holds its first point before the start
+/// and its last after the end, both control points).
+template <typename T, unsigned DIM>
+AlignedBox<T, DIM> plan_sweep(const TimedTrajectory<T, DIM>& traj, const VectorDIM<T, DIM>& half) {
+  const AlignedBox<T, DIM> hull = traj.curve.bounding_box();
+  return AlignedBox<T, DIM>(hull.min - half, hull.max + half);
+}
+
+/// Computes the DSHT between `own` (box half extents own_half) and `other`, own side first.
+/// - Far plans (params.far_gap_m > 0 and the two plan_sweeps more than far_gap_m apart): one
+///   plane, the max-margin separator of the two plan_sweeps, in force from the later start
+///   (rounded down to the grid) for ever; `out.far` is set.
+/// - Otherwise, for every window of the grid from the later start (rounded down to the grid) to
+///   the first grid time at which both hold their last points, the max-margin separator of the
+///   two swept boxes.
 /// compute_dsht(b, a) is compute_dsht(a, b) with every plane flipped, bit for bit (the separator
-/// is antisymmetric and the swept boxes do not depend on the order). `out.planes` keeps its
-/// storage; on failure it is left empty. `own_sweeps` / `other_sweeps` (optional) are the
-/// trajectories' cached window sweeps (WindowSweeps, bound to them); the result is the same
-/// with or without.
+/// is antisymmetric, its verdict symmetric, and the swept boxes do not depend on the order).
+/// `out.planes` keeps its storage; on failure it is left empty. `own_sweeps` / `other_sweeps`
+/// (optional) are the trajectories' cached window sweeps (WindowSweeps, bound to them); the
+/// result is the same with or without.
 template <typename T, unsigned DIM>
 DshtBuild compute_dsht(const TimedTrajectory<T, DIM>& own, const VectorDIM<T, DIM>& own_half,
                        const TimedTrajectory<T, DIM>& other, const VectorDIM<T, DIM>& other_half,
                        const DshtParams& params, Dsht<T, DIM>& out, WindowSweeps<T, DIM>* own_sweeps = nullptr,
                        WindowSweeps<T, DIM>* other_sweeps = nullptr) {
   out.planes.clear();
+  out.far = false;
   const TimeNs delta = params.window_ns();
   if (own.curve.empty() || other.curve.empty() || delta <= 0 || params.max_windows < 2) return DshtBuild::Invalid;
   const TimeNs first = floor_div(std::max(own.start_ns, other.start_ns), delta) * delta;
+  out.first_ns = first;
+  out.window_ns = delta;
+  if (params.far_gap_m > 0) {
+    if (const auto plane = separating_hyperplane<T, DIM>(plan_sweep(own, own_half), plan_sweep(other, other_half),
+                                                         T(params.far_gap_m))) {
+      out.planes.push_back(*plane);
+      out.far = true;
+      return DshtBuild::Ok;
+    }
+  }
   const TimeNs end = std::max(own.end_ns(), other.end_ns());
   const TimeNs last = std::max(first, (floor_div(end - 1, delta) + 1) * delta);  // first grid time >= end
   const TimeNs windows = (last - first) / delta + 1;
   if (windows > params.max_windows) return DshtBuild::TooLong;
-  out.first_ns = first;
-  out.window_ns = delta;
   const AlignedBox<T, DIM> own_shape(-own_half, own_half), other_shape(-other_half, other_half);
   if (own_sweeps) own_sweeps->start_at(first, delta);
   if (other_sweeps) other_sweeps->start_at(first, delta);

@@ -76,6 +76,7 @@ struct DshtCounters {
   std::uint64_t refused = 0;         ///< additions refused because the store was full
   std::uint64_t computed = 0;        ///< DSHTs computed (formed or not)
   std::uint64_t not_formed = 0;      ///< of those, too close or too long
+  std::uint64_t far = 0;             ///< of those, formed as one plane from far plans (DshtParams::far_gap_m)
   std::uint64_t check_failed = 0;    ///< formed, but the executing plan does not satisfy it (not held)
   std::uint64_t adopted = 0;         ///< DSHTs named by a teammate, computed, checked and held (confirmed at once)
   std::uint64_t confirmed = 0;       ///< held DSHTs confirmed by a teammate's listing
@@ -269,7 +270,7 @@ class DshtAgent {
     if (self < 0 || self >= static_cast<int>(team_.size())) throw std::invalid_argument("DshtAgent: self out of range");
     if (!(params.rate_hz >= 20.0) || !(params.min_gap_m > 0) || params.max_windows < 2 ||
         params.max_held_per_teammate < 2 || params.plan_history < 1 || !(params.plane_margin_m >= 0) ||
-        !(params.check_tolerance_m >= 0))
+        !(params.check_tolerance_m >= 0) || !(params.far_gap_m == 0 || params.far_gap_m >= params.min_gap_m))
       throw std::invalid_argument("DshtAgent: parameter out of range (see DshtParams)");
     const std::size_t n = team_.size();
     stores_.resize(n);
@@ -495,6 +496,7 @@ class DshtAgent {
       ++counters_.not_formed;
       return false;
     }
+    if (d.far) ++counters_.far;
     d.own_plan = own_id;
     d.other_plan = other_id;
     if (!trajectory_satisfies(d, executing_, half(self_), now_ns, T(params_.check_tolerance_m), scratch_)) {
