@@ -2,13 +2,13 @@
 """Scaling of the simulator with the team, the obstacles and the threads (docs/results/scaling.md).
 
 Each configuration is forest_400 with its workspace grown (or shrunk) in x and y so that the
-robots keep forest_400's density (8 robots in 30 m x 30 m), its pillars and moving obstacles
-scaled with the area from the given obstacle count at 900 m^2. Every configuration runs at each
+robots keep forest_400's density (8 robots in 30 m x 30 m), or to a fixed side (--side), its
+pillars and moving obstacles scaled with the area from the given obstacle count at 900 m^2. Every configuration runs at each
 thread count, the thread counts alternating within a repetition so that both see the same load.
 The table gives medians over the repetitions.
 
   scripts/scaling.py --mrnav build/bin/mrnav --out runs/scaling --robots 8,16,32 --obstacles 400 \
-      --threads 1,2 --repeat 3 --duration 60 [--phase-slots 0]
+      --threads 1,2 --repeat 3 --duration 60 [--phase-slots 0] [--side 60]
 """
 import argparse
 import json
@@ -21,12 +21,17 @@ import sys
 import yaml
 
 
-def scenario(base, robots, obstacles, slots, duration):
+def side_m(robots, side):
+    """The world's side: the given one, or the one that keeps forest_400's density."""
+    return side if side else 30.0 * math.sqrt(robots / 8.0)
+
+
+def scenario(base, robots, obstacles, slots, duration, side=None):
     with open(base) as f:
         d = yaml.safe_load(f)
-    scale = math.sqrt(robots / 8.0)
+    scale = side_m(robots, side) / 30.0
     half = 15.0 * scale
-    d["name"] = f"scaling_r{robots}_o{obstacles}_s{slots}"
+    d["name"] = f"scaling_r{robots}_o{obstacles}_s{slots}" + (f"_w{side:g}" if side else "")
     d["robots"] = robots
     d["duration_s"] = duration
     w = d["world"]
@@ -50,12 +55,12 @@ def run(mrnav, path, threads, out):
         return json.load(f)
 
 
-def row(cfg, threads, runs):
+def row(cfg, threads, runs, side):
     med = lambda key: statistics.median(key(s) for s in runs)
     sim = runs[0]["sim_time_s"]
     return {
         "robots": cfg[0], "obstacles": cfg[1], "slots": cfg[2], "threads": threads, "n": len(runs),
-        "side_m": 30.0 * math.sqrt(cfg[0] / 8.0),
+        "side_m": side_m(cfg[0], side),
         "cpu_per_sim_s": med(lambda s: s["cpu_time_s"] / sim),
         "wall_s": med(lambda s: s["wall_time_s"]),
         "rtf": med(lambda s: s["real_time_factor"]),
@@ -79,24 +84,27 @@ def main():
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--duration", type=float, default=60.0)
+    ap.add_argument("--side", type=float, default=None, help="world side [m] (default: forest_400's density)")
     a = ap.parse_args()
     ints = lambda s: [int(x) for x in s.split(",")]
     os.makedirs(a.out, exist_ok=True)
     configs = [(r, o, k) for r in ints(a.robots) for o in ints(a.obstacles) for k in ints(a.phase_slots)]
+    world = f"_w{a.side:g}" if a.side else ""
     results = {}
     for cfg in configs:
-        path = os.path.join(a.out, f"r{cfg[0]}_o{cfg[1]}_s{cfg[2]}.yaml")
+        name = f"r{cfg[0]}_o{cfg[1]}_s{cfg[2]}{world}"
+        path = os.path.join(a.out, f"{name}.yaml")
         with open(path, "w") as f:
-            yaml.safe_dump(scenario(a.base, *cfg, a.duration), f)
+            yaml.safe_dump(scenario(a.base, *cfg, a.duration, a.side), f)
         for rep in range(a.repeat):
             order = ints(a.threads) if rep % 2 == 0 else list(reversed(ints(a.threads)))
             for t in order:
-                out = os.path.join(a.out, f"r{cfg[0]}_o{cfg[1]}_s{cfg[2]}_t{t}_{rep}")
+                out = os.path.join(a.out, f"{name}_t{t}_{rep}")
                 s = run(a.mrnav, path, t, out)
                 results.setdefault((cfg, t), []).append(s)
                 print(f"robots {cfg[0]} obstacles {cfg[1]} slots {cfg[2]} threads {t} rep {rep}: "
                       f"{s['wall_time_s']:.1f} s wall, {s['cpu_time_s']:.1f} s CPU", file=sys.stderr, flush=True)
-    rows = [row(cfg, t, runs) for (cfg, t), runs in results.items()]
+    rows = [row(cfg, t, runs, a.side) for (cfg, t), runs in results.items()]
     with open(os.path.join(a.out, "scaling.json"), "w") as f:
         json.dump(rows, f, indent=1)
     print("| robots | side [m] | obstacles/900 m² | phase slots | threads | CPU s per sim s | wall [s] | × real time "

@@ -61,6 +61,40 @@ TEST(DshtSimulation, IdealTrackingSwapOverAFaultyChannelNeverTouches) {
   EXPECT_GE(arrived, total - 1) << arrived << " of " << total << " robots arrived";
 }
 
+// All pairs near (the 16 m world keeps every two plans closer than far_gap_m): the one-plane
+// form never applies, so the run is the same as with it off, bit for bit.
+TEST(DshtSimulation, NearPairsRunAsWithoutOnePlaneDshts) {
+  const std::string y = swap_scene(4, 4.0, 1);
+  Simulation bounded(load_yaml_string<ScenarioParams>(y, "swap"));
+  Simulation unbounded(load_yaml_string<ScenarioParams>(y + "robot: {dsht: {far_gap_m: 0}}\n", "swap"));
+  bounded.run();
+  unbounded.run();
+  EXPECT_EQ(bounded.log_hash(), unbounded.log_hash());
+}
+
+// Six robots swap across a 40 m circle: pairs start far apart (one-plane DSHTs) and close in
+// at the centre (per-window DSHTs), over the faulty channel. No contact, they get through, and
+// the far pairs' planes change no plan.
+TEST(DshtSimulation, FarPairsThatCloseInNeverTouch) {
+  std::string y = swap_scene(6, 20.0, 1);
+  const std::string world = "workspace_min: [-8, -8, 0]\n  workspace_max: [8, 8, 3]";
+  y.replace(y.find(world), world.size(), "workspace_min: [-23, -23, 0]\n  workspace_max: [23, 23, 3]");
+  y.replace(y.find("duration_s: 25"), 14, "duration_s: 60");
+  Simulation sim(load_yaml_string<ScenarioParams>(y, "swap"));
+  sim.run();
+  const RunSummary s = sim.summary();
+  EXPECT_EQ(s.collisions.teammate, 0);
+  EXPECT_GT(s.min_clearance_m, 0.0);
+  EXPECT_EQ(s.mh.dsht_rejected, 0u);
+  EXPECT_GE(s.tasks.tasks_completed, s.tasks.robots - 1);
+  // The one-plane form was used (far pairs hand the optimiser one TimedPlane per DSHT instead of
+  // one per window), and its planes stayed out of every plan: the run is the same as without.
+  Simulation unbounded(load_yaml_string<ScenarioParams>(y + "robot: {dsht: {far_gap_m: 0}}\n", "swap"));
+  unbounded.run();
+  EXPECT_LT(s.mh.dsht_rows, unbounded.summary().mh.dsht_rows);
+  EXPECT_EQ(sim.log_hash(), unbounded.log_hash());
+}
+
 TEST(DshtSimulation, TeammateBoxesModeSendsNoPlanBroadcasts) {
   std::string y = swap_scene(2, 3.0, 1);
   y += "robot: {teammates: boxes}\n";
