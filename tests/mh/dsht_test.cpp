@@ -416,6 +416,9 @@ TEST(DshtAgent, RejectsOverlappingStartsAndBadParameters) {
   DshtParams slow;
   slow.rate_hz = 10;
   EXPECT_THROW(Agent2(slow, 0, two_robots()), std::invalid_argument);
+  DshtParams tiny_far_gap;
+  tiny_far_gap.far_gap_m = tiny_far_gap.min_gap_m / 2;  // one-plane DSHTs closer than any other
+  EXPECT_THROW(Agent2(tiny_far_gap, 0, two_robots()), std::invalid_argument);
   EXPECT_THROW(Agent2(DshtParams{}, 2, two_robots()), std::invalid_argument);
 }
 
