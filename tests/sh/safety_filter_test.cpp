@@ -421,13 +421,13 @@ TEST(SafetyFilter, LeastViolationMovesAwayFromAnObstacleThatBrakingWouldLetHit) 
 TEST(SafetyFilter, PinchEscapeAimsAcrossTheConflictTowardsTheNearerOpenEdge) {
   // A box closing at 0.3 m/s from -x on a pillar at +x, the robot in the gap at rest: the two
   // rows conflict along x. The fallback aims at full α along y, towards the nearer edge of the
-  // region both grown boxes cover (-y: 0.45 m, against 0.85 m to +y); x is still the fallback's
-  // trade between the rows. Off, y stays at the desired 0.
+  // region both grown boxes cover (-y: 0.45 m, against 0.85 m to +y and 1.28 m below the tall
+  // box); x is still the fallback's trade between the rows. Off, y stays at the desired 0.
   Scene s;
   s.in.position = Vec(0, 0, 1);
   s.in.half_extents = Vec(0.25, 0.25, 0.15);
   s.statics = {Box(Vec(0.4, -0.1, 0), Vec(0.8, 0.6, 4))};
-  s.dynamics = {Agent{Vec(-0.8, 0.1, 1), Vec(0.3, 0, 0), Vec(0.4, 0.4, 0.4), 0.0}};
+  s.dynamics = {Agent{Vec(-0.8, 0.1, 1), Vec(0.3, 0, 0), Vec(0.4, 0.4, 2.0), 0.0}};  // tall: the ways out below and above are longer
   s.bind();
   Filter f;
   auto out = f.filter(s.in);
@@ -451,6 +451,41 @@ TEST(SafetyFilter, PinchEscapeAimsAcrossTheConflictTowardsTheNearerOpenEdge) {
   ASSERT_EQ(out.outcome, Outcome::LeastViolation);
   EXPECT_NEAR(out.safe_acceleration.y(), 0.0, 1e-9);
   EXPECT_EQ(g.counters().pinch_escapes, 0u);
+}
+
+TEST(SafetyFilter, PinchEscapeRollsEachExitOutAgainstTheMovingBoxes) {
+  // The pinch of PinchEscapeAimsAcrossTheConflictTowardsTheNearerOpenEdge (exits 0.45 m to -y,
+  // 0.85 m to +y, 1.28 m below), with a third box 0.75 m beyond -y. Coming at 1 m/s, it meets the
+  // robot on the way out to -y, so the escape takes +y. Leaving at 1.5 m/s, it is gone before the
+  // robot gets there, so the escape takes the nearer -y although the box is nearer than that exit.
+  const double alpha = mrnav::sh::SafetyFilterParams{}.max_accel_mps2;
+  Scene s;
+  s.in.position = Vec(0, 0, 1);
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.statics = {Box(Vec(0.4, -0.1, 0), Vec(0.8, 0.6, 4))};
+  const Agent closer{Vec(-0.8, 0.1, 1), Vec(0.3, 0, 0), Vec(0.4, 0.4, 2.0), 0.0};
+  const Agent coming{Vec(0, -1.3, 1), Vec(0, 1.0, 0), Vec(0.3, 0.3, 0.3), 0.0};
+  const Agent leaving{Vec(0, -0.9, 1), Vec(0, -1.5, 0), Vec(0.1, 0.1, 0.1), 0.0};
+  auto escape_y = [&](Filter& f, const Agent& third) {
+    s.dynamics = {closer, third};
+    s.bind();
+    const std::uint64_t before = f.counters().pinch_escapes;
+    const auto out = f.filter(s.in);
+    EXPECT_EQ(out.outcome, Outcome::LeastViolation);
+    EXPECT_EQ(f.counters().pinch_escapes, before + 1);
+    return out.safe_acceleration.y();
+  };
+  Filter f, g;
+  EXPECT_NEAR(escape_y(f, coming), alpha, 1e-9);
+  EXPECT_NEAR(escape_y(g, leaving), -alpha, 1e-9);
+  // An escape under way keeps its exit while that exit stays clear: f, escaping to +y on its
+  // previous call, does not turn back for the nearer -y.
+  EXPECT_NEAR(escape_y(f, leaving), alpha, 1e-9);
+  // A call without a pinch ends the escape.
+  s.dynamics.clear();
+  s.bind();
+  EXPECT_EQ(f.filter(s.in).outcome, Outcome::Unchanged);
+  EXPECT_NEAR(escape_y(f, leaving), -alpha, 1e-9);
 }
 
 TEST(SafetyFilter, PinchEscapeLeavesABoxComingDownOnARobotAboveTheGround) {

@@ -207,9 +207,9 @@ struct BarrierRow {
 
 // ---- the filter -------------------------------------------------------------------------------
 
-/// One filter per robot (it owns its scratch buffers and counters; not thread-safe). Nothing
-/// throws in filter(); nothing is allocated once the largest row counts have been seen (or
-/// reserved with reserve()).
+/// One filter per robot (it owns its scratch buffers, its counters and the pinch escape under way;
+/// not thread-safe). Nothing throws in filter(); nothing is allocated once the largest row counts
+/// have been seen (or reserved with reserve()).
 ///
 /// filter() builds one row per teammate, dynamic obstacle and selected static box, then runs a
 /// chain of stages until one gives an acceptable acceleration: u_des itself, the hard QP, the QP
@@ -279,6 +279,12 @@ class SafetyFilter {
     int axis = -1;  // < 0: none
     T direction = T(0);
   };
+  struct PinchPair {  // the two boxes of a pinch, grown by the ego's half extents and D_s; their velocities
+    Box bi, bj;
+    Vector vi, vj;
+    T overlap_lo(unsigned t) const { return std::max(bi.min[t], bj.min[t]); }
+    T overlap_hi(unsigned t) const { return std::min(bi.max[t], bj.max[t]); }
+  };
   struct StaticCandidate {
     BarrierState<T, DIM> state;
     int index;
@@ -315,7 +321,12 @@ class SafetyFilter {
   bool solve_softened(const Vector& desired, Output& out, Vector& u);
   bool solve_least_violation(const Input& in, Output& out, Vector& u);
   Escape pinch_escape(const Input& in) const;
-  bool escape_blocked(int i, int j, unsigned axis, T direction, T distance) const;
+  /// The box of a row's source (a face's slab for the workspace), not grown; its velocity.
+  Box row_box(const Input& in, const Row& r, Vector& velocity) const;
+  PinchPair pinch_pair(const Input& in, const Row& ri, const Row& rj) const;
+  bool has_exit(const Input& in, const Row& ri, const Row& rj, unsigned k) const;
+  Escape choose_exit(const Input& in, int pi, int pj, unsigned k) const;
+  T escape_clearance(const Input& in, int pi, int pj, unsigned axis, T direction, T duration) const;
   Vector brake(const Vector& velocity) const;
   Output finish(const Input& in, Outcome o, const Vector& u, Output& out);
 
@@ -342,6 +353,7 @@ class SafetyFilter {
   SlackQp hard_;             // no slack
   SlackQp softened_;         // a slack per teammate row, weight ρ
   SlackQp least_violation_;  // a slack per row, weights set per call
+  Escape escaping_, escaped_;  // this call's pinch escape; the previous call's
 };
 
 // ---- implementation ---------------------------------------------------------------------------
@@ -349,6 +361,8 @@ class SafetyFilter {
 template <typename T, unsigned DIM>
 typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::filter(const Input& in) {
   ++counters_.calls;
+  escaped_ = escaping_;  // the previous call's escape, kept while the pinch lasts (choose_exit)
+  escaping_ = Escape{};
   Output out;
   out.safe_acceleration = in.desired_acceleration;
   add_rows(in, out);
@@ -572,6 +586,7 @@ bool SafetyFilter<T, DIM>::solve_least_violation(const Input& in, Output& out, V
   const int m = static_cast<int>(rows_.size());
   if (!params_.least_violation_fallback || m == 0) return false;
   const Escape escape = params_.pinch_escape ? pinch_escape(in) : Escape{};
+  escaping_ = escape;
   qp::Problem& p = least_violation_.problem;
   for (int i = 0; i < m; ++i)
     p.H(n + i, n + i) = rows_[i].kind == RowKind::Teammate ? params_.teammate_slack_weight : params_.obstacle_slack_weight;
@@ -584,14 +599,58 @@ bool SafetyFilter<T, DIM>::solve_least_violation(const Input& in, Output& out, V
 }
 
 template <typename T, unsigned DIM>
-bool SafetyFilter<T, DIM>::escape_blocked(int i, int j, unsigned axis, T direction, T distance) const {
-  // Another row whose box lies that way (its normal within 60° of the escape direction) and
-  // nearer than the way out (plus D_s): escaping there would only trade one contact for another.
-  for (int r = 0; r < static_cast<int>(rows_.size()); ++r) {
-    if (r == i || r == j) continue;
-    if (rows_[r].a[axis] * direction > T(0.5) && rows_[r].distance < distance + margin_) return true;
+typename SafetyFilter<T, DIM>::Box SafetyFilter<T, DIM>::row_box(const Input& in, const Row& r, Vector& velocity) const {
+  velocity = Vector::Zero();
+  switch (r.kind) {
+    case RowKind::StaticObstacle: return in.static_boxes[r.source];
+    case RowKind::Workspace: return face_slab(in.workspace, r.source);
+    case RowKind::Teammate: {
+      const Agent<T, DIM>& a = in.teammates[r.source];
+      velocity = a.velocity;
+      return Box(a.position - a.half_extents.cwiseAbs(), a.position + a.half_extents.cwiseAbs());
+    }
+    case RowKind::DynamicObstacle: break;
   }
-  return false;
+  const Agent<T, DIM>& o = in.dynamic_obstacles[r.source];
+  velocity = o.velocity;
+  return Box(o.position - o.half_extents.cwiseAbs(), o.position + o.half_extents.cwiseAbs());
+}
+
+template <typename T, unsigned DIM>
+T SafetyFilter<T, DIM>::escape_clearance(const Input& in, int pi, int pj, unsigned axis, T direction, T duration) const {
+  // The ego accelerates at α along the exit (up to v_max on that axis) and brakes at α on the
+  // other axes; every box of a row moves on at its velocity. The answer is the smallest signed
+  // distance of the ego's centre to the box of any row but the pinch's own two (pi, pj), grown by
+  // the ego's half extents, or to the workspace shrunk by them, over the samples after now.
+  constexpr int kMaxSamples = 48;
+  const T step = std::max(duration / T(kMaxSamples), static_cast<T>(params_.control_period_s));
+  const T vmax = static_cast<T>(params_.max_speed_mps);
+  const Vector ego = in.half_extents.cwiseAbs();
+  const bool bounded = !in.workspace.is_empty();
+  T worst = std::numeric_limits<T>::infinity();
+  const T t_cap = std::max(T(0), (vmax - direction * in.velocity[axis]) / alpha_);  // the exit speed reaches v_max
+  const int samples = static_cast<int>(std::ceil(duration / step));
+  for (int n = 1; n <= samples; ++n) {
+    const T t = step * static_cast<T>(n);
+    const T ta = std::min(t, t_cap);
+    Vector p = in.position;
+    for (unsigned k = 0; k < DIM; ++k) {
+      const T v = in.velocity[k], tb = std::min(t, std::abs(v) / alpha_);  // braked to rest at tb
+      p[k] += k == axis ? v * t + direction * alpha_ * ta * (T(0.5) * ta + (t - ta)) : v * tb - T(0.5) * alpha_ * tb * tb * (v < T(0) ? T(-1) : T(1));
+    }
+    if (bounded)
+      for (unsigned k = 0; k < DIM; ++k)
+        worst = std::min({worst, p[k] - (in.workspace.min[k] + ego[k]), (in.workspace.max[k] - ego[k]) - p[k]});
+    for (int i = 0; i < static_cast<int>(rows_.size()); ++i) {
+      const Row& r = rows_[i];
+      if (i == pi || i == pj || r.kind == RowKind::Workspace) continue;  // the workspace itself is checked above
+      Vector velocity, gradient;
+      const Box b = row_box(in, r, velocity);
+      const Vector offset = p - (b.center() + velocity * t);
+      worst = std::min(worst, centred_box_distance<T, DIM>(offset, b.half_extents() + ego, gradient));
+    }
+  }
+  return worst;
 }
 
 template <typename T, unsigned DIM>
@@ -600,24 +659,10 @@ typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::pinch_escape(const I
   // their bounds along k admit no u_k: r_i/|a_ik| + r_j/|a_jk| < 0. The worst such pair, with at
   // least one dynamic obstacle (static boxes do not close on each other), is the pinch, along a
   // horizontal axis (a box closing on a pillar) or the vertical one (a box coming down on a robot
-  // above the ground, or one box on another). The way out is horizontal either way.
+  // above the ground, or one box on another).
   constexpr T kAxial = T(0.7);  // |a_k| >= 0.7: the row's normal is within about 45° of the axis
-  const Vector ego = in.half_extents.cwiseAbs();
-  auto grown = [&](const Row& r, Vector* velocity) {  // obstacle rows only (teammates are not paired)
-    const Vector grow = ego + Vector::Constant(margin_);
-    if (r.kind == RowKind::StaticObstacle) {
-      *velocity = Vector::Zero();
-      return in.static_boxes[r.source].inflated(grow);
-    }
-    if (r.kind == RowKind::Workspace) {
-      *velocity = Vector::Zero();
-      return face_slab(in.workspace, r.source).inflated(grow);
-    }
-    const Agent<T, DIM>& o = in.dynamic_obstacles[r.source];
-    *velocity = o.velocity;
-    return Box(o.position - o.half_extents.cwiseAbs(), o.position + o.half_extents.cwiseAbs()).inflated(grow);
-  };
-  Escape best;
+  int pi = -1, pj = -1;
+  unsigned pk = 0;
   T worst = T(0);
   const int m = static_cast<int>(rows_.size());
   for (int i = 0; i < m; ++i) {
@@ -631,40 +676,70 @@ typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::pinch_escape(const I
         const T ai = ri.a[k], aj = rj.a[k];
         if (std::abs(ai) < kAxial || std::abs(aj) < kAxial || ai * aj >= T(0)) continue;
         const T conflict = ri.rhs / std::abs(ai) + rj.rhs / std::abs(aj);
-        if (!(conflict < worst)) continue;
-        // Across k, horizontally: leave the overlap of the two grown boxes' extents.
-        Vector vi, vj;
-        const Box bi = grown(ri, &vi), bj = grown(rj, &vj);
-        Escape exit;
-        T exit_time = std::numeric_limits<T>::infinity();
-        for (unsigned t = 0; t < DIM; ++t) {
-          if (t == k || (DIM == 3 && t == 2)) continue;
-          const T lo = std::max(bi.min[t], bj.min[t]), hi = std::min(bi.max[t], bj.max[t]);
-          const T pt = in.position[t];
-          if (!(lo < pt && pt < hi)) continue;
-          // Each way out: distance to the edge, closing speed on it (the edge moves with the box
-          // that bounds it), time at full α.
-          for (const T dir : {T(-1), T(1)}) {
-            const T distance = dir < T(0) ? pt - lo : hi - pt;
-            if (escape_blocked(i, j, t, dir, distance)) continue;
-            const bool edge_i = dir < T(0) ? bi.min[t] >= bj.min[t] : bi.max[t] <= bj.max[t];
-            const T edge_speed = (edge_i ? vi : vj)[t];
-            const T w = dir * (in.velocity[t] - edge_speed);
-            const T time = (-w + std::sqrt(w * w + T(2) * alpha_ * distance)) / alpha_;
-            if (time < exit_time) {
-              exit_time = time;
-              exit.axis = static_cast<int>(t);
-              exit.direction = dir;
-            }
-          }
-        }
-        if (exit.axis >= 0) {
-          best = exit;
-          worst = conflict;
-        }
+        if (!(conflict < worst) || !has_exit(in, rows_[i], rows_[j], k)) continue;
+        worst = conflict;
+        pi = i, pj = j, pk = k;
       }
     }
   }
+  if (pi < 0) return Escape{};
+  return choose_exit(in, pi, pj, pk);
+}
+
+template <typename T, unsigned DIM>
+typename SafetyFilter<T, DIM>::PinchPair SafetyFilter<T, DIM>::pinch_pair(const Input& in, const Row& ri,
+                                                                           const Row& rj) const {
+  PinchPair p;
+  const Vector grow = in.half_extents.cwiseAbs() + Vector::Constant(margin_);
+  p.bi = row_box(in, ri, p.vi).inflated(grow);
+  p.bj = row_box(in, rj, p.vj).inflated(grow);
+  return p;
+}
+
+template <typename T, unsigned DIM>
+bool SafetyFilter<T, DIM>::has_exit(const Input& in, const Row& ri, const Row& rj, unsigned k) const {
+  const PinchPair p = pinch_pair(in, ri, rj);
+  for (unsigned t = 0; t < DIM; ++t)
+    if (t != k && p.overlap_lo(t) < in.position[t] && in.position[t] < p.overlap_hi(t)) return true;
+  return false;
+}
+
+template <typename T, unsigned DIM>
+typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::choose_exit(const Input& in, int pi, int pj,
+                                                                         unsigned k) const {
+  // The way out is across k: out of the overlap of the two boxes' extents (grown by the ego's
+  // half extents and D_s) along another axis. Each exit's edge moves with the box that bounds it;
+  // the time to reach it at full α from the current relative velocity w is
+  // (−w + √(w² + 2α·distance))/α. Every exit is rolled out against the other rows' boxes and the
+  // workspace over that time and a little more. The first exit reached among those that keep D_s
+  // from everything else wins; when none does, the one that keeps the largest clearance. The exit
+  // of the previous call stays while it is nearly as good: turning back costs the speed gained.
+  constexpr T kTail = T(0.25);       // [s] rolled out past the exit
+  constexpr T kHysteresis = T(0.05);  // [m] of clearance
+  const PinchPair p = pinch_pair(in, rows_[pi], rows_[pj]);
+  Escape best;
+  T best_clearance = -std::numeric_limits<T>::infinity(), best_time = std::numeric_limits<T>::infinity();
+  T kept_clearance = -std::numeric_limits<T>::infinity();
+  for (unsigned t = 0; t < DIM; ++t) {
+    if (t == k) continue;
+    const T lo = p.overlap_lo(t), hi = p.overlap_hi(t), pt = in.position[t];
+    if (!(lo < pt && pt < hi)) continue;
+    for (const T dir : {T(-1), T(1)}) {
+      const T distance = dir < T(0) ? pt - lo : hi - pt;
+      const bool edge_i = dir < T(0) ? p.bi.min[t] >= p.bj.min[t] : p.bi.max[t] <= p.bj.max[t];
+      const T w = dir * (in.velocity[t] - (edge_i ? p.vi : p.vj)[t]);
+      const T time = (-w + std::sqrt(w * w + T(2) * alpha_ * distance)) / alpha_;
+      const T clearance = std::min(escape_clearance(in, pi, pj, t, dir, time + kTail), margin_);
+      if (static_cast<int>(t) == escaped_.axis && dir == escaped_.direction) kept_clearance = clearance;
+      if (clearance > best_clearance || (clearance == best_clearance && time < best_time)) {
+        best_clearance = clearance;
+        best_time = time;
+        best.axis = static_cast<int>(t);
+        best.direction = dir;
+      }
+    }
+  }
+  if (escaped_.axis >= 0 && kept_clearance >= best_clearance - kHysteresis) return escaped_;
   return best;
 }
 
