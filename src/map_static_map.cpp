@@ -10,12 +10,13 @@
 
 #include <octomap/OcTree.h>
 
+#include "mrnav/core/math.hpp"
+
 namespace mrnav::map {
 namespace {
 
 using Vector3 = Eigen::Vector3d;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 /// Snapping tolerance in voxel units: a face within this of a voxel boundary lies on it.
 constexpr double kSnapEps = 1e-9;
 /// Octree key offset (OctoMap's tree_max_val for its 16-level trees).

@@ -2,17 +2,12 @@
 // QP's cost (∫|f^(d)|², DESIGN §6.2 step 3).
 #include <cmath>
 
+#include "mrnav/core/math.hpp"
 #include "mrnav/mh/bezier_qp.hpp"
 
 namespace mrnav::mh {
 
 namespace {
-double binomial(int n, int k) {
-  if (k < 0 || k > n) return 0.0;
-  double c = 1.0;
-  for (int i = 1; i <= k; ++i) c = c * (n - k + i) / i;
-  return c;
-}
 }  // namespace
 
 Eigen::MatrixXd bernstein_gram(int m) {

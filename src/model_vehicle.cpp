@@ -7,10 +7,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "mrnav/core/math.hpp"
+
 namespace mrnav::model {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 [[noreturn]] void bad(const std::string& field, double value, const char* expected) {

@@ -4,13 +4,13 @@
 #include <cmath>
 #include <limits>
 
+#include "mrnav/core/math.hpp"
 #include "mrnav/qp/dual_active_set.hpp"
 
 namespace mrnav::qp {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kDependentTol = 1e-12;  // |J2ᵀn| <= this·|n|: n in the span of active normals
 constexpr double kRatioTol = 1e-12;      // r_j <= this·|r|_inf: r_j does not block the dual step
 constexpr double kAddFraction = 1e-3;    // add rows violated by more than this × the threshold

@@ -7,6 +7,7 @@
 
 #include <Eigen/LU>
 
+#include "mrnav/core/math.hpp"
 #include "mrnav/qp/enumeration.hpp"
 
 namespace mrnav::qp {
@@ -41,12 +42,6 @@ struct Best {
     found = true;
   }
 };
-
-double binomial(int n, int k) {
-  double b = 1;
-  for (int i = 1; i <= k; ++i) b = b * (n - k + i) / i;
-  return b;
-}
 
 // The rows with a finite right-hand side: A_in, then the upper bounds, then the lower bounds.
 std::vector<Row> inequality_rows(const Problem& p) {

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/QR>
 
+#include "mrnav/core/math.hpp"
 #include "mrnav/qp/generators.hpp"
 
 namespace mrnav::qp {
@@ -33,12 +34,6 @@ Eigen::Vector3d unit_vector(Rng& rng) {
     v = Eigen::Vector3d(rng.normal(0, 1), rng.normal(0, 1), rng.normal(0, 1));
   } while (v.norm() < 1e-3);
   return v.normalized();
-}
-
-double binomial(int n, int k) {
-  double r = 1;
-  for (int i = 1; i <= k; ++i) r = r * (n - k + i) / i;
-  return r;
 }
 
 // Control points of the k-th derivative of a degree-N Bézier with the given duration, as a

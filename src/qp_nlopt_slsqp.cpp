@@ -9,12 +9,12 @@
 #include <Eigen/QR>
 #include <nlopt.hpp>
 
+#include "mrnav/core/math.hpp"
 #include "mrnav/qp/nlopt_slsqp.hpp"
 
 namespace mrnav::qp {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // NLopt only keeps points whose rows are within its tolerance as "best": with 0, an optimum with
 // active rows at round-off level would be discarded and the start point returned.
 constexpr double kRowTolFraction = 0.1;

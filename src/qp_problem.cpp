@@ -5,13 +5,13 @@
 #include <cstring>
 #include <limits>
 
+#include "mrnav/core/math.hpp"
 #include "mrnav/qp/problem.hpp"
 
 namespace mrnav::qp {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // A double is infinite or NaN iff its exponent bits are all ones, i.e. iff adding 1 to its
 // exponent field carries into the sign bit. This integer test vectorises (std::isfinite per

@@ -7,10 +7,11 @@
 #include <cmath>
 #include <limits>
 
+#include "mrnav/core/math.hpp"
+
 namespace mrnav::sh {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // A row whose normal keeps less than this fraction of its length after projection onto the
 // null space of the active normals counts as linearly dependent on them.
 constexpr double kDependentFraction = 1e-10;

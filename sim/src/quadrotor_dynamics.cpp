@@ -15,13 +15,6 @@
 namespace mrnav::sim {
 namespace {
 
-struct Vehicle {
-  dBodyID body;
-  model::VehicleParams params;
-  model::MotorModel motors;
-  model::Wrench wrench;
-};
-
 Eigen::Matrix3d rotation_of(dBodyID body) {
   const dReal* r = dBodyGetRotation(body);  // 3 × 4, row major, 4th column padding
   Eigen::Matrix3d m;
@@ -34,6 +27,13 @@ Eigen::Vector3d vector_of(const dReal* v) { return Eigen::Vector3d(v[0], v[1], v
 }  // namespace
 
 struct QuadrotorDynamics::Impl {
+  struct Vehicle {
+    dBodyID body;
+    model::VehicleParams params;
+    model::MotorModel motors;
+    model::Wrench wrench;
+  };
+
   OdeLibrary ode;  // first member: ODE is initialised before the world and closed after it
   dWorldID world = nullptr;
   double gravity_mps2 = 9.81;
@@ -94,7 +94,7 @@ int QuadrotorDynamics::add(const model::VehicleParams& params, const Eigen::Vect
   dBodySetAngularVel(body, 0.0, 0.0, 0.0);
   dBodySetGyroscopicMode(body, 1);
   dBodySetFiniteRotationMode(body, 0);
-  impl_->vehicles.push_back(Vehicle{body, params, std::move(motors), model::Wrench{}});
+  impl_->vehicles.push_back(Impl::Vehicle{body, params, std::move(motors), model::Wrench{}});
   return static_cast<int>(impl_->vehicles.size()) - 1;
 }
 
@@ -123,7 +123,7 @@ void QuadrotorDynamics::set_wind(const Eigen::Vector3d& wind) { impl_->wind = wi
 
 void QuadrotorDynamics::step(double dt_s) {
   assert(dt_s > 0.0);
-  for (Vehicle& v : impl_->vehicles) {
+  for (Impl::Vehicle& v : impl_->vehicles) {
     const Eigen::Matrix3d r = rotation_of(v.body);
     const Eigen::Vector3d air_body =
         r.transpose() * (vector_of(dBodyGetLinearVel(v.body)) - impl_->wind);

@@ -16,6 +16,7 @@
 
 #include "mrnav/core/error.hpp"
 #include "mrnav/core/fields.hpp"
+#include "mrnav/core/math.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/sim/world_files.hpp"
 
@@ -24,7 +25,6 @@ namespace {
 
 constexpr double kMB = 1024.0 * 1024.0;
 constexpr double kGB = 1024.0 * kMB;
-constexpr double kPi = 3.14159265358979323846;
 
 // Memory [bytes].
 constexpr double kProcessBytes = 24.0 * kMB;        // libraries, the program, buffers
@@ -68,7 +68,7 @@ constexpr double kLogLineBytes = 200.0;             // one event-log line (an S 
 // A robot reaches a goal at most about this often (tasks are metres long at about 1 m/s) [1/s].
 constexpr double kTasksPerRobotS = 0.5;
 
-std::string num(double x) {
+std::string three_digits(double x) {
   std::ostringstream s;
   s.precision(3);
   s << x;
@@ -132,7 +132,7 @@ void static_world(const ScenarioParams& sc, Inputs& in) {
     in.static_key = "world.maze.cell_size_m";
   }
   in.static_what = "static map: " + count(in.static_boxes) + " boxes, " + count(in.voxels) +
-                   " voxels at world.static_resolution_m " + num(res) + " m";
+                   " voxels at world.static_resolution_m " + three_digits(res) + " m";
 }
 
 Inputs inputs_of(const ScenarioParams& sc) {
@@ -283,7 +283,7 @@ std::string main_items(const std::vector<ResourceItem>& items, double ResourceIt
   std::stable_sort(sorted.begin(), sorted.end(), [&](auto* a, auto* b) { return a->*field > b->*field; });
   std::string out;
   for (std::size_t k = 0; k < sorted.size() && k < 3 && sorted[k]->*field > 0.0; ++k)
-    out += (k ? ", " : "") + sorted[k]->key + " (" + sorted[k]->what + ": " + num(sorted[k]->*field / scale) + unit + ")";
+    out += (k ? ", " : "") + sorted[k]->key + " (" + sorted[k]->what + ": " + three_digits(sorted[k]->*field / scale) + unit + ")";
   return out;
 }
 
@@ -297,8 +297,8 @@ bool cheaper_when_raised(const std::string& key) {
 [[noreturn]] void refuse(const ResourceEstimate& e, double ResourceItem::*field, const std::string& what,
                          double figure, double limit, const char* unit, const char* flag, double scale) {
   const ResourceItem& top = largest(e.items, field);
-  throw ConfigError("key '" + top.key + "': the run would need about " + num(figure) + unit + " " + what +
-                        " (limit " + num(limit) + unit + ", " + flag + "); most of it: " +
+  throw ConfigError("key '" + top.key + "': the run would need about " + three_digits(figure) + unit + " " + what +
+                        " (limit " + three_digits(limit) + unit + ", " + flag + "); most of it: " +
                         main_items(e.items, field, scale, unit) + ". " + (cheaper_when_raised(top.key) ? "Raise " : "Lower ") +
                         top.key + ", or raise " + flag,
                     {}, 0, 0, top.key);
@@ -323,14 +323,14 @@ double ResourceEstimate::startup_s() const {
 }
 
 std::string ResourceEstimate::to_text(double duration_s) const {
-  std::string out = "  memory   ~" + num(memory_bytes() / kGB) + " GB";
+  std::string out = "  memory   ~" + three_digits(memory_bytes() / kGB) + " GB";
   if (!items.empty()) out += ": " + main_items(items, &ResourceItem::bytes, kGB, " GB");
-  out += "\n  CPU      ~" + num(cpu_s_per_sim_s()) + " s per simulated second (~" +
-         num(cpu_s_per_sim_s() * duration_s) + " s for " + num(duration_s) + " s)";
+  out += "\n  CPU      ~" + three_digits(cpu_s_per_sim_s()) + " s per simulated second (~" +
+         three_digits(cpu_s_per_sim_s() * duration_s) + " s for " + three_digits(duration_s) + " s)";
   if (!items.empty()) out += ": " + main_items(items, &ResourceItem::cpu_s_per_sim_s, 1.0, " s");
-  out += "\n  start-up ~" + num(startup_s()) + " s at worst\n";
-  out += "  disk     ~" + num(log_bytes_per_sim_s / kMB) + " MB of events.log per simulated second (~" +
-         num(log_bytes_per_sim_s * duration_s / kGB) + " GB for " + num(duration_s) + " s; none with --no-log)\n";
+  out += "\n  start-up ~" + three_digits(startup_s()) + " s at worst\n";
+  out += "  disk     ~" + three_digits(log_bytes_per_sim_s / kMB) + " MB of events.log per simulated second (~" +
+         three_digits(log_bytes_per_sim_s * duration_s / kGB) + " GB for " + three_digits(duration_s) + " s; none with --no-log)\n";
   return out;
 }
 

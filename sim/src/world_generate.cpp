@@ -52,7 +52,6 @@ void DynamicObstacleParams::validate() const {
 
 namespace {
 
-std::string num(double x) { return fields::format_number(x); }
 
 [[noreturn]] void refuse(const std::string& key, const std::string& message) {
   throw ConfigError(message, {}, 0, 0, key);
@@ -66,12 +65,12 @@ void check_octree_range(const WorldParams& wp) {
   for (int k = 0; k < 3; ++k) {
     if (std::fabs(wp.workspace_min[k]) > limit)
       refuse(fields::index_key("workspace_min", static_cast<std::size_t>(k)),
-             num(wp.workspace_min[k]) + " m is outside the static map's range: at static_resolution_m " + num(res) +
-                 " m the workspace must lie within " + num(limit) + " m of the origin");
+             fields::format_number(wp.workspace_min[k]) + " m is outside the static map's range: at static_resolution_m " + fields::format_number(res) +
+                 " m the workspace must lie within " + fields::format_number(limit) + " m of the origin");
     if (std::fabs(wp.workspace_max[k]) > limit)
       refuse(fields::index_key("workspace_max", static_cast<std::size_t>(k)),
-             num(wp.workspace_max[k]) + " m is outside the static map's range: at static_resolution_m " + num(res) +
-                 " m the workspace must lie within " + num(limit) + " m of the origin");
+             fields::format_number(wp.workspace_max[k]) + " m is outside the static map's range: at static_resolution_m " + fields::format_number(res) +
+                 " m the workspace must lie within " + fields::format_number(limit) + " m of the origin");
   }
 }
 
@@ -86,15 +85,15 @@ void check_forest(const WorldParams& wp) {
   const double free_x = extent.x() - 2.0 * fp.border_margin_m, free_y = extent.y() - 2.0 * fp.border_margin_m;
   if (fp.num_pillars == 0) return;
   if (w_max > free_x || w_max > free_y)
-    refuse("forest.max_width_m", "a pillar of " + num(w_max) + " m (max_width_m on the static grid) does not fit inside " +
-                                     "the workspace's " + num(extent.x()) + " x " + num(extent.y()) +
-                                     " m less border_margin_m " + num(fp.border_margin_m) + " m on each side");
+    refuse("forest.max_width_m", "a pillar of " + fields::format_number(w_max) + " m (max_width_m on the static grid) does not fit inside " +
+                                     "the workspace's " + fields::format_number(extent.x()) + " x " + fields::format_number(extent.y()) +
+                                     " m less border_margin_m " + fields::format_number(fp.border_margin_m) + " m on each side");
   const double cell = w_min + fp.min_gap_m;
   const double fit = (free_x + fp.min_gap_m) * (free_y + fp.min_gap_m) / (cell * cell);
   if (static_cast<double>(fp.num_pillars) > fit)
     refuse("forest.num_pillars", std::to_string(fp.num_pillars) + " pillars cannot be placed: at most " +
-                                     num(std::floor(fit)) + " pillars of " + num(w_min) + " m with min_gap_m " +
-                                     num(fp.min_gap_m) + " m fit inside the border margin");
+                                     fields::format_number(std::floor(fit)) + " pillars of " + fields::format_number(w_min) + " m with min_gap_m " +
+                                     fields::format_number(fp.min_gap_m) + " m fit inside the border margin");
 }
 
 /// Cells of the maze grid along one axis, as generate_maze makes them (computed in double: no
@@ -106,21 +105,21 @@ void check_maze(const WorldParams& wp) {
   const Eigen::Vector3d extent = wp.workspace_max - wp.workspace_min;
   const double nx = maze_cells(extent.x(), mp.cell_size_m), ny = maze_cells(extent.y(), mp.cell_size_m);
   if (nx * ny > kMaxMazeCells)
-    refuse("maze.cell_size_m", "cell_size_m " + num(mp.cell_size_m) + " m makes " + num(nx) + " x " + num(ny) +
-                                   " cells; the maze generator takes at most " + num(kMaxMazeCells) +
+    refuse("maze.cell_size_m", "cell_size_m " + fields::format_number(mp.cell_size_m) + " m makes " + fields::format_number(nx) + " x " + fields::format_number(ny) +
+                                   " cells; the maze generator takes at most " + fields::format_number(kMaxMazeCells) +
                                    " (raise cell_size_m)");
   // A door sits between the walls that meet at each end of its wall: a cell edge must hold both.
   const double edge = std::min(extent.x() / nx, extent.y() / ny);
   const double need = mp.door_width_m + 2.0 * mp.wall_thickness_m;
   if (edge < need)
-    refuse("maze.cell_size_m", "cells of " + num(edge) + " m cannot hold a door: a cell edge must be at least " +
-                                   num(need) + " m (door_width_m " + num(mp.door_width_m) + " + 2 x wall_thickness_m " +
-                                   num(mp.wall_thickness_m) + ")");
+    refuse("maze.cell_size_m", "cells of " + fields::format_number(edge) + " m cannot hold a door: a cell edge must be at least " +
+                                   fields::format_number(need) + " m (door_width_m " + fields::format_number(mp.door_width_m) + " + 2 x wall_thickness_m " +
+                                   fields::format_number(mp.wall_thickness_m) + ")");
   // A spanning tree of k >= 2 cells has at most k - 1 leaves; one cell has none.
   const double most = nx * ny >= 2.0 ? nx * ny - 1.0 : 0.0;
   if (static_cast<double>(mp.min_u_traps) > most)
-    refuse("maze.min_u_traps", std::to_string(mp.min_u_traps) + " dead ends cannot exist in a " + num(nx) + " x " +
-                                   num(ny) + " maze: at most " + num(most));
+    refuse("maze.min_u_traps", std::to_string(mp.min_u_traps) + " dead ends cannot exist in a " + fields::format_number(nx) + " x " +
+                                   fields::format_number(ny) + " maze: at most " + fields::format_number(most));
 }
 
 /// The keys of the user-given worlds: each read by its kind only (a key another kind ignores would
@@ -139,9 +138,9 @@ void check_given(const WorldParams& wp) {
   for (std::size_t i = 0; i < wp.boxes.size(); ++i) {
     const BoxSpec& b = wp.boxes[i];
     if (!ws.contains(Box3(b.min, b.max)))
-      refuse(fields::index_key("boxes", i), "box [" + num(b.min.x()) + ", " + num(b.min.y()) + ", " + num(b.min.z()) +
-                                                "] .. [" + num(b.max.x()) + ", " + num(b.max.y()) + ", " +
-                                                num(b.max.z()) + "] is not inside the workspace");
+      refuse(fields::index_key("boxes", i), "box [" + fields::format_number(b.min.x()) + ", " + fields::format_number(b.min.y()) + ", " + fields::format_number(b.min.z()) +
+                                                "] .. [" + fields::format_number(b.max.x()) + ", " + fields::format_number(b.max.y()) + ", " +
+                                                fields::format_number(b.max.z()) + "] is not inside the workspace");
   }
 }
 
@@ -151,19 +150,19 @@ void check_dynamic(const WorldParams& wp) {
   if (dp.count == 0) return;
   const Eigen::Vector3d extent = wp.workspace_max - wp.workspace_min;
   if (dp.max_diagonal_m > extent.minCoeff())
-    refuse("dynamic.max_diagonal_m", "obstacles of diagonal " + num(dp.max_diagonal_m) +
+    refuse("dynamic.max_diagonal_m", "obstacles of diagonal " + fields::format_number(dp.max_diagonal_m) +
                                          " m do not fit in the workspace, whose smallest extent is " +
-                                         num(extent.minCoeff()) + " m");
+                                         fields::format_number(extent.minCoeff()) + " m");
   for (int k = 0; k < 2; ++k)
     if (!(dp.rotation_center_xy[k] >= wp.workspace_min[k] && dp.rotation_center_xy[k] <= wp.workspace_max[k]))
-      refuse("dynamic.rotation_center_xy", "the rotation axis (" + num(dp.rotation_center_xy.x()) + ", " +
-                                               num(dp.rotation_center_xy.y()) + ") must lie inside the workspace");
+      refuse("dynamic.rotation_center_xy", "the rotation axis (" + fields::format_number(dp.rotation_center_xy.x()) + ", " +
+                                               fields::format_number(dp.rotation_center_xy.y()) + ") must lie inside the workspace");
 }
 
 void check_prior(const WorldParams& wp) {
   const PriorMapParams& p = wp.prior;
   if (p.missing_share + p.moved_share > 1.0 + 1e-12)
-    refuse("prior.moved_share", "missing_share " + num(p.missing_share) + " + moved_share " + num(p.moved_share) +
+    refuse("prior.moved_share", "missing_share " + fields::format_number(p.missing_share) + " + moved_share " + fields::format_number(p.moved_share) +
                                     " exceeds 1: a box is either missing from the prior map or moved in it");
 }
 
@@ -290,7 +289,7 @@ std::vector<Box3> generate_forest(const WorldParams& wp, const Box3& ws, const R
     const double lo_x = ws.min.x() + fp.border_margin_m + w / 2, hi_x = ws.max.x() - fp.border_margin_m - w / 2;
     const double lo_y = ws.min.y() + fp.border_margin_m + w / 2, hi_y = ws.max.y() - fp.border_margin_m - w / 2;
     if (hi_x < lo_x || hi_y < lo_y)
-      throw ConfigError("a pillar of width " + num(w) + " m does not fit inside the border margin", {}, 0, 0,
+      throw ConfigError("a pillar of width " + fields::format_number(w) + " m does not fit inside the border margin", {}, 0, 0,
                         "forest.max_width_m");
     const double cx = r.uniform(lo_x, hi_x), cy = r.uniform(lo_y, hi_y);
     const double x0 = snap(cx - w / 2, res), y0 = snap(cy - w / 2, res);
@@ -306,7 +305,7 @@ std::vector<Box3> generate_forest(const WorldParams& wp, const Box3& ws, const R
   }
   if (static_cast<int>(pillars.size()) < fp.num_pillars)
     throw ConfigError("placed only " + std::to_string(pillars.size()) + " of " + std::to_string(fp.num_pillars) +
-                          " pillars with min_gap_m " + num(fp.min_gap_m) + " m in max_attempts " +
+                          " pillars with min_gap_m " + fields::format_number(fp.min_gap_m) + " m in max_attempts " +
                           std::to_string(fp.max_attempts) + " attempts; lower num_pillars or min_gap_m",
                       {}, 0, 0, "forest.num_pillars");
   return pillars;

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "mrnav/core/error.hpp"
+#include "mrnav/core/math.hpp"
 #include "mrnav/sim/world.hpp"
 
 namespace mrnav::sim {
@@ -48,7 +49,6 @@ void check_dynamic_motions(const WorldParams& wp) {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 /// Box edges: a cube of the entry's size, else a diagonal (and aspect) from world.dynamic's ranges.
 Eigen::Vector3d draw_size(const DynamicObstacleParams& dp, const MotionParams& m, Rng& r) {

@@ -7,11 +7,11 @@
 #include <string>
 
 #include "mrnav/core/error.hpp"
+#include "mrnav/core/math.hpp"
 
 namespace mrnav::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 double on_grid(double x, double res) { return res > 0.0 ? std::round(x / res) * res : x; }
 
