@@ -13,6 +13,12 @@
 
 namespace mrnav::fuzz {
 
+/// One element of `v`, drawn uniformly.
+template <class T>
+const T& pick(const std::vector<T>& v, Rng& rng) {
+  return v[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(v.size()) - 1))];
+}
+
 /// One invocation of the program under test.
 struct Case {
   std::string label;              ///< how to reproduce it: "seed 1 case 17: forest_400.yaml: set world.maze..."

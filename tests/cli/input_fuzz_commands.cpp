@@ -15,11 +15,6 @@ namespace mrnav::fuzz {
 namespace fs = std::filesystem;
 namespace {
 
-template <class T>
-const T& pick(const std::vector<T>& v, Rng& rng) {
-  return v[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(v.size()) - 1))];
-}
-
 std::string read(const fs::path& p) {
   std::ifstream f(p, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());

@@ -18,11 +18,6 @@
 namespace mrnav::fuzz {
 namespace {
 
-template <class T>
-const T& pick(const std::vector<T>& v, Rng& rng) {
-  return v[static_cast<std::size_t>(rng.uniform_int(0, static_cast<std::int64_t>(v.size()) - 1))];
-}
-
 /// Every key of a scenario and its type, e.g. {"world.dynamic.count", "int"}.
 const std::vector<FieldDoc>& schema() {
   static const std::vector<FieldDoc> rows = describe_fields(sim::ScenarioParams{});

@@ -9,16 +9,12 @@
 
 #include "mrnav/core/rng.hpp"
 #include "support/eigen_matchers.hpp"
+#include "support/random.hpp"
 
 namespace mrnav {
 namespace {
 
-template <unsigned DIM>
-VectorDIM<double, DIM> random_vector(Rng& rng, double lo, double hi) {
-  VectorDIM<double, DIM> v;
-  for (unsigned k = 0; k < DIM; ++k) v[k] = rng.uniform(lo, hi);
-  return v;
-}
+using test::random_vector;
 
 template <unsigned DIM>
 BezierCurve<double, DIM> random_curve(Rng& rng, unsigned degree, double duration) {

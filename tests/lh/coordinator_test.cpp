@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "mrnav/map/test_worlds.hpp"
+#include "lh/scene.hpp"
 
 namespace mrnav::lh {
 namespace {
@@ -14,8 +15,8 @@ using V = Eigen::Vector3d;
 using map::Box3;
 using map::StaticMap;
 
-const Box3 kWorkspace(V(-15, -15, 0), V(15, 15, 6));
-const Box3 kRobot(V(-0.25, -0.25, -0.15), V(0.25, 0.25, 0.15));
+using test::kWorkspace;
+using test::kRobot;
 constexpr TimeNs kS = kNsPerSecond;
 
 class CountingObserver : public PlanObserver {

@@ -9,6 +9,7 @@
 
 #include "mrnav/lh/goal_sampler.hpp"
 #include "mrnav/map/test_worlds.hpp"
+#include "lh/scene.hpp"
 
 namespace mrnav::lh {
 namespace {
@@ -17,8 +18,8 @@ using V = Eigen::Vector3d;
 using map::Box3;
 using map::StaticMap;
 
-const Box3 kWorkspace(V(-15, -15, 0), V(15, 15, 6));
-const Box3 kRobot(V(-0.25, -0.25, -0.15), V(0.25, 0.25, 0.15));
+using test::kWorkspace;
+using test::kRobot;
 
 /// Brute force: the robot box (grown by `margin`) at p overlaps no known box.
 bool free_at(const StaticMap& m, const V& p, double margin) {

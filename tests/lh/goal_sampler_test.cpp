@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "mrnav/map/test_worlds.hpp"
+#include "lh/scene.hpp"
 
 namespace mrnav::lh {
 namespace {
@@ -14,7 +15,7 @@ using map::Box3;
 using map::StaticMap;
 
 const Box3 kRegion(V(-15, -15, 0), V(15, 15, 6));
-const Box3 kRobot(V(-0.25, -0.25, -0.15), V(0.25, 0.25, 0.15));
+using test::kRobot;
 
 TEST(GoalSampler, GoalsAreFreeWithClearanceAndApart) {
   Rng world(1);

@@ -17,11 +17,12 @@
 #include "mrnav/mh/dsht.hpp"
 #include "mrnav/mh/dsht_agent.hpp"
 #include "support/volume.hpp"
+#include "support/units.hpp"
 
 namespace mrnav::mh {
 namespace {
 
-constexpr TimeNs kMs = 1'000'000;
+using test::kMs;
 
 struct Totals {
   std::uint64_t schedules = 0, events = 0, plan_attempts = 0, plans_accepted = 0, plan_failures = 0;

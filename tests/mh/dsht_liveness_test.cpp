@@ -16,11 +16,12 @@
 #include "mrnav/mh/dsht.hpp"
 #include "mrnav/mh/dsht_agent.hpp"
 #include "support/volume.hpp"
+#include "support/units.hpp"
 
 namespace mrnav::mh {
 namespace {
 
-constexpr TimeNs kMs = 1'000'000;
+using test::kMs;
 using V2 = Eigen::Vector2d;
 using Curve = PiecewiseCurve<double, 2>;
 

@@ -10,13 +10,14 @@
 #include "mrnav/mh/dsht.hpp"
 #include "mrnav/mh/dsht_agent.hpp"
 #include "support/eigen_matchers.hpp"
+#include "support/units.hpp"
 
 namespace mrnav::mh {
 namespace {
 
 using V3 = Eigen::Vector3d;
 using V2 = Eigen::Vector2d;
-constexpr TimeNs kMs = 1'000'000;
+using test::kMs;
 
 template <unsigned DIM>
 PiecewiseCurve<double, DIM> random_curve(Rng& rng, const VectorDIM<double, DIM>& start, double spread) {

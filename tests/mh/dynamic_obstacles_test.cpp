@@ -256,11 +256,11 @@ TEST(DynamicObstacleEvaluator, EarlyRejectionLeavesTheSearchUnchanged) {
   EXPECT_GT(shaped, 20);
 }
 
-struct Scene {
+struct CrossingScene {
   PiecewiseCurve<double, 3> desired;
   MediumHorizonInput<double, 3> in;
   std::vector<PredictedObstacle<double, 3>> obs;
-  Scene() {
+  CrossingScene() {
     desired = PiecewiseCurve<double, 3>::piecewise_linear_at_speed({V3(0, 0, 1), V3(8, 0, 1)}, 1.0);
     in.desired = &desired;
     in.position = V3(0, 0, 1);
@@ -270,7 +270,7 @@ struct Scene {
 };
 
 TEST(MediumHorizonPlanner, AvoidsAMovingObstacle) {
-  Scene sc;
+  CrossingScene sc;
   sc.obs.push_back(crossing());
   sc.in.dynamic_obstacles = sc.obs;
   MediumHorizonParams prm;
@@ -299,7 +299,7 @@ TEST(MediumHorizonPlanner, AvoidsAMovingObstacle) {
 }
 
 TEST(MediumHorizonPlanner, UnlikelyHypothesisBelowThresholdIsIgnored) {
-  Scene sc;
+  CrossingScene sc;
   sc.obs.push_back(crossing(0.01));  // 1 % crossing, 99 % still far off the path
   sc.in.dynamic_obstacles = sc.obs;
   MediumHorizonParams prm;
@@ -482,7 +482,7 @@ TEST(MediumHorizonPlanner, RandomMovingObstacles) {
   MediumHorizonOutput<double, 3> out;
   int ok = 0, worlds = 0, with_planes = 0;
   for (; worlds < 150; ++worlds) {
-    Scene sc;
+    CrossingScene sc;
     const int n = static_cast<int>(rng.uniform_int(1, 8));
     for (int i = 0; i < n; ++i) {
       const V3 c(rng.uniform(0.8, 6), rng.uniform(-3, 3), 1.0);

@@ -23,7 +23,7 @@ using B3 = BehaviorModel<double, 3>;
 using M3 = MovementModel<double, 3>;
 using I3 = InteractionModel<double, 3>;
 
-struct Scene {
+struct ObservedScene {
   std::vector<sim::DynamicObstacle> obstacles;
   std::vector<V3> robot_positions;  ///< robot 0 is the observer
   std::vector<V3> robot_velocities;
@@ -32,7 +32,7 @@ struct Scene {
 
 /// Runs the simulator's obstacles for `duration` s at a 1 ms physics step, senses every 50 ms
 /// from robot 0 and feeds the estimator. Returns the simulator's set at the end.
-sim::DynamicObstacleSet run(const Scene& sc, double duration, const sim::SensingParams& sp, BehaviorEstimator<double, 3>& est,
+sim::DynamicObstacleSet run(const ObservedScene& sc, double duration, const sim::SensingParams& sp, BehaviorEstimator<double, 3>& est,
                             std::uint64_t seed = 1) {
   sim::DynamicObstacleSet set(sc.obstacles);
   sim::Sensor sensor(sp, sc.robot_positions.size(), Rng(seed));
@@ -60,8 +60,8 @@ sim::DynamicObstacleSet run(const Scene& sc, double duration, const sim::Sensing
   return set;
 }
 
-Scene single(const B3& model, const V3& start, const V3& robot = V3(30, 30, 1), const V3& robot_v = V3::Zero()) {
-  Scene sc;
+ObservedScene single(const B3& model, const V3& start, const V3& robot = V3(30, 30, 1), const V3& robot_v = V3::Zero()) {
+  ObservedScene sc;
   sim::DynamicObstacle o;
   o.box = AlignedBox<double, 3>::from_center_size(start, V3(0.8, 0.8, 0.8));
   o.behavior = model;
@@ -170,7 +170,7 @@ TEST(BehaviorEstimator, StillObstacleIsZero) {
 TEST(BehaviorEstimator, RepulsiveObstacleInScriptedScene) {
   // A still obstacle pushed away by a robot that flies past it at 1 m/s, 1 m to the side.
   const B3 truth(M3::zero(), I3::repulsive(0.3, 2.0, 4.0, 2.0));
-  Scene sc = single(truth, V3(0, 0, 1), V3(-2.0, -1.0, 1.0), V3(1.0, 0, 0));
+  ObservedScene sc = single(truth, V3(0, 0, 1), V3(-2.0, -1.0, 1.0), V3(1.0, 0, 0));
   for (const auto& sp : {exact(), noisy()}) {
     BehaviorEstimator<double, 3> est(for_sensor(sp));
     run(sc, 2.0, sp, est);
@@ -240,7 +240,7 @@ TEST(BehaviorEstimator, FittedRolloutsMatchTheSimulator) {
   // An interactive model: the rollout with the robot's path reproduces the simulator's
   // interactive step exactly.
   const B3 rep(M3::constant_velocity(V3(0, 0.2, 0)), I3::repulsive(0.3, 2.0, 4.0, 2.0));
-  Scene sc = single(rep, V3(0, 0, 1), V3(-2, -1, 1), V3(1, 0, 0));
+  ObservedScene sc = single(rep, V3(0, 0, 1), V3(-2, -1, 1), V3(1, 0, 0));
   sim::DynamicObstacleSet set(sc.obstacles);
   std::vector<V3> rp = sc.robot_positions, rv = sc.robot_path_velocity;
   for (int k = 0; k < 3000; ++k) {

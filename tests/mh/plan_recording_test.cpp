@@ -18,7 +18,7 @@ using V = Eigen::Vector3d;
 using B = AlignedBox<double, 3>;
 
 // A plan input with everything the planner reads, and its storage.
-struct Scene {
+struct RecordingScene {
   PiecewiseCurve<double, 3> desired;
   std::vector<B> boxes;
   std::vector<double> probabilities;
@@ -30,7 +30,7 @@ struct Scene {
   MediumHorizonParams params;
   MediumHorizonInput<double, 3> in;
 
-  Scene() {
+  RecordingScene() {
     const V half(0.25, 0.25, 0.15);
     desired = PiecewiseCurve<double, 3>::piecewise_linear_at_speed({V(0, 0, 1), V(8, 0.3, 1.1)}, 1.0);
     boxes = {B(V(1.6, 0.7, 0), V(2.1, 1.3, 6)), B(V(3.4, -1.4, 0), V(3.9, -0.8, 6)), B(V(5.5, 0.9, 0), V(6.1, 1.4, 6))};
@@ -142,7 +142,7 @@ void expect_same_plan(const MediumHorizonOutput<double, 3>& a, const MediumHoriz
 }
 
 TEST(PlanRecording, RoundTripWithMovingObstaclesAndDshtsIsExact) {
-  const Scene s;
+  const RecordingScene s;
   const std::string first = text_of(s.in, &s.params);
   std::istringstream is(first);
   const auto back = read_plan_inputs(is);
@@ -204,7 +204,7 @@ TEST(PlanRecording, RoundTripWithMovingObstaclesAndDshtsIsExact) {
 }
 
 TEST(PlanRecording, ReplayGivesTheSamePlan) {
-  const Scene s;
+  const RecordingScene s;
   MediumHorizonPlanner<double, 3> original(s.params);
   MediumHorizonOutput<double, 3> o1;
   original.plan(s.in, o1);
@@ -297,7 +297,7 @@ std::string error_of(const std::string& text) {
 }
 
 TEST(PlanRecording, MalformedInputNamesSourceLineRecordAndExpectation) {
-  const Scene s;
+  const RecordingScene s;
   const std::string good = text_of(s.in, &s.params);
   // Two records; break the second one's first interaction kind.
   const std::string two = good + good;

@@ -23,19 +23,20 @@
 #include "mrnav/mh/dsht_agent.hpp"
 #include "mrnav/mh/planner.hpp"
 #include "support/volume.hpp"
+#include "support/units.hpp"
 
 namespace mrnav::mh {
 namespace {
 
 using V3 = Eigen::Vector3d;
-using B3 = AlignedBox<double, 3>;
-using Curve = PiecewiseCurve<double, 3>;
-constexpr TimeNs kMs = 1'000'000;
+using Box = AlignedBox<double, 3>;
+using Curve3 = PiecewiseCurve<double, 3>;
+using test::kMs;
 
-const V3 kHalf(0.25, 0.25, 0.15);
+const V3 kRobotHalf(0.25, 0.25, 0.15);
 
-Curve hover(const V3& p) {
-  Curve c;
+Curve3 hover(const V3& p) {
+  Curve3 c;
   c.append(BezierCurve<double, 3>::constant(p, 0.0));
   return c;
 }
@@ -59,20 +60,20 @@ TEST(PlannerDsht, CompositeSearchCountsViolationsLikeTheEvaluator) {
   // static part's hit set in its annotation tuple, and counts the rest at the path's end.
   DshtParams dp;
   Dsht<double, 3> d;
-  ASSERT_EQ(compute_dsht(TimedTrajectory<double, 3>{hover(V3(0, 0, 1)), 0}, kHalf,
-                         TimedTrajectory<double, 3>{hover(V3(2, 0, 1)), 0}, kHalf, dp, d),
+  ASSERT_EQ(compute_dsht(TimedTrajectory<double, 3>{hover(V3(0, 0, 1)), 0}, kRobotHalf,
+                         TimedTrajectory<double, 3>{hover(V3(2, 0, 1)), 0}, kRobotHalf, dp, d),
             DshtBuild::Ok);
   const TimeNs now = 500 * kMs;
   const std::vector<const Dsht<double, 3>*> held{&d};
-  const B3 ws(V3(-10, -10, 0), V3(10, 10, 2));
+  const Box ws(V3(-10, -10, 0), V3(10, 10, 2));
   DshtSearchEvaluator<double, 3> dsht;
-  dsht.reset(held, now, kHalf, ws);
+  dsht.reset(held, now, kRobotHalf, ws);
   ASSERT_EQ(dsht.num_relevant(), 1u);
   StaticObstacleEvaluator<double, 3> statics;
   std::vector<PlanningObstacle<double, 3>> obstacles(1);
-  obstacles[0].box = B3(V3(2.5, -2, 0), V3(3, 2, 2));
+  obstacles[0].box = Box(V3(2.5, -2, 0), V3(3, 2, 2));
   obstacles[0].probability = 0.5;
-  statics.reset(obstacles, kHalf);
+  statics.reset(obstacles, kRobotHalf);
   CompositeEvaluator<double, 3> composite;
   composite.reset({&statics, &dsht});
   EXPECT_TRUE(composite.time_dependent());
@@ -96,19 +97,19 @@ TEST(PlannerDsht, CompositeSearchCountsViolationsLikeTheEvaluator) {
   SearchRequest<double, 3> rq;
   rq.start = V3(0, 0, 1);
   rq.goal = V3(4, 0, 1);
-  rq.bounds = B3(V3(-9, -9, 1), V3(9, 9, 1));
+  rq.bounds = Box(V3(-9, -9, 1), V3(9, 9, 1));
   rq.planar = true;
   rq.speed = 1.0;
   rq.max_expansions = 3000;
   rq.partial = true;
-  statics.reset({}, kHalf);
+  statics.reset({}, kRobotHalf);
   SpatioTemporalSearch<double, 3> search;
   SearchResult<double, 3> res;
   EXPECT_EQ(search.search(rq, composite, res), Status::IterationLimit);
   ASSERT_TRUE(res.partial);
   EXPECT_EQ(res.cost.dsht_violations, 0);
   const V3 end = res.waypoints.back().position;
-  EXPECT_LE(d.planes.back().shifted_for_box(kHalf).signed_distance(end), 0.0);
+  EXPECT_LE(d.planes.back().shifted_for_box(kRobotHalf).signed_distance(end), 0.0);
   EXPECT_GT(end.x(), 0.4);  // it got as close as the plane allows
   // The static evaluator alone flies straight to the goal.
   ASSERT_EQ(search.search(rq, statics, res), Status::Ok);
@@ -121,25 +122,25 @@ TEST(PlannerDsht, SearchPrefersAPathThatRespectsTheDsht) {
   // the origin. Flying straight to (3, 0) crosses the early planes; the composite search waits
   // for the teammate to leave (a detour in space-time) and finds a path without violations.
   DshtParams dp;
-  Curve other = Curve::piecewise_linear({V3(2, 0, 1), V3(2, 0, 1), V3(2, 6, 1)}, {1.5, 2.0});
+  Curve3 other = Curve3::piecewise_linear({V3(2, 0, 1), V3(2, 0, 1), V3(2, 6, 1)}, {1.5, 2.0});
   Dsht<double, 3> d;
-  ASSERT_EQ(compute_dsht(TimedTrajectory<double, 3>{hover(V3(0, 0, 1)), 0}, kHalf, TimedTrajectory<double, 3>{other, 0},
-                         kHalf, dp, d),
+  ASSERT_EQ(compute_dsht(TimedTrajectory<double, 3>{hover(V3(0, 0, 1)), 0}, kRobotHalf, TimedTrajectory<double, 3>{other, 0},
+                         kRobotHalf, dp, d),
             DshtBuild::Ok);
   const std::vector<const Dsht<double, 3>*> held{&d};
-  const B3 ws(V3(-10, -10, 0), V3(10, 10, 2));
+  const Box ws(V3(-10, -10, 0), V3(10, 10, 2));
   DshtSearchEvaluator<double, 3> dsht;
-  dsht.reset(held, 0, kHalf, ws);
+  dsht.reset(held, 0, kRobotHalf, ws);
   StaticObstacleEvaluator<double, 3> statics;
   std::vector<PlanningObstacle<double, 3>> none;
-  statics.reset(none, kHalf);
+  statics.reset(none, kRobotHalf);
   CompositeEvaluator<double, 3> composite;
   composite.reset({&statics, &dsht});
 
   SearchRequest<double, 3> rq;
   rq.start = V3(0, 0, 1);
   rq.goal = V3(3, 0, 1);
-  rq.bounds = B3(V3(-9, -9, 1), V3(9, 9, 1));
+  rq.bounds = Box(V3(-9, -9, 1), V3(9, 9, 1));
   rq.planar = true;
   rq.speed = 1.0;
   rq.max_expansions = 20000;
@@ -176,8 +177,8 @@ TEST(PlannerDsht, DshtRowOnAFixedControlPointRefusesTheAttempt) {
   OptimizationRequest<double, 3> rq;
   rq.position = V3(0, 0, 1);
   rq.velocity = V3(1, 0, 0);
-  rq.half_extents = kHalf;
-  rq.position_bounds = B3(V3(-9, -9, 0.15), V3(9, 9, 1.85));
+  rq.half_extents = kRobotHalf;
+  rq.position_bounds = Box(V3(-9, -9, 0.15), V3(9, 9, 1.85));
   rq.segments = segs;
   // The robot's box must stay in y >= 0.1 over [0, 0.5] s: its current box (y in ±0.25) breaks
   // that at P0, which no plan can move.
@@ -215,28 +216,28 @@ TEST(PlannerDsht, DshtRowOnAFixedControlPointRefusesTheAttempt) {
 // ---------------------------------------------------------------------------------------------
 // Planner inputs
 
-struct Scene {
-  Curve desired;
+struct DshtScene {
+  Curve3 desired;
   std::vector<Teammate<double, 3>> teammates;
   MediumHorizonInput<double, 3> in;
 };
 
-void scene(Scene& s) {
-  s.desired = Curve::piecewise_linear_at_speed({V3(0, 0, 1), V3(6, 0, 1)}, 1.0);
+void scene(DshtScene& s) {
+  s.desired = Curve3::piecewise_linear_at_speed({V3(0, 0, 1), V3(6, 0, 1)}, 1.0);
   Teammate<double, 3> tm;
   tm.position = V3(1.5, 0.2, 1);
-  tm.half_extents = kHalf;
+  tm.half_extents = kRobotHalf;
   s.teammates = {tm};
   s.in = MediumHorizonInput<double, 3>{};
   s.in.desired = &s.desired;
   s.in.position = V3(0, 0, 1);
-  s.in.half_extents = kHalf;
-  s.in.workspace = B3(V3(-10, -10, 0), V3(10, 10, 2));
+  s.in.half_extents = kRobotHalf;
+  s.in.workspace = Box(V3(-10, -10, 0), V3(10, 10, 2));
   s.in.teammates = s.teammates;
 }
 
 TEST(PlannerDsht, TeammatesAsObstaclesSwitch) {
-  Scene s;
+  DshtScene s;
   scene(s);
   MediumHorizonOutput<double, 3> out;
   {
@@ -261,9 +262,9 @@ TEST(PlannerDsht, PlanHonoursHeldDshtsThroughSearchAndRows) {
   std::vector<TeamMember<double, 3>> team(2);
   team[0].start_position = V3(0, 0, 1);
   team[1].start_position = V3(1.5, 0.2, 1);
-  team[0].half_extents = team[1].half_extents = kHalf;
+  team[0].half_extents = team[1].half_extents = kRobotHalf;
   DshtAgent<double, 3> agent(DshtParams{}, 0, team, 0);
-  Scene s;
+  DshtScene s;
   scene(s);
   s.in.teammates = {};
   MediumHorizonPlanner<double, 3> planner(MediumHorizonParams{});
@@ -283,7 +284,7 @@ TEST(PlannerDsht, PlanHonoursHeldDshtsThroughSearchAndRows) {
   EXPECT_GT(out.dsht.rows, 0);
   EXPECT_EQ(out.dsht.violations, 0);
   const TimedTrajectory<double, 3> traj{out.reference, now};
-  EXPECT_LE(worst_side_distance(*held[0], traj, kHalf, now, traj.end_ns() + 1000 * kMs, kMs), 0.0);
+  EXPECT_LE(worst_side_distance(*held[0], traj, kRobotHalf, now, traj.end_ns() + 1000 * kMs, kMs), 0.0);
   EXPECT_EQ(agent.on_plan_success(out.reference, now), PlanVerdict::Accepted);
 }
 
@@ -300,15 +301,15 @@ struct TeamRun {
   std::uint64_t messages = 0, dropped = 0;
 };
 
-const B3 kTeamWorkspace(V3(-10, -10, 0), V3(10, 10, 2));
+const Box kTeamWorkspace(V3(-10, -10, 0), V3(10, 10, 2));
 
 /// Robot `agent`'s planning instant at `t` from its executing reference (p, v, a): the plan with
 /// its DSHT rows and held DSHTs, every held DSHT checked over the plan, the agent's verdict; all
 /// tallied into `res`.
-void plan_instant(TimeNs t, const Curve& desired, const V3& p, const V3& v, const V3& a, DshtAgent<double, 3>& agent,
+void plan_instant(TimeNs t, const Curve3& desired, const V3& p, const V3& v, const V3& a, DshtAgent<double, 3>& agent,
                   MediumHorizonPlanner<double, 3>& planner, std::vector<TimedPlane<double, 3>>& rows,
                   std::vector<const Dsht<double, 3>*>& held, MediumHorizonOutput<double, 3>& out, TeamRun& res) {
-  const V3 half = kHalf;
+  const V3 half = kRobotHalf;
   const TimeNs sample = 5 * kMs;
   ++res.plans;
   rows.clear();
@@ -351,17 +352,17 @@ TeamRun run_team(int n, double radius, std::uint64_t seed, double drop_p, TimeNs
   Rng rng = Rng(seed).stream("planner_dsht_swap");
   TeamRun res;
   res.robots = n;
-  const V3 half = kHalf;
+  const V3 half = kRobotHalf;
   std::vector<TeamMember<double, 3>> team(static_cast<std::size_t>(n));
   std::vector<V3> goal(static_cast<std::size_t>(n));
-  std::vector<Curve> desired(static_cast<std::size_t>(n));
+  std::vector<Curve3> desired(static_cast<std::size_t>(n));
   for (int r = 0; r < n; ++r) {
     const double a = 2 * M_PI * r / n + 0.1;
     team[static_cast<std::size_t>(r)].start_position = V3(radius * std::cos(a), radius * std::sin(a), 1.0);
     team[static_cast<std::size_t>(r)].half_extents = half;
     goal[static_cast<std::size_t>(r)] = V3(-radius * std::cos(a), -radius * std::sin(a), 1.0);
     desired[static_cast<std::size_t>(r)] =
-        Curve::piecewise_linear_at_speed({team[static_cast<std::size_t>(r)].start_position, goal[static_cast<std::size_t>(r)]}, 1.0);
+        Curve3::piecewise_linear_at_speed({team[static_cast<std::size_t>(r)].start_position, goal[static_cast<std::size_t>(r)]}, 1.0);
   }
   MediumHorizonParams prm;
   std::vector<DshtAgent<double, 3>> agents;
@@ -395,7 +396,7 @@ TeamRun run_team(int n, double radius, std::uint64_t seed, double drop_p, TimeNs
         const V3 pi = agents[static_cast<std::size_t>(i)].executing().position(next_sample);
         for (int j = i + 1; j < n; ++j) {
           const V3 pj = agents[static_cast<std::size_t>(j)].executing().position(next_sample);
-          res.overlaps += B3(pi - half, pi + half).overlaps_interior(B3(pj - half, pj + half));
+          res.overlaps += Box(pi - half, pi + half).overlaps_interior(Box(pj - half, pj + half));
         }
       }
   };

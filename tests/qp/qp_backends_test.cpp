@@ -18,11 +18,11 @@
 #include "mrnav/qp/generators.hpp"
 #include "mrnav/qp/nlopt_slsqp.hpp"
 #include "support/eigen_matchers.hpp"
+#include "mrnav/core/math.hpp"
 
 namespace mrnav::qp {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Eigen::MatrixXd normal_matrix(Rng& rng, int rows, int cols, double stddev = 1.0) {
   Eigen::MatrixXd m(rows, cols);

@@ -6,11 +6,11 @@
 
 #include "mrnav/qp/enumeration.hpp"
 #include "support/eigen_matchers.hpp"
+#include "mrnav/core/math.hpp"
 
 namespace mrnav::qp {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // min ½|x - c|² (H = I, g = -c): the solution is the Euclidean projection of c.
 Problem projection(const Eigen::VectorXd& c) {

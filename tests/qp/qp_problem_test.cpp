@@ -5,11 +5,11 @@
 #include <gtest/gtest.h>
 
 #include "mrnav/qp/problem.hpp"
+#include "mrnav/core/math.hpp"
 
 namespace mrnav::qp {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Problem small_problem() {
   Problem p;

@@ -42,7 +42,7 @@ using Vec = Eigen::Vector3d;
 using Box = mrnav::AlignedBox<double, 3>;
 using Agent = mrnav::sh::Agent<double, 3>;
 
-struct Scene {
+struct CrowdScene {
   std::vector<Agent> teammates, dynamics;
   std::vector<Box> statics;
   mrnav::sh::SafetyFilterInput<double, 3> in;
@@ -52,8 +52,8 @@ TEST(SafetyFilterAllocation, NoMallocAfterWarmUp) {
   if (!MRNAV_SH_COUNT_MALLOC) GTEST_SKIP() << "malloc cannot be counted in this build";
   mrnav::Rng rng = mrnav::Rng(9).stream("sh_alloc");
   auto rv = [&](double lo, double hi) { return Vec(rng.uniform(lo, hi), rng.uniform(lo, hi), rng.uniform(lo, hi)); };
-  std::vector<Scene> scenes(300);
-  for (Scene& s : scenes) {
+  std::vector<CrowdScene> scenes(300);
+  for (CrowdScene& s : scenes) {
     s.in.velocity = rv(-2, 2);
     s.in.half_extents = Vec(0.25, 0.25, 0.15);
     s.in.desired_acceleration = rv(-5, 5);
@@ -80,12 +80,12 @@ TEST(SafetyFilterAllocation, NoMallocAfterWarmUp) {
   ASSERT_GE(g_mallocs.load(), 2);
 
   mrnav::sh::SafetyFilter<double, 3> f;
-  for (const Scene& s : scenes) f.filter(s.in);  // warm-up: buffers reach their largest sizes
+  for (const CrowdScene& s : scenes) f.filter(s.in);  // warm-up: buffers reach their largest sizes
   const auto before = f.counters();
   g_mallocs = 0;
   g_counting = true;
   for (int pass = 0; pass < 3; ++pass)
-    for (const Scene& s : scenes) f.filter(s.in);
+    for (const CrowdScene& s : scenes) f.filter(s.in);
   g_counting = false;
   EXPECT_EQ(g_mallocs.load(), 0);
   // The passes went through every branch.

@@ -6,6 +6,7 @@
 
 #include "mrnav/core/rng.hpp"
 #include "mrnav/sh/barrier.hpp"
+#include "support/random.hpp"
 
 namespace {
 
@@ -15,9 +16,6 @@ using Vec = Eigen::Vector3d;
 using Box = AlignedBox<double, 3>;
 using State = mrnav::sh::BarrierState<double, 3>;
 
-Vec random_vec(Rng& rng, double lo, double hi) {
-  return Vec(rng.uniform(lo, hi), rng.uniform(lo, hi), rng.uniform(lo, hi));
-}
 
 struct Pair {
   Vec p_i, v_i, u_i;  // ego
@@ -46,13 +44,13 @@ struct Pair {
 
 Pair random_pair(Rng& rng) {
   Pair q;
-  q.e = random_vec(rng, 0.1, 1.0);
-  q.c = random_vec(rng, -1.0, 1.0);
-  q.p_i = q.c + random_vec(rng, -4.0, 4.0);
-  q.v_i = random_vec(rng, -3.0, 3.0);
-  q.v_j = random_vec(rng, -3.0, 3.0);
-  q.u_i = random_vec(rng, -3.0, 3.0);
-  q.u_j = random_vec(rng, -3.0, 3.0);
+  q.e = mrnav::test::random_vector<3>(rng, 0.1, 1.0);
+  q.c = mrnav::test::random_vector<3>(rng, -1.0, 1.0);
+  q.p_i = q.c + mrnav::test::random_vector<3>(rng, -4.0, 4.0);
+  q.v_i = mrnav::test::random_vector<3>(rng, -3.0, 3.0);
+  q.v_j = mrnav::test::random_vector<3>(rng, -3.0, 3.0);
+  q.u_i = mrnav::test::random_vector<3>(rng, -3.0, 3.0);
+  q.u_j = mrnav::test::random_vector<3>(rng, -3.0, 3.0);
   q.alpha = rng.uniform(1.0, 6.0);
   q.ds = rng.uniform(0.0, 0.3);
   return q;
@@ -120,7 +118,7 @@ TEST(Barrier, RowImpliesBarrierCondition) {
 TEST(Barrier, CentredDistanceMatchesPointBoxDistance) {
   Rng rng = Rng(14).stream("sh_barrier_centred");
   for (int c = 0; c < 10000; ++c) {
-    const Vec e = random_vec(rng, 0.05, 1.0), centre = random_vec(rng, -2, 2), p = random_vec(rng, -3, 3);
+    const Vec e = mrnav::test::random_vector<3>(rng, 0.05, 1.0), centre = mrnav::test::random_vector<3>(rng, -2, 2), p = mrnav::test::random_vector<3>(rng, -3, 3);
     Vec grad;
     const double d = mrnav::sh::centred_box_distance<double, 3>(p - centre, e, grad);
     const auto ref = mrnav::point_box_distance<double, 3>(p, Box(centre - e, centre + e));

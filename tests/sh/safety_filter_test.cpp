@@ -14,6 +14,7 @@
 #include "mrnav/qp/enumeration.hpp"
 #include "mrnav/qp/nlopt_slsqp.hpp"
 #include "mrnav/sh/safety_filter.hpp"
+#include "support/random.hpp"
 
 namespace {
 
@@ -26,9 +27,6 @@ using Input = mrnav::sh::SafetyFilterInput<double, 3>;
 using mrnav::sh::Outcome;
 using mrnav::sh::RowKind;
 
-Vec random_vec(Rng& rng, double lo, double hi) {
-  return Vec(rng.uniform(lo, hi), rng.uniform(lo, hi), rng.uniform(lo, hi));
-}
 
 struct Scene {
   std::vector<Agent> teammates, dynamics;
@@ -44,10 +42,10 @@ struct Scene {
 // Ego near the origin, agents and boxes within a few metres, mostly outside the margin.
 Scene random_scene(Rng& rng, double spread = 4.0) {
   Scene s;
-  s.in.position = random_vec(rng, -0.5, 0.5);
-  s.in.velocity = random_vec(rng, -2.0, 2.0);
+  s.in.position = mrnav::test::random_vector<3>(rng, -0.5, 0.5);
+  s.in.velocity = mrnav::test::random_vector<3>(rng, -2.0, 2.0);
   s.in.half_extents = Vec(0.25, 0.25, 0.15);
-  s.in.desired_acceleration = random_vec(rng, -5.0, 5.0);
+  s.in.desired_acceleration = mrnav::test::random_vector<3>(rng, -5.0, 5.0);
   const int nt = static_cast<int>(rng.uniform_int(0, 8));
   const int nd = static_cast<int>(rng.uniform_int(0, 10));
   const int ns = static_cast<int>(rng.uniform_int(0, 24));
@@ -57,10 +55,10 @@ Scene random_scene(Rng& rng, double spread = 4.0) {
     const double clearance = rng.bernoulli(0.005) ? rng.uniform(0.0, 0.13) : 0.5;
     Vec p;
     do {
-      p = random_vec(rng, -spread, spread);
+      p = mrnav::test::random_vector<3>(rng, -spread, spread);
       if (clearance < 0.5) {  // just outside the ego box along one axis
         const int k = static_cast<int>(rng.uniform_int(0, 2));
-        p = s.in.position + random_vec(rng, -0.2, 0.2);
+        p = s.in.position + mrnav::test::random_vector<3>(rng, -0.2, 0.2);
         p[k] = s.in.position[k] + (rng.bernoulli(0.5) ? 1 : -1) * (half_extents[k] + s.in.half_extents[k] + clearance);
         return p;
       }
@@ -71,20 +69,20 @@ Scene random_scene(Rng& rng, double spread = 4.0) {
     Agent a;
     a.half_extents = s.in.half_extents;
     a.position = place(a.half_extents);
-    a.velocity = random_vec(rng, -2.0, 2.0);
+    a.velocity = mrnav::test::random_vector<3>(rng, -2.0, 2.0);
     a.max_accel = rng.bernoulli(0.85) ? rng.uniform(2.0, 4.0) : 0.0;
     s.teammates.push_back(a);
   }
   for (int j = 0; j < nd; ++j) {
     Agent a;
-    a.half_extents = random_vec(rng, 0.2, 0.6);
+    a.half_extents = mrnav::test::random_vector<3>(rng, 0.2, 0.6);
     a.position = place(a.half_extents);
-    a.velocity = random_vec(rng, -0.5, 0.5);
+    a.velocity = mrnav::test::random_vector<3>(rng, -0.5, 0.5);
     a.max_accel = rng.bernoulli(0.3) ? rng.uniform(0.0, 0.5) : 0.0;
     s.dynamics.push_back(a);
   }
   for (int j = 0; j < ns; ++j) {
-    const Vec half = random_vec(rng, 0.05, 0.5);
+    const Vec half = mrnav::test::random_vector<3>(rng, 0.05, 0.5);
     const Vec c = place(half);
     s.statics.push_back(Box(c - half, c + half));
   }
@@ -162,7 +160,7 @@ TEST(SafetyFilter, SafeDesiredAccelerationIsReturnedBitExact) {
     // Look for a desired acceleration that meets every row and bound.
     bool found = false;
     for (int t = 0; t < 40 && !found; ++t) {
-      const Vec u = random_vec(rng, -3.0, 3.0);
+      const Vec u = mrnav::test::random_vector<3>(rng, -3.0, 3.0);
       bool ok = true;
       for (const auto& r : f.rows()) ok = ok && r.a.dot(u) <= r.rhs;
       if (ok) {

@@ -8,6 +8,7 @@
 #include "mrnav/core/rng.hpp"
 #include "mrnav/qp/enumeration.hpp"
 #include "mrnav/sh/small_qp.hpp"
+#include "mrnav/core/math.hpp"
 
 namespace {
 
@@ -16,7 +17,7 @@ using mrnav::qp::Problem;
 using mrnav::qp::Status;
 using mrnav::sh::SmallQpSolver;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using mrnav::kInf;
 
 // Random QP: n in [1, 4], rows such that rows + finite bounds <= the oracle's limit.
 Problem random_problem(Rng& rng, bool diagonal) {

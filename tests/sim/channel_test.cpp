@@ -13,6 +13,7 @@
 #include "mrnav/core/error.hpp"
 #include "mrnav/core/rng.hpp"
 #include "mrnav/sim/config.hpp"
+#include "support/units.hpp"
 
 namespace {
 
@@ -23,7 +24,7 @@ using mrnav::sim::ChannelParams;
 using mrnav::sim::DelayDistribution;
 using mrnav::sim::SendFate;
 
-constexpr TimeNs kMs = 1'000'000;
+using mrnav::test::kMs;
 
 struct Msg {
   int id = -1;

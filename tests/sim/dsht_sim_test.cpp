@@ -67,8 +67,9 @@ TEST(DshtSimulation, NearPairsRunAsWithoutOnePlaneDshts) {
   const std::string y = swap_scene(4, 4.0, 1);
   Simulation bounded(load_yaml_string<ScenarioParams>(y, "swap"));
   Simulation unbounded(load_yaml_string<ScenarioParams>(y + "robot: {dsht: {far_gap_m: 0}}\n", "swap"));
-  bounded.run();
-  unbounded.run();
+  const TimeNs until = static_cast<TimeNs>(test::volume(25, 8)) * kNsPerSecond;
+  bounded.run_until(until);
+  unbounded.run_until(until);
   EXPECT_EQ(bounded.log_hash(), unbounded.log_hash());
 }
 
@@ -79,14 +80,17 @@ TEST(DshtSimulation, FarPairsThatCloseInNeverTouch) {
   std::string y = swap_scene(6, 20.0, 1);
   const std::string world = "workspace_min: [-8, -8, 0]\n  workspace_max: [8, 8, 3]";
   y.replace(y.find(world), world.size(), "workspace_min: [-23, -23, 0]\n  workspace_max: [23, 23, 3]");
-  y.replace(y.find("duration_s: 25"), 14, "duration_s: 60");
+  // The sanitizer build flies the first third: the far pairs' planes, and the approach.
+  y.replace(y.find("duration_s: 25"), 14, "duration_s: " + std::to_string(test::volume(60, 20)));
   Simulation sim(load_yaml_string<ScenarioParams>(y, "swap"));
   sim.run();
   const RunSummary s = sim.summary();
   EXPECT_EQ(s.collisions.teammate, 0);
   EXPECT_GT(s.min_clearance_m, 0.0);
   EXPECT_EQ(s.mh.dsht_rejected, 0u);
-  EXPECT_GE(s.tasks.tasks_completed, s.tasks.robots - 1);
+  if (!test::kSanitized) {  // the sanitizer build stops before they arrive
+    EXPECT_GE(s.tasks.tasks_completed, s.tasks.robots - 1);
+  }
   // The one-plane form was used (far pairs hand the optimiser one TimedPlane per DSHT instead of
   // one per window), and its planes stayed out of every plan: the run is the same as without.
   Simulation unbounded(load_yaml_string<ScenarioParams>(y + "robot: {dsht: {far_gap_m: 0}}\n", "swap"));

@@ -17,7 +17,7 @@
 namespace mrnav::sim {
 namespace {
 
-const char* kScenario = R"(
+const char* kSensingScenario = R"(
 name: local_map
 seed: 3
 duration_s: 4
@@ -37,7 +37,7 @@ struct Outcome {
 };
 
 Outcome run_with_range(double range_m) {
-  ScenarioParams sc = load_yaml_string<ScenarioParams>(kScenario, "local_map");
+  ScenarioParams sc = load_yaml_string<ScenarioParams>(kSensingScenario, "local_map");
   sc.sensing.range_m = range_m;
   sc.duration_s = static_cast<double>(test::volume(4, 2));
   RunOptions opt;
@@ -48,7 +48,7 @@ Outcome run_with_range(double range_m) {
   return {sim.summary(), mh::read_plan_inputs(opt.mh_record_path), sim.world()};
 }
 
-double distance(const Eigen::Vector3d& p, const Box3& b) { return point_box_distance<double, 3>(p, b).distance; }
+double box_distance(const Eigen::Vector3d& p, const Box3& b) { return point_box_distance<double, 3>(p, b).distance; }
 
 TEST(LocalMapSimulation, PlansSeeTheSensedBoxesOnly) {
   const Outcome r = run_with_range(2.5);
@@ -66,7 +66,7 @@ TEST(LocalMapSimulation, PlansSeeTheSensedBoxesOnly) {
     for (const Box3& b : plan.static_boxes)
       EXPECT_NE(std::find(region_boxes.begin(), region_boxes.end(), b), region_boxes.end()) << plan.name;
     for (const Box3& b : region_boxes)
-      if (distance(plan.position, b) <= 2.5 - slack_m && b.intersects(region.inflated(-slack_m))) {
+      if (box_distance(plan.position, b) <= 2.5 - slack_m && b.intersects(region.inflated(-slack_m))) {
         EXPECT_NE(std::find(plan.static_boxes.begin(), plan.static_boxes.end(), b), plan.static_boxes.end())
             << plan.name;
       }

@@ -278,7 +278,7 @@ TEST(ObstacleMotion, AnEmptyListIsOneRotationEntry) {
   }
 }
 
-ConfigError load_error(const std::string& dynamic_yaml) {
+ConfigError motion_load_error(const std::string& dynamic_yaml) {
   const std::string text = "name: x\nworld:\n  dynamic:\n    count: 10\n" + dynamic_yaml;
   try {
     load_yaml_string<ScenarioParams>(text, "scenarios/x.yaml");
@@ -290,32 +290,32 @@ ConfigError load_error(const std::string& dynamic_yaml) {
 }
 
 TEST(ObstacleMotion, BadEntriesGiveLocatedErrors) {
-  ConfigError e = load_error("    motions:\n      - {kind: rotation, share: 0.5}\n      - {kind: spiral, share: 0.5}\n");
+  ConfigError e = motion_load_error("    motions:\n      - {kind: rotation, share: 0.5}\n      - {kind: spiral, share: 0.5}\n");
   EXPECT_EQ(e.key(), "world.dynamic.motions[1].kind");
   EXPECT_EQ(e.line(), 7);
   EXPECT_NE(e.message().find("constant_velocity"), std::string::npos) << e.message();
 
-  e = load_error("    motions:\n      - {kind: rotation, share: 1.5}\n      - {kind: trefoil, share: -0.5}\n");
+  e = motion_load_error("    motions:\n      - {kind: rotation, share: 1.5}\n      - {kind: trefoil, share: -0.5}\n");
   EXPECT_EQ(e.key(), "world.dynamic.motions[0].share");
 
-  e = load_error("    motions:\n      - {kind: rotation, share: 1}\n      - {kind: trefoil, share: -0.5}\n");
+  e = motion_load_error("    motions:\n      - {kind: rotation, share: 1}\n      - {kind: trefoil, share: -0.5}\n");
   EXPECT_EQ(e.key(), "world.dynamic.motions[1].share");
   EXPECT_EQ(e.line(), 7);
 
-  e = load_error("    motions:\n      - {kind: rotation, share: 0.5}\n      - {kind: trefoil, share: 0.4}\n");
+  e = motion_load_error("    motions:\n      - {kind: rotation, share: 0.5}\n      - {kind: trefoil, share: 0.4}\n");
   EXPECT_EQ(e.key(), "world.dynamic.motions");
   EXPECT_NE(e.message().find("sum to 0.9"), std::string::npos) << e.message();
 
-  e = load_error("    motions:\n      - {kind: interactive, share: 1, repulsive_strength: 0}\n");
+  e = motion_load_error("    motions:\n      - {kind: interactive, share: 1, repulsive_strength: 0}\n");
   EXPECT_EQ(e.key(), "world.dynamic.motions[0].repulsive_strength");
 
-  e = load_error("    motions:\n      - {kind: trefoil, share: 1, center_min: [0, 0, 1]}\n");
+  e = motion_load_error("    motions:\n      - {kind: trefoil, share: 1, center_min: [0, 0, 1]}\n");
   EXPECT_EQ(e.key(), "world.dynamic.motions[0].center_max");
 
-  e = load_error("    motions:\n      - {kind: trefoil, share: 1, time_scale_s: 0.01}\n");
+  e = motion_load_error("    motions:\n      - {kind: trefoil, share: 1, time_scale_s: 0.01}\n");
   EXPECT_EQ(e.key(), "world.dynamic.motions[0].time_scale_s");
 
-  e = load_error("    trefoils:\n      - {center: [0, 0, 1]}\n      - {center: [40, 0, 1]}\n");
+  e = motion_load_error("    trefoils:\n      - {center: [0, 0, 1]}\n      - {center: [40, 0, 1]}\n");
   EXPECT_EQ(e.key(), "world.dynamic.trefoils[1].center");
 }
 

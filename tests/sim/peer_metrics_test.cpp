@@ -96,7 +96,7 @@ TEST(PeerMetrics, AccelerationAndJerkIntegralsFromVelocityDifferences) {
 
 // ---- in the simulator ----------------------------------------------------------------------------
 
-const char* kEmpty = R"(
+const char* kEmptyCircleWorld = R"(
 world:
   kind: forest
   workspace_min: [-10, -10, 0]
@@ -107,7 +107,7 @@ recorder: {messages: false}
 )";
 
 TEST(PeerMetricsSim, AStaggeredRobotHoversAtItsStartUntilItsStartTime) {
-  const std::string yaml = std::string(kEmpty) + R"(
+  const std::string yaml = std::string(kEmptyCircleWorld) + R"(
 duration_s: 5
 robots: 2
 modules: lh,mh,sh
@@ -127,7 +127,7 @@ script:
 }
 
 std::string one_robot_to_goal(bool stop) {
-  return std::string(kEmpty) + R"(
+  return std::string(kEmptyCircleWorld) + R"(
 duration_s: 30
 robots: 1
 modules: lh,mh,sh
@@ -158,7 +158,7 @@ TEST(PeerMetricsSim, StopWhenArrivedEndsTheRunAtTheArrival) {
 TEST(PeerMetricsSim, LinfCheckRunsInsideTheSimulator) {
   // Two hovering robots 0.8 m apart in x, 0.1 m in z.
   auto run = [](double threshold) {
-    const std::string yaml = std::string(kEmpty) + R"(
+    const std::string yaml = std::string(kEmptyCircleWorld) + R"(
 duration_s: 1
 robots: 2
 modules: sh
@@ -179,17 +179,17 @@ script:
 }
 
 TEST(PeerMetricsSim, OffByDefaultAndRefusedWithoutAScript) {
-  Simulation sim(load_yaml_string<ScenarioParams>(std::string(kEmpty) + "duration_s: 0.1\nrobots: 1\n", "off"));
+  Simulation sim(load_yaml_string<ScenarioParams>(std::string(kEmptyCircleWorld) + "duration_s: 0.1\nrobots: 1\n", "off"));
   sim.run();
   EXPECT_FALSE(sim.summary().benchmark.enabled);
-  const std::string bad = std::string(kEmpty) + "robots: 1\nbenchmark: {enabled: true}\n";
+  const std::string bad = std::string(kEmptyCircleWorld) + "robots: 1\nbenchmark: {enabled: true}\n";
   try {
     load_yaml_string<ScenarioParams>(bad, "bad").validate();
     FAIL() << "no error";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("benchmark.enabled"), std::string::npos) << e.what();
   }
-  const std::string negative = std::string(kEmpty) + "robots: 1\nscript:\n  - {start: [0, 0, 1], goals: [[1, 0, 1]], start_s: -1}\n";
+  const std::string negative = std::string(kEmptyCircleWorld) + "robots: 1\nscript:\n  - {start: [0, 0, 1], goals: [[1, 0, 1]], start_s: -1}\n";
   EXPECT_THROW(load_yaml_string<ScenarioParams>(negative, "negative"), ConfigError);
 }
 

@@ -122,7 +122,7 @@ TEST(WorldFiles, InlineBoxesAreLoadedAndGrownToTheStaticGrid) {
 }
 
 /// The error of loading `text` (fails the test when there is none).
-ConfigError load_error(const std::string& text) {
+ConfigError world_load_error(const std::string& text) {
   try {
     load_yaml_string<ScenarioParams>(text, "s.yaml");
   } catch (const ConfigError& e) {
@@ -135,28 +135,28 @@ ConfigError load_error(const std::string& text) {
 TEST(WorldFiles, InlineBoxErrorsAreLocatedAtTheirKey) {
   std::string inverted = kBoxesScenario;
   inverted.replace(inverted.find("[-2, -2, 2]"), 11, "[-2, -4, 2]");
-  ConfigError e = load_error(inverted);
+  ConfigError e = world_load_error(inverted);
   EXPECT_EQ(e.key(), "world.boxes[1].max");
   EXPECT_EQ(e.line(), 8);
   EXPECT_NE(e.message().find("must be above"), std::string::npos) << e.what();
 
   std::string nan = kBoxesScenario;
   nan.replace(nan.find("2.05"), 4, ".nan");
-  e = load_error(nan);
+  e = world_load_error(nan);
   EXPECT_EQ(e.key(), "world.boxes[0].max[0]");
   EXPECT_EQ(e.line(), 6);
   EXPECT_NE(e.message().find("finite number"), std::string::npos) << e.what();
 
   std::string outside = kBoxesScenario;
   outside.replace(outside.find("[-3, -3, 1]"), 11, "[-3, -30, 1]");
-  e = load_error(outside);
+  e = world_load_error(outside);
   EXPECT_EQ(e.key(), "world.boxes[1]");
   EXPECT_EQ(e.line(), 7);
   EXPECT_NE(e.message().find("not inside the workspace"), std::string::npos) << e.what();
 
-  e = load_error("world:\n  kind: boxes\n");
+  e = world_load_error("world:\n  kind: boxes\n");
   EXPECT_NE(e.message().find("needs world.boxes or world.boxes_file"), std::string::npos) << e.what();
-  e = load_error("world:\n  kind: forest\n  octomap_file: a.bt\n");
+  e = world_load_error("world:\n  kind: forest\n  octomap_file: a.bt\n");
   EXPECT_EQ(e.key(), "world.octomap_file");
   EXPECT_EQ(e.line(), 3);
 }

@@ -12,7 +12,7 @@
 namespace mrnav::sim {
 namespace {
 
-const char* kScenario = R"(
+const char* kPriorScenario = R"(
 name: prior
 seed: 4
 duration_s: 20
@@ -27,7 +27,7 @@ world:
 )";
 
 TEST(WorldPriorSimulation, EveryDrawnGoalIsPlannableOnThePriorMap) {
-  ScenarioParams sc = load_yaml_string<ScenarioParams>(kScenario, "prior");
+  ScenarioParams sc = load_yaml_string<ScenarioParams>(kPriorScenario, "prior");
   sc.duration_s = static_cast<double>(test::volume(20, 8));
   Simulation sim(sc);
   sim.run();
