@@ -21,6 +21,13 @@ if(MRNAV_IS_TOP_LEVEL)
   set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
 
+# Unity builds by default: the sources of a target are compiled a batch at a time, so the
+# templates they share (Eigen, the planners, GoogleTest) are instantiated once per batch instead
+# of once per file. -DCMAKE_UNITY_BUILD=OFF compiles file by file.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+endif()
+
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
