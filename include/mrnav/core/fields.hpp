@@ -15,7 +15,8 @@
 //   };
 //
 // `v.field(name, value, description[, spec])`: spec is a Range (numbers, and each component or
-// element of vectors and lists of numbers), an EnumNames<E> (required for enums), or nothing.
+// element of vectors and lists of numbers), an EnumNames<E> (required for enums), RunningMax (a
+// counter that add_fields combines by taking the larger value), or nothing.
 // Field types: bool, integers, float/double, std::string, enums, fixed-size Eigen column vectors,
 // std::vector<T>, std::optional<T> (null = empty) and nested structs (having visit_fields), in any
 // nesting. An optional `void validate() const` member does cross-field checks by throwing.
@@ -138,6 +139,10 @@ std::string_view enum_to_string(const EnumNames<E>& names, E e) {
 /// No spec given for a field.
 struct NoSpec {};
 
+/// Spec of a counter that holds the largest value seen rather than a total: add_fields keeps the
+/// larger of two such values where it adds every other field.
+struct RunningMax {};
+
 // ---- type traits ----------------------------------------------------------------------------
 
 namespace fields {
@@ -222,8 +227,10 @@ constexpr void check_spec() {
                   "enum_names<E>({...}))");
   } else if constexpr (std::is_same_v<Spec, Range>) {
     static_assert(is_number_v<L>, "a Range applies to numbers (and vectors/lists of numbers)");
+  } else if constexpr (std::is_same_v<Spec, RunningMax>) {
+    static_assert(is_number_v<T>, "RunningMax applies to a single number");
   } else {
-    static_assert(std::is_same_v<Spec, NoSpec>, "a field spec is a Range or an EnumNames table");
+    static_assert(std::is_same_v<Spec, NoSpec>, "a field spec is a Range, an EnumNames table or RunningMax");
   }
 }
 
@@ -500,6 +507,62 @@ void check_fields(const S& s, const std::string& root = {}) {
   fields::check_struct(root, s);
 }
 
+// ---- summing counters -----------------------------------------------------------------------
+
+namespace fields {
+
+/// Records where each field of a struct is, in visit order (the source side of add_fields).
+struct FieldAddresses {
+  std::vector<const void*>* addresses;
+  template <class T, class Spec = NoSpec>
+  void field(std::string_view, T& value, std::string_view, const Spec& = Spec{}) {
+    addresses->push_back(&value);
+  }
+};
+
+template <class S>
+void add_struct(S& into, const S& from);
+
+/// Adds the recorded fields of the source, in visit order, into the fields of the visited struct.
+struct FieldAdder {
+  const std::vector<const void*>* from;
+  std::size_t next = 0;
+  template <class T, class Spec = NoSpec>
+  void field(std::string_view, T& into, std::string_view, const Spec& = Spec{}) {
+    check_spec<T, Spec>();
+    // Source and target are of one type, so the n-th field of each has the same type.
+    const T& value = *static_cast<const T*>((*from)[next++]);
+    if constexpr (has_visit_fields<T>::value) {
+      add_struct(into, value);
+    } else {
+      static_assert(is_number_v<T>, "add_fields adds numbers and structs of numbers");
+      if constexpr (std::is_same_v<Spec, RunningMax>) {
+        if (into < value) into = value;
+      } else {
+        into += value;
+      }
+    }
+  }
+};
+
+template <class S>
+void add_struct(S& into, const S& from) {
+  std::vector<const void*> addresses;
+  FieldAddresses collect{&addresses};
+  const_cast<S&>(from).visit_fields(collect);
+  FieldAdder add{&addresses};
+  into.visit_fields(add);
+}
+
+}  // namespace fields
+
+/// Adds every field of `from` into the same field of `into` (a RunningMax field keeps the larger
+/// value), recursively: how counters kept per robot become the team's.
+template <class S>
+void add_fields(S& into, const S& from) {
+  fields::add_struct(into, from);
+}
+
 // ---- reference documentation ----------------------------------------------------------------
 
 /// One row of the reference table.
@@ -520,7 +583,7 @@ template <class T, class Spec>
 std::string range_text(const Spec& spec) {
   if constexpr (std::is_same_v<Spec, Range>) {
     return spec.unbounded() ? std::string() : spec.describe();
-  } else if constexpr (std::is_same_v<Spec, NoSpec>) {
+  } else if constexpr (std::is_same_v<Spec, NoSpec> || std::is_same_v<Spec, RunningMax>) {
     return {};
   } else {
     return "one of: " + spec.list();
