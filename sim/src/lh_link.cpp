@@ -74,13 +74,7 @@ void LhLink::send_reports(TimeNs now, int robot, const robot::TickOutput& out) {
 
 void LhLink::fill(RunSummary& s) const {
   s.messages = message_counts(channel_.stats());
-  const auto& ls = coordinator_->stats();
-  s.lh.tasks_assigned = ls.tasks_assigned;
-  s.lh.replans = ls.replans;
-  s.lh.replan_failures = ls.replan_failures;
-  s.lh.goals_changed = ls.goals_changed_on_deadlock;
-  s.lh.plan_failures = ls.plan_failures;
-  s.lh.resends = ls.resends;
+  s.lh.coordinator = coordinator_->stats();
   s.lh.deadlock_reports = deadlock_reports_;
 }
 

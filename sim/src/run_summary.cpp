@@ -10,48 +10,18 @@ MessageCounts message_counts(const ChannelStats& c) { return {c.sent, c.dropped,
 
 ShSummary sh_summary(const std::vector<robot::OnboardStack>& stacks) {
   ShSummary s;
-  for (const auto& st : stacks) {
-    const auto& c = st.filter().counters();
-    s.calls += c.calls;
-    s.interventions += c.interventions;
-    s.infeasible += c.infeasible;
-    s.fallbacks += c.fallbacks();
-    s.braking += c.braking;
-    s.least_violation += c.least_violation;
-    s.pinch_escapes += c.pinch_escapes;
-    s.intervention_max_mps2 = std::max(s.intervention_max_mps2, c.intervention_max_mps2);
-    s.intervention_mean_mps2 += c.intervention_sum_mps2;
-  }
-  if (s.calls) s.intervention_mean_mps2 /= static_cast<double>(s.calls);
+  for (const auto& st : stacks) add_fields(s.counters, st.filter().counters());
+  s.fallbacks = s.counters.fallbacks();
+  if (s.counters.calls) s.intervention_mean_mps2 = s.counters.intervention_sum_mps2 / static_cast<double>(s.counters.calls);
   return s;
 }
 
-/// The planners' counters summed over the robots.
 void add_mh_counters(const std::vector<robot::OnboardStack>& stacks, MhSummary& s) {
   for (const auto& st : stacks) {
-    const auto& c = st.mh_counters();
-    s.plans += c.plans;
-    s.failures += c.failures;
-    s.failures_goal += c.failures_by_stage[0];
-    s.failures_search += c.failures_by_stage[1];
-    s.failures_optimize += c.failures_by_stage[2];
-    s.soft_used += c.soft_used;
-    s.partial += c.partial;
-    s.truncated += c.truncated;
-    s.dynamic_obstacles += c.dynamic_obstacles;
-    s.dynamic_considered += c.dynamic_considered;
-    s.hypotheses_considered += c.hypotheses_considered;
-    s.dynamic_rows += c.dynamic_rows;
-    s.unseparable_windows += c.unseparable;
-    s.dsht_rejected += c.dsht_rejected;
-    s.reference_resets += c.reference_resets;
-    if (const auto* a = st.dsht_agent()) {
-      const auto& d = a->counters();
-      s.dsht_rows += d.timed_planes;
-      s.pruned += d.pruned + d.released;
-      s.dsht_not_formed += d.not_formed;
-    }
+    add_fields(s.counters, st.mh_counters());
+    if (const auto* a = st.dsht_agent()) add_fields(s.dsht, a->counters());
   }
+  s.pruned = s.dsht.pruned + s.dsht.released;
 }
 
 MapSummary map_summary(const World& world, const map::StaticMap& prior_map, const PriorWorld& prior,

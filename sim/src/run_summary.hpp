@@ -17,7 +17,7 @@ namespace mrnav::sim {
 MessageCounts message_counts(const ChannelStats& c);
 /// The SH filters' counters summed over the robots.
 ShSummary sh_summary(const std::vector<robot::OnboardStack>& stacks);
-/// The MH planners' and DSHT agents' counters summed over the robots, into `s`.
+/// The MH planners' and DSHT agents' counters summed over the robots, into `s` (with pruned).
 void add_mh_counters(const std::vector<robot::OnboardStack>& stacks, MhSummary& s);
 /// The true, prior and local maps' sizes (mh_unknown_boxes is the perception's).
 MapSummary map_summary(const World& world, const map::StaticMap& prior_map, const PriorWorld& prior,

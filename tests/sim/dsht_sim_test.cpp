@@ -51,10 +51,10 @@ TEST(DshtSimulation, IdealTrackingSwapOverAFaultyChannelNeverTouches) {
     EXPECT_EQ(s.collisions.teammate, 0) << "seed " << seed;
     EXPECT_EQ(s.collisions.static_boxes + s.collisions.dynamic, 0) << "seed " << seed;
     EXPECT_GT(s.min_clearance_m, 0.0) << "seed " << seed;
-    EXPECT_GT(s.mh.dsht_rows, 0u);
+    EXPECT_GT(s.mh.dsht.timed_planes, 0u);
     EXPECT_GT(s.mh.messages.dropped, s.mh.messages.sent / 4);  // the channel really is faulty
     EXPECT_GT(s.mh.messages.reordered, 0u);
-    EXPECT_EQ(s.mh.dsht_rejected, 0u);  // the optimiser never hands the agent a violating plan
+    EXPECT_EQ(s.mh.counters.dsht_rejected, 0u);  // the optimiser never hands the agent a violating plan
     arrived += s.tasks.tasks_completed;
     total += s.tasks.robots;
   }
@@ -85,13 +85,13 @@ TEST(DshtSimulation, FarPairsThatCloseInNeverTouch) {
   const RunSummary s = sim.summary();
   EXPECT_EQ(s.collisions.teammate, 0);
   EXPECT_GT(s.min_clearance_m, 0.0);
-  EXPECT_EQ(s.mh.dsht_rejected, 0u);
+  EXPECT_EQ(s.mh.counters.dsht_rejected, 0u);
   EXPECT_GE(s.tasks.tasks_completed, s.tasks.robots - 1);
   // The one-plane form was used (far pairs hand the optimiser one TimedPlane per DSHT instead of
   // one per window), and its planes stayed out of every plan: the run is the same as without.
   Simulation unbounded(load_yaml_string<ScenarioParams>(y + "robot: {dsht: {far_gap_m: 0}}\n", "swap"));
   unbounded.run();
-  EXPECT_LT(s.mh.dsht_rows, unbounded.summary().mh.dsht_rows);
+  EXPECT_LT(s.mh.dsht.timed_planes, unbounded.summary().mh.dsht.timed_planes);
   EXPECT_EQ(sim.log_hash(), unbounded.log_hash());
 }
 
@@ -102,8 +102,8 @@ TEST(DshtSimulation, TeammateBoxesModeSendsNoPlanBroadcasts) {
   sim.run_until(2 * kNsPerSecond);
   const RunSummary s = sim.summary();
   EXPECT_EQ(s.mh.messages.sent, 0u);
-  EXPECT_EQ(s.mh.dsht_rows, 0u);
-  EXPECT_GT(s.mh.plans, 0u);
+  EXPECT_EQ(s.mh.dsht.timed_planes, 0u);
+  EXPECT_GT(s.mh.counters.plans, 0u);
 }
 
 }  // namespace

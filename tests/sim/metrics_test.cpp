@@ -140,8 +140,8 @@ script:
   EXPECT_EQ(r.summary.tasks.tasks_unfinished, 1);
   EXPECT_EQ(r.summary.tasks.robots_deadlocked, 1);
   EXPECT_EQ(r.summary.tasks.robots_starved, 0);
-  EXPECT_GT(r.summary.lh.replans, 0u);  // LH keeps re-planning to the same goal
-  EXPECT_EQ(r.summary.lh.goals_changed, 0u);
+  EXPECT_GT(r.summary.lh.coordinator.replans, 0u);  // LH keeps re-planning to the same goal
+  EXPECT_EQ(r.summary.lh.coordinator.goals_changed_on_deadlock, 0u);
   EXPECT_FALSE(r.summary.clean);
   expect_recount_matches(r, "unreachable");
 }
@@ -179,7 +179,7 @@ lh: {max_replans_per_task: 0}
 script:
   - {start: [-8.5, -2, 1.5], goals: [[8.5, 2, 1.5], [-8.5, 2, 1.5]]}
 )", "abandoned");
-  EXPECT_EQ(r.summary.lh.goals_changed, 1u);
+  EXPECT_EQ(r.summary.lh.coordinator.goals_changed_on_deadlock, 1u);
   EXPECT_EQ(r.summary.tasks.tasks_abandoned, 1);
   EXPECT_EQ(r.summary.tasks.tasks_completed, 1);  // the second goal
   EXPECT_EQ(r.summary.tasks.tasks, 2);

@@ -35,14 +35,14 @@ TEST(MhRecordingSimulation, Forest400RecordsReplayAsPlanned) {
   const RunSummary b = recorded.summary();
 
   EXPECT_EQ(a.log_hash, b.log_hash);
-  EXPECT_EQ(a.mh.plans, b.mh.plans);
-  EXPECT_EQ(a.mh.failures, b.mh.failures);
-  EXPECT_EQ(a.mh.reference_resets, b.mh.reference_resets);
-  EXPECT_EQ(a.mh.dsht_rows, b.mh.dsht_rows);
-  EXPECT_EQ(b.mh.recorded, b.mh.plans);
+  EXPECT_EQ(a.mh.counters.plans, b.mh.counters.plans);
+  EXPECT_EQ(a.mh.counters.failures, b.mh.counters.failures);
+  EXPECT_EQ(a.mh.counters.reference_resets, b.mh.counters.reference_resets);
+  EXPECT_EQ(a.mh.dsht.timed_planes, b.mh.dsht.timed_planes);
+  EXPECT_EQ(b.mh.recorded, b.mh.counters.plans);
 
   const auto records = mh::read_plan_inputs(path);
-  ASSERT_EQ(records.size(), b.mh.plans);
+  ASSERT_EQ(records.size(), b.mh.counters.plans);
   std::uint64_t failures_by_stage[3] = {0, 0, 0}, considered = 0, hypotheses = 0, with_obstacles = 0, with_dshts = 0,
                 ok = 0, soft = 0, partial = 0;
   std::unique_ptr<mh::MediumHorizonPlanner<double, 3>> planner;
@@ -68,14 +68,14 @@ TEST(MhRecordingSimulation, Forest400RecordsReplayAsPlanned) {
   EXPECT_GT(with_dshts, records.size() / 2);
   EXPECT_GT(hypotheses, 0u);
   // Replays are the simulator's plans.
-  EXPECT_EQ(failures_by_stage[0], b.mh.failures_goal);
-  EXPECT_EQ(failures_by_stage[1], b.mh.failures_search);
-  EXPECT_EQ(failures_by_stage[2], b.mh.failures_optimize);
-  EXPECT_EQ(considered, b.mh.dynamic_considered);
-  EXPECT_EQ(hypotheses, b.mh.hypotheses_considered);
-  if (b.mh.dsht_rejected == 0) {  // (then every Ok plan was accepted and counted)
-    EXPECT_EQ(soft, b.mh.soft_used);
-    EXPECT_EQ(partial, b.mh.partial);
+  EXPECT_EQ(failures_by_stage[0], b.mh.counters.failures_goal);
+  EXPECT_EQ(failures_by_stage[1], b.mh.counters.failures_search);
+  EXPECT_EQ(failures_by_stage[2], b.mh.counters.failures_optimize);
+  EXPECT_EQ(considered, b.mh.counters.dynamic_considered);
+  EXPECT_EQ(hypotheses, b.mh.counters.hypotheses_considered);
+  if (b.mh.counters.dsht_rejected == 0) {  // (then every Ok plan was accepted and counted)
+    EXPECT_EQ(soft, b.mh.counters.soft_used);
+    EXPECT_EQ(partial, b.mh.counters.partial);
   }
   std::remove(path.c_str());
 }

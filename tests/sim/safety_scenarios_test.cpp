@@ -45,7 +45,7 @@ script:
   const RunSummary with_sh = run(yaml);
   EXPECT_EQ(collisions(with_sh), 0);
   EXPECT_GT(with_sh.min_clearance_m, 0.0);
-  EXPECT_GT(with_sh.sh.interventions, 0u);
+  EXPECT_GT(with_sh.sh.counters.interventions, 0u);
   // The same scene without SH collides: the test would notice a filter that does nothing.
   std::string without = yaml;
   without.replace(without.find("modules: sh"), 11, "modules: none");
@@ -75,7 +75,7 @@ script:
   sim.run();
   const RunSummary s = sim.summary();
   EXPECT_EQ(s.collisions.static_boxes, 0);
-  EXPECT_GT(s.sh.interventions, 0u);
+  EXPECT_GT(s.sh.counters.interventions, 0u);
   std::string without = yaml;
   without.replace(without.find("modules: sh"), 11, "modules: none");
   EXPECT_GT(run(without).collisions.static_boxes, 0);

@@ -36,8 +36,8 @@ TEST(WorldPriorSimulation, EveryDrawnGoalIsPlannableOnThePriorMap) {
   EXPECT_EQ(s.maps.prior_missing, 2u);
   EXPECT_EQ(s.maps.prior_extra, 16u);
   EXPECT_EQ(s.maps.prior_boxes, 8u - 2u + 16u);
-  EXPECT_GE(s.lh.tasks_assigned, 4u);
-  EXPECT_EQ(s.lh.plan_failures, 0u);
+  EXPECT_GE(s.lh.coordinator.tasks_assigned, 4u);
+  EXPECT_EQ(s.lh.coordinator.plan_failures, 0u);
   EXPECT_EQ(s.collisions.episodes, 0);
 }
 

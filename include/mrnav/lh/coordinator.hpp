@@ -17,6 +17,7 @@
 #include "mrnav/core/rng.hpp"
 #include "mrnav/core/status.hpp"
 #include "mrnav/core/time.hpp"
+#include "mrnav/lh/coordinator_stats.hpp"
 #include "mrnav/lh/desired_trajectory.hpp"
 #include "mrnav/lh/goal_sampler.hpp"
 #include "mrnav/map/static_map.hpp"
@@ -61,19 +62,6 @@ struct RobotTask {
   std::vector<Eigen::Vector3d> script;  ///< scripted goals [m]
   std::size_t next_script = 0;          ///< index of the next scripted goal
   bool has_task() const { return assignment.task_id != 0; }
-};
-
-struct CoordinatorStats {
-  std::size_t tasks_assigned = 0;         ///< new goals sent
-  std::size_t replans = 0;                ///< deadlock re-plans sent (same goal)
-  std::size_t goals_changed_on_deadlock = 0;  ///< deadlocks answered with a new goal
-  std::size_t replan_failures = 0;        ///< deadlock re-plans that found no path (the goal is kept)
-  std::size_t resends = 0;                ///< assignments sent again (lost)
-  std::size_t ignored = 0;                ///< stale, duplicate or unknown reports
-  std::size_t plans = 0;                  ///< planner calls
-  std::size_t plan_failures = 0;          ///< planner calls without a path
-  std::size_t assignment_failures = 0;    ///< reports that could not be answered with a plan
-  std::size_t expansions = 0;             ///< A* expansions, all plans
 };
 
 /// Hooks around every planner call (the simulator reads its wall clock here for

@@ -25,6 +25,7 @@
 
 #include "mrnav/comm/plan_messages.hpp"
 #include "mrnav/mh/dsht.hpp"
+#include "mrnav/mh/dsht_counters.hpp"
 
 namespace mrnav::mh {
 
@@ -65,25 +66,6 @@ template <typename T, unsigned DIM>
 struct TeamMember {
   VectorDIM<T, DIM> start_position = VectorDIM<T, DIM>::Zero();  ///< [m]
   VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Constant(T(0.25));  ///< planning box / 2 [m], > 0
-};
-
-/// Counters for the run summary (mh{dsht_rows, pruned}) and for diagnosis.
-struct DshtCounters {
-  std::uint64_t timed_planes = 0;    ///< TimedPlanes handed to the optimiser (mh.dsht_rows)
-  std::uint64_t pruned = 0;          ///< DSHTs dropped below a confirmed one (mh.pruned)
-  std::uint64_t released = 0;        ///< DSHTs dropped because the teammate no longer holds them and never will
-  std::uint64_t evicted = 0;         ///< never-advertised DSHTs dropped to make room
-  std::uint64_t refused = 0;         ///< additions refused because the store was full
-  std::uint64_t computed = 0;        ///< DSHTs computed (formed or not)
-  std::uint64_t not_formed = 0;      ///< of those, too close or too long
-  std::uint64_t far = 0;             ///< of those, formed as one plane from far plans (DshtParams::far_gap_m)
-  std::uint64_t check_failed = 0;    ///< formed, but the executing plan does not satisfy it (not held)
-  std::uint64_t adopted = 0;         ///< DSHTs named by a teammate, computed, checked and held (confirmed at once)
-  std::uint64_t confirmed = 0;       ///< held DSHTs confirmed by a teammate's listing
-  std::uint64_t messages_made = 0;   ///< broadcasts made
-  std::uint64_t messages_received = 0;
-  std::uint64_t plans_accepted = 0;
-  std::uint64_t plans_rejected = 0;  ///< plans that violated a held DSHT
 };
 
 /// The DSHTs one robot holds with one teammate. Fixed slots (max_held + 1; the extra slot lets a

@@ -24,6 +24,7 @@
 #include "mrnav/mh/dsht_agent.hpp"
 #include "mrnav/mh/planner.hpp"
 #include "mrnav/model/vehicle.hpp"
+#include "mrnav/robot/mh_counters.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/robot/tick.hpp"
 #include "mrnav/sh/safety_filter.hpp"
@@ -123,24 +124,6 @@ struct MhPerception {
   View<AlignedBox<double, 3>> static_boxes;  ///< the known static boxes covering the planning region
   View<mh::Teammate<double, 3>> teammates;   ///< sensed teammates
   AlignedBox<double, 3> workspace;               ///< the robot's box stays inside
-};
-
-/// Counters of the medium-horizon planner of one robot.
-struct MhCounters {
-  std::uint64_t plans = 0;      ///< plan() calls
-  std::uint64_t failures = 0;   ///< plans that failed (the previous reference was kept)
-  std::uint64_t failures_by_stage[3] = {0, 0, 0};  ///< goal, search, optimize
-  std::uint64_t soft_used = 0;  ///< successful plans whose QP needed the soft retry
-  std::uint64_t partial = 0;    ///< successful plans along a partial search path (goal not reached)
-  std::uint64_t truncated = 0;  ///< successful plans truncated to max_pieces
-  // moving obstacles, summed over plans
-  std::uint64_t dynamic_obstacles = 0;   ///< predicted obstacles passed to the planner
-  std::uint64_t dynamic_considered = 0;  ///< of which could reach the planning region
-  std::uint64_t hypotheses_considered = 0;  ///< (obstacle, hypothesis) pairs the search rolled out
-  std::uint64_t dynamic_rows = 0;        ///< QP rows from moving-obstacle planes (successful plans)
-  std::uint64_t unseparable = 0;         ///< piece windows of avoided pairs without a separating plane
-  std::uint64_t dsht_rejected = 0;       ///< plans the DSHT agent rejected (counted in failures too)
-  std::uint64_t reference_resets = 0;    ///< plans started from the sensed state because the robot lagged the reference by more than reference_reset_m
 };
 
 /// Hooks around the stages of a step (the simulator reads its wall clock here for its timings and
@@ -566,6 +549,15 @@ class OnboardStack {
   std::unique_ptr<mh::DshtAgent<double, 3>> dsht_;
   std::vector<mh::TimedPlane<double, 3>> dsht_rows_;
   std::vector<const mh::Dsht<double, 3>*> dsht_held_;
+  /// The failure counter of a planner stage.
+  std::uint64_t& failures_in(mh::Stage stage) {
+    switch (stage) {
+      case mh::Stage::Goal: return mh_counters_.failures_goal;
+      case mh::Stage::Search: return mh_counters_.failures_search;
+      case mh::Stage::Optimize: return mh_counters_.failures_optimize;
+    }
+    return mh_counters_.failures_optimize;  // not reached: every stage is listed
+  }
   /// The plan of replan(), between the observer's hooks.
   Status plan_once(TimeNs now, const model::QuadState& state, const MhPerception& perception) {
     plan_now_ = false;
@@ -593,7 +585,7 @@ class OnboardStack {
       if (mh_out_->search.truncated) ++mh_counters_.truncated;
     } else if (st != Status::Ok) {
       ++mh_counters_.failures;
-      ++mh_counters_.failures_by_stage[static_cast<int>(mh_out_->failed_stage)];
+      ++failures_in(mh_out_->failed_stage);
     } else {
       ++mh_counters_.failures;  // DSHT rejection (counted above)
     }

@@ -21,6 +21,7 @@
 #include "mrnav/qp/problem.hpp"
 #include "mrnav/qp/solver.hpp"
 #include "mrnav/sh/barrier.hpp"
+#include "mrnav/sh/safety_filter_counters.hpp"
 #include "mrnav/sh/small_qp.hpp"
 
 namespace mrnav::sh {
@@ -169,24 +170,6 @@ struct SafetyFilterOutput {
   T min_distance = std::numeric_limits<T>::infinity();  ///< min folded-box distance over all pairs [m]
   qp::Status qp_status = qp::Status::Optimal;  ///< status of the last QP solved (Optimal if none)
   int qp_iterations = 0;       ///< iterations of the QPs solved in this call
-};
-
-/// Running counts (for summary.json: interventions, infeasible, fallbacks()).
-struct SafetyFilterCounters {
-  std::uint64_t calls = 0;
-  std::uint64_t interventions = 0;     ///< outcome != Unchanged
-  std::uint64_t infeasible = 0;        ///< hard QP not solved (infeasible, or a backend result rejected)
-  std::uint64_t rejected = 0;          ///< of those: the backend said Optimal but a row or bound failed our check
-  std::uint64_t softened = 0;          ///< fallback 1: teammate rows softened
-  std::uint64_t braking = 0;           ///< fallback 3: braking (any reason)
-  std::uint64_t least_violation = 0;   ///< fallback 2: least weighted violation of all rows
-  std::uint64_t pinch_escapes = 0;     ///< of those: aimed sideways out of a pinch (SafetyFilterParams::pinch_escape)
-  std::uint64_t recovering = 0;        ///< calls with an undefined row that a QP solved (Outcome::Recovering)
-  std::uint64_t undefined = 0;         ///< calls with an undefined row (recovering or braking)
-  std::uint64_t invalid_input = 0;     ///< of the braking ones: non-finite input
-  double intervention_sum_mps2 = 0.0;  ///< Σ |u_safe − u_des| over the calls
-  double intervention_max_mps2 = 0.0;  ///< max |u_safe − u_des|
-  std::uint64_t fallbacks() const { return softened + recovering + least_violation + braking; }
 };
 
 /// Which list a row came from (a Workspace row's source is its face: 2k for min along axis k,

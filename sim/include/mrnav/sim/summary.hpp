@@ -1,6 +1,8 @@
-// What a run reports (summary.json): every counter is declared once, in the field lists below,
-// which write summary.json (mrnav::to_json) and its reference (docs/summary-reference.md). The
-// definitions of the task, collision and deadlock metrics are those of DESIGN §5.
+// What a run reports (summary.json): every figure is declared once, in a field list that writes
+// summary.json (mrnav::to_json) and its reference (docs/summary-reference.md). The robots' own
+// counters (SH filter, MH planner, DSHT agent, LH coordinator) are declared by their modules and
+// embedded here, added up over the robots by mrnav::add_fields; the field lists below declare the
+// rest. The definitions of the task, collision and deadlock metrics are those of DESIGN §5.
 #pragma once
 
 #include <Eigen/Core>
@@ -10,6 +12,10 @@
 #include <vector>
 
 #include "mrnav/core/fields.hpp"
+#include "mrnav/lh/coordinator_stats.hpp"
+#include "mrnav/mh/dsht_counters.hpp"
+#include "mrnav/robot/mh_counters.hpp"
+#include "mrnav/sh/safety_filter_counters.hpp"
 #include "mrnav/sim/metrics.hpp"
 #include "mrnav/sim/peer_metrics.hpp"
 
@@ -124,23 +130,17 @@ struct MessageCounts {
   }
 };
 
-/// SH filter counters, summed over the robots.
+/// SH filter counters, summed over the robots, and the figures made from them.
 struct ShSummary {
-  std::uint64_t calls = 0, interventions = 0, infeasible = 0, fallbacks = 0, braking = 0, least_violation = 0,
-                pinch_escapes = 0;
-  double intervention_mean_mps2 = 0, intervention_max_mps2 = 0;
+  sh::SafetyFilterCounters counters;
+  std::uint64_t fallbacks = 0;        ///< counters.fallbacks()
+  double intervention_mean_mps2 = 0;  ///< counters.intervention_sum_mps2 / counters.calls
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("calls", calls, "filter calls");
-    v.field("interventions", interventions, "calls that changed the desired acceleration");
-    v.field("infeasible", infeasible, "calls whose hard QP was infeasible");
-    v.field("fallbacks", fallbacks, "calls that needed a fallback");
-    v.field("braking", braking, "calls that braked at full acceleration");
-    v.field("least_violation", least_violation, "calls answered with the least-violation fallback");
-    v.field("pinch_escapes", pinch_escapes, "least-violation answers aimed out of a pinch");
+    counters.visit_fields(v);
+    v.field("fallbacks", fallbacks, "calls that needed a fallback (softened, recovering, least_violation or braking)");
     v.field("intervention_mean_mps2", intervention_mean_mps2, "mean |a_safe - a_des| over calls [m/s²]");
-    v.field("intervention_max_mps2", intervention_max_mps2, "largest |a_safe - a_des| [m/s²]");
   }
 };
 
@@ -181,61 +181,42 @@ struct EstimationSummary {
   }
 };
 
-/// MH planner counters, summed over the robots.
+/// MH planner and DSHT agent counters, summed over the robots, and what the simulator measured
+/// of the planning.
 struct MhSummary {
-  std::uint64_t plans = 0, failures = 0, failures_goal = 0, failures_search = 0, failures_optimize = 0;
-  double longest_failure_streak_s = 0;     ///< the longest run of failed plans of any robot [s]
+  robot::MhCounters counters;
+  mh::DshtCounters dsht;
+  std::uint64_t pruned = 0;                  ///< dsht.pruned + dsht.released
+  double longest_failure_streak_s = 0;       ///< the longest run of failed plans of any robot [s]
   std::uint64_t failure_streaks_logged = 0;  ///< streaks longer than kFailureStreakLog_s
-  std::uint64_t soft_used = 0, partial = 0, truncated = 0, recorded = 0;
-  std::uint64_t dynamic_obstacles = 0, dynamic_considered = 0, hypotheses_considered = 0;
-  std::uint64_t dynamic_rows = 0, unseparable_windows = 0, dsht_rows = 0, pruned = 0, dsht_not_formed = 0,
-                dsht_rejected = 0, reference_resets = 0;
+  std::uint64_t recorded = 0;
   MessageCounts messages;
   ScratchSummary scratch;
   EstimationSummary estimation;
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("plans", plans, "plans made");
-    v.field("failures", failures, "plans that failed (the previous reference was kept)");
-    v.field("failures_goal", failures_goal, "of which in goal selection");
-    v.field("failures_search", failures_search, "of which in the search");
-    v.field("failures_optimize", failures_optimize, "of which in the optimisation");
+    counters.visit_fields(v);
     v.field("longest_failure_streak_s", longest_failure_streak_s, "longest streak of failed plans of any robot, "
                                                                   "from its first failure to the next success [s]");
     v.field("failure_streaks_logged", failure_streaks_logged, "failure streaks longer than 5 s (P ... failure_streak lines)");
-    v.field("soft_used", soft_used, "successful plans that needed the soft QP");
-    v.field("partial", partial, "successful plans along a partial search path");
-    v.field("truncated", truncated, "successful plans truncated to max_pieces");
     v.field("recorded", recorded, "plan inputs written by --mh-record");
-    v.field("dynamic_obstacles", dynamic_obstacles, "predicted obstacles given to the planner, summed over plans");
-    v.field("dynamic_considered", dynamic_considered, "of which could reach the planning region");
-    v.field("hypotheses_considered", hypotheses_considered, "(obstacle, hypothesis) pairs the search rolled out");
-    v.field("dynamic_rows", dynamic_rows, "QP rows from moving-obstacle planes");
-    v.field("unseparable_windows", unseparable_windows, "piece windows of avoided pairs without a separating plane");
-    v.field("dsht_rows", dsht_rows, "DSHT rows given to the planner");
-    v.field("pruned", pruned, "DSHTs pruned or released");
-    v.field("dsht_not_formed", dsht_not_formed, "DSHTs that could not be formed");
-    v.field("dsht_rejected", dsht_rejected, "plans the DSHT agent rejected");
-    v.field("reference_resets", reference_resets, "plans started from the sensed state (robot far from its reference)");
+    dsht.visit_fields(v);
+    v.field("pruned", pruned, "DSHTs pruned or released (dsht_pruned + dsht_released)");
     v.field("messages", messages, "robot-to-robot plan broadcasts");
     v.field("scratch", scratch, "per-plan buffers");
     v.field("estimation", estimation, "behaviour estimation against the ground truth (docs/behavior-estimation.md)");
   }
 };
 
+/// The LH coordinator's counters and the deadlock reports the robots sent it.
 struct LhSummary {
-  std::uint64_t tasks_assigned = 0, replans = 0, replan_failures = 0, goals_changed = 0, plan_failures = 0,
-                resends = 0, deadlock_reports = 0;
+  lh::CoordinatorStats coordinator;
+  std::uint64_t deadlock_reports = 0;
 
   template <class V>
   void visit_fields(V& v) {
-    v.field("tasks_assigned", tasks_assigned, "new goals sent");
-    v.field("replans", replans, "deadlock re-plans to the same goal sent");
-    v.field("replan_failures", replan_failures, "deadlock re-plans that found no path (the task is kept)");
-    v.field("goals_changed", goals_changed, "deadlocks answered with a new goal (max_replans_per_task >= 0)");
-    v.field("plan_failures", plan_failures, "planner calls without a path");
-    v.field("resends", resends, "assignments sent again because they were lost");
+    coordinator.visit_fields(v);
     v.field("deadlock_reports", deadlock_reports, "deadlock reports the robots sent");
   }
 };
