@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -171,6 +172,138 @@ void write_robot_columns(std::ostringstream& o, const std::vector<std::vector<lo
   }
 }
 
+/// Per frame time [ms] of a kind of frames (rt, ot).
+void write_times(std::ostringstream& o, const std::vector<std::int64_t>& t) {
+  for (std::size_t i = 0; i < t.size(); ++i) o << (i ? "," : "") << ms(t[i]);
+}
+
+template <typename Row>
+void write_rows(std::ostringstream& o, const std::vector<Row>& rows) {
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    o << (i ? "," : "");
+    json_array(o, rows[i]);
+  }
+}
+
+/// The workspace of the log's header; for a log without one, a box around the robots' positions.
+Box replay_workspace(const ReplayData& d) {
+  if (d.h.has_workspace) return d.h.workspace;
+  Box ws = {{-1, -1, 0}, {1, 1, 1}};
+  for (const auto& r : d.robots.rows)
+    for (std::size_t k = 0; k + kRobotWidth <= r.size(); k += kRobotWidth) {
+      ws.min = {std::min(ws.min.x, r[k] / 100.0), std::min(ws.min.y, r[k + 1] / 100.0), std::min(ws.min.z, r[k + 2] / 100.0)};
+      ws.max = {std::max(ws.max.x, r[k] / 100.0), std::max(ws.max.y, r[k + 1] / 100.0), std::max(ws.max.z, r[k + 2] / 100.0)};
+    }
+  return ws;
+}
+
+using Metrics = std::vector<std::pair<std::string, std::string>>;
+
+/// The figures the page lists beside the views: the log header's, and summary.json's when there is one.
+Metrics replay_metrics(const LogHeader& h, const std::map<std::string, std::string>& summary) {
+  auto value = [&](const char* k, const std::string& dflt = "–") {
+    const auto it = summary.find(k);
+    return it == summary.end() ? dflt : it->second;
+  };
+  Metrics metrics = {{"scenario", h.scenario}, {"modules", h.modules}, {"seed", h.seed}, {"robots", std::to_string(h.robots)}};
+  if (summary.empty()) return metrics;
+  metrics.push_back({"tasks", value("tasks")});
+  metrics.push_back({"completed", value("tasks_completed")});
+  metrics.push_back({"collided", value("tasks_collided")});
+  metrics.push_back({"abandoned", value("tasks_abandoned", "0")});
+  metrics.push_back({"unfinished", value("tasks_unfinished")});
+  metrics.push_back({"deadlocked robots", value("robots_deadlocked")});
+  metrics.push_back({"collision episodes", value("collisions.episodes", "0")});
+  metrics.push_back({"  by kind", value("collisions.static", "0") + " static, " + value("collisions.dynamic", "0") +
+                                      " dyn., " + value("collisions.teammate", "0") + " team, " +
+                                      value("collisions.ground", "0") + " ground, " +
+                                      value("collisions.boundary", "0") + " boundary"});
+  return metrics;
+}
+
+/// The sample period of a kind of frames [s], as the page's note gives it.
+std::string period_text(const Frames& f) {
+  return f.t.size() > 1 ? fmt_fixed(seconds(f.t[1] - f.t[0]), 2) : std::string("?");
+}
+
+/// What the run is (names, sizes, colours, metrics) and how it was sampled: the data's first keys.
+void write_description(std::ostringstream& o, const ReplayData& d, const Box& ws, const Metrics& metrics) {
+  o << "\"scenario\":" << json_string(d.h.scenario) << ",\"modules\":" << json_string(d.h.modules)
+    << ",\"robots\":" << d.h.robots << ",\"obstacles\":" << d.n_obstacles
+    << ",\"duration\":" << fmt_fixed(seconds(d.t_end), 3) << ",\"workspace\":[" << ws.min.x << ',' << ws.min.y << ','
+    << ws.min.z << ',' << ws.max.x << ',' << ws.max.y << ',' << ws.max.z << "],\"robot_size\":[" << d.h.robot_size.x
+    << ',' << d.h.robot_size.y << ',' << d.h.robot_size.z << "],\"colours\":[";
+  for (int i = 0; i < d.h.robots; ++i) o << (i ? "," : "") << json_string(robot_colour_hex(i));
+  o << "],\"metrics\":[";
+  for (std::size_t i = 0; i < metrics.size(); ++i)
+    o << (i ? "," : "") << '[' << json_string(metrics[i].first) << ',' << json_string(metrics[i].second) << ']';
+  o << "],\"note\":"
+    << json_string("robot states every " + period_text(d.robots) + " s, obstacles every " + period_text(d.obstacles) +
+                   " s (interpolated in between)");
+}
+
+/// The static boxes [cm].
+void write_statics(std::ostringstream& o, const std::vector<Box>& statics) {
+  o << ",\"statics\":[";
+  for (std::size_t i = 0; i < statics.size(); ++i) {
+    const Box& b = statics[i];
+    o << (i ? "," : "") << '[' << cm(b.min.x) << ',' << cm(b.min.y) << ',' << cm(b.min.z) << ',' << cm(b.max.x) << ','
+      << cm(b.max.y) << ',' << cm(b.max.z) << ']';
+  }
+  o << ']';
+}
+
+/// The robots' frames: times (rt), positions (rp) and attitudes (rq).
+void write_robot_frames(std::ostringstream& o, const Frames& robots) {
+  o << ",\n\"rt\":[";
+  write_times(o, robots.t);
+  o << "],\n\"rp\":[";
+  write_robot_columns(o, robots.rows, 0, kPositionWidth);
+  o << "],\n\"rq\":[";
+  write_robot_columns(o, robots.rows, kPositionWidth, kRobotWidth - kPositionWidth);
+  o << ']';
+}
+
+/// The obstacles' frames: times (ot) and every obstacle's centre and size (op), one row per frame
+/// padded to all the obstacles of the run.
+void write_obstacle_frames(std::ostringstream& o, const Frames& obstacles, std::size_t n_obstacles) {
+  o << ",\n\"ot\":[";
+  write_times(o, obstacles.t);
+  o << "],\n\"op\":[";
+  for (std::size_t i = 0; i < obstacles.rows.size(); ++i) {
+    auto row = obstacles.rows[i];
+    row.resize(6 * n_obstacles, 0);
+    o << (i ? ",\n" : "");
+    json_array(o, row);
+  }
+  o << ']';
+}
+
+/// The events drawn over the views: goals assigned, goals reached, collisions.
+void write_events(std::ostringstream& o, const ReplayData& d) {
+  o << ",\n\"goals\":[";
+  write_rows(o, d.goals);
+  o << "],\n\"reached\":[";
+  write_rows(o, d.reached);
+  o << "],\n\"collisions\":[";
+  for (std::size_t i = 0; i < d.collisions.size(); ++i) {
+    const auto& c = d.collisions[i];
+    o << (i ? "," : "") << '[' << c.t << ',' << c.robot << ',' << json_string(c.kind) << ',' << c.x << ',' << c.y << ','
+      << c.z << ']';
+  }
+  o << ']';
+}
+
+/// The page: the template with `data` in place of its marker.
+std::string replay_page(const std::string& data) {
+  std::string page = kReplayTemplate;
+  const std::string marker = "/*MRNAV_DATA*/null";
+  const std::size_t at = page.find(marker);
+  if (at == std::string::npos) throw std::runtime_error("replay template has no data marker");
+  page.replace(at, marker.size(), data);
+  return page;
+}
+
 }  // namespace
 
 std::size_t write_replay(const std::string& run_dir, const std::string& out, const ReplayOptions& options) {
@@ -182,97 +315,15 @@ std::size_t write_replay(const std::string& run_dir, const std::string& out, con
   d.robots.close();
   d.obstacles.close();
 
-  Box ws = d.h.workspace;
-  if (!d.h.has_workspace) {
-    ws = {{-1, -1, 0}, {1, 1, 1}};
-    for (const auto& r : d.robots.rows)
-      for (std::size_t k = 0; k + kRobotWidth <= r.size(); k += kRobotWidth) {
-        ws.min = {std::min(ws.min.x, r[k] / 100.0), std::min(ws.min.y, r[k + 1] / 100.0), std::min(ws.min.z, r[k + 2] / 100.0)};
-        ws.max = {std::max(ws.max.x, r[k] / 100.0), std::max(ws.max.y, r[k + 1] / 100.0), std::max(ws.max.z, r[k + 2] / 100.0)};
-      }
-  }
-  auto value = [&](const char* k, const std::string& dflt = "–") {
-    const auto it = summary.find(k);
-    return it == summary.end() ? dflt : it->second;
-  };
-  std::vector<std::pair<std::string, std::string>> metrics = {
-      {"scenario", d.h.scenario}, {"modules", d.h.modules}, {"seed", d.h.seed}, {"robots", std::to_string(d.h.robots)}};
-  if (!summary.empty()) {
-    metrics.push_back({"tasks", value("tasks")});
-    metrics.push_back({"completed", value("tasks_completed")});
-    metrics.push_back({"collided", value("tasks_collided")});
-    metrics.push_back({"abandoned", value("tasks_abandoned", "0")});
-    metrics.push_back({"unfinished", value("tasks_unfinished")});
-    metrics.push_back({"deadlocked robots", value("robots_deadlocked")});
-    metrics.push_back({"collision episodes", value("collisions.episodes", "0")});
-    metrics.push_back({"  by kind", value("collisions.static", "0") + " static, " + value("collisions.dynamic", "0") +
-                                        " dyn., " + value("collisions.teammate", "0") + " team, " +
-                                        value("collisions.ground", "0") + " ground, " +
-                                        value("collisions.boundary", "0") + " boundary"});
-  }
-
   std::ostringstream o;
-  o << "{\"scenario\":" << json_string(d.h.scenario) << ",\"modules\":" << json_string(d.h.modules)
-    << ",\"robots\":" << d.h.robots << ",\"obstacles\":" << d.n_obstacles
-    << ",\"duration\":" << fmt_fixed(seconds(d.t_end), 3) << ",\"workspace\":[" << ws.min.x << ',' << ws.min.y << ','
-    << ws.min.z << ',' << ws.max.x << ',' << ws.max.y << ',' << ws.max.z << "],\"robot_size\":[" << d.h.robot_size.x
-    << ',' << d.h.robot_size.y << ',' << d.h.robot_size.z << "],\"colours\":[";
-  for (int i = 0; i < d.h.robots; ++i) o << (i ? "," : "") << json_string(robot_colour_hex(i));
-  o << "],\"metrics\":[";
-  for (std::size_t i = 0; i < metrics.size(); ++i)
-    o << (i ? "," : "") << '[' << json_string(metrics[i].first) << ',' << json_string(metrics[i].second) << ']';
-  o << "],\"note\":"
-    << json_string("robot states every " +
-                   (d.robots.t.size() > 1 ? fmt_fixed(seconds(d.robots.t[1] - d.robots.t[0]), 2) : std::string("?")) +
-                   " s, obstacles every " +
-                   (d.obstacles.t.size() > 1 ? fmt_fixed(seconds(d.obstacles.t[1] - d.obstacles.t[0]), 2)
-                                             : std::string("?")) +
-                   " s (interpolated in between)")
-    << ",\"statics\":[";
-  for (std::size_t i = 0; i < d.statics.size(); ++i) {
-    const Box& b = d.statics[i];
-    o << (i ? "," : "") << '[' << cm(b.min.x) << ',' << cm(b.min.y) << ',' << cm(b.min.z) << ',' << cm(b.max.x) << ','
-      << cm(b.max.y) << ',' << cm(b.max.z) << ']';
-  }
-  o << "],\n\"rt\":[";
-  for (std::size_t i = 0; i < d.robots.t.size(); ++i) o << (i ? "," : "") << ms(d.robots.t[i]);
-  o << "],\n\"rp\":[";
-  write_robot_columns(o, d.robots.rows, 0, kPositionWidth);
-  o << "],\n\"rq\":[";
-  write_robot_columns(o, d.robots.rows, kPositionWidth, kRobotWidth - kPositionWidth);
-  o << "],\n\"ot\":[";
-  for (std::size_t i = 0; i < d.obstacles.t.size(); ++i) o << (i ? "," : "") << ms(d.obstacles.t[i]);
-  o << "],\n\"op\":[";
-  for (std::size_t i = 0; i < d.obstacles.rows.size(); ++i) {
-    auto row = d.obstacles.rows[i];
-    row.resize(6 * d.n_obstacles, 0);
-    o << (i ? ",\n" : "");
-    json_array(o, row);
-  }
-  o << "],\n\"goals\":[";
-  for (std::size_t i = 0; i < d.goals.size(); ++i) {
-    o << (i ? "," : "");
-    json_array(o, d.goals[i]);
-  }
-  o << "],\n\"reached\":[";
-  for (std::size_t i = 0; i < d.reached.size(); ++i) {
-    o << (i ? "," : "");
-    json_array(o, d.reached[i]);
-  }
-  o << "],\n\"collisions\":[";
-  for (std::size_t i = 0; i < d.collisions.size(); ++i) {
-    const auto& c = d.collisions[i];
-    o << (i ? "," : "") << '[' << c.t << ',' << c.robot << ',' << json_string(c.kind) << ',' << c.x << ',' << c.y << ','
-      << c.z << ']';
-  }
-  o << "]}";
-
-  std::string page = kReplayTemplate;
-  const std::string marker = "/*MRNAV_DATA*/null";
-  const std::size_t at = page.find(marker);
-  if (at == std::string::npos) throw std::runtime_error("replay template has no data marker");
-  page.replace(at, marker.size(), o.str());
-  cli::write_file_atomic(out, page);
+  o << '{';
+  write_description(o, d, replay_workspace(d), replay_metrics(d.h, summary));
+  write_statics(o, d.statics);
+  write_robot_frames(o, d.robots);
+  write_obstacle_frames(o, d.obstacles, d.n_obstacles);
+  write_events(o, d);
+  o << '}';
+  cli::write_file_atomic(out, replay_page(o.str()));
   return d.robots.t.size();
 }
 
