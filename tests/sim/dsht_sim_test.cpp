@@ -80,17 +80,14 @@ TEST(DshtSimulation, FarPairsThatCloseInNeverTouch) {
   std::string y = swap_scene(6, 20.0, 1);
   const std::string world = "workspace_min: [-8, -8, 0]\n  workspace_max: [8, 8, 3]";
   y.replace(y.find(world), world.size(), "workspace_min: [-23, -23, 0]\n  workspace_max: [23, 23, 3]");
-  // The sanitizer build flies the first third: the far pairs' planes, and the approach.
-  y.replace(y.find("duration_s: 25"), 14, "duration_s: " + std::to_string(test::volume(60, 20)));
+  y.replace(y.find("duration_s: 25"), 14, "duration_s: 60");
   Simulation sim(load_yaml_string<ScenarioParams>(y, "swap"));
   sim.run();
   const RunSummary s = sim.summary();
   EXPECT_EQ(s.collisions.teammate, 0);
   EXPECT_GT(s.min_clearance_m, 0.0);
   EXPECT_EQ(s.mh.counters.dsht_rejected, 0u);
-  if (!test::kSanitized) {  // the sanitizer build stops before they arrive
-    EXPECT_GE(s.tasks.tasks_completed, s.tasks.robots - 1);
-  }
+  EXPECT_GE(s.tasks.tasks_completed, s.tasks.robots - 1);
   // The one-plane form was used (far pairs hand the optimiser one TimedPlane per DSHT instead of
   // one per window), and its planes stayed out of every plan: the run is the same as without.
   Simulation unbounded(load_yaml_string<ScenarioParams>(y + "robot: {dsht: {far_gap_m: 0}}\n", "swap"));
