@@ -14,6 +14,8 @@ namespace mrnav::sim {
 
 namespace {
 
+using fields::format_number;
+
 [[noreturn]] void refuse(const std::string& key, const std::string& message) {
   throw ConfigError(message, {}, 0, 0, key);
 }
@@ -68,8 +70,8 @@ void check_doors(const ScenarioParams& sc, const Eigen::Vector3d& robot_size) {
   if (sc.world.kind != WorldKind::Maze) return;
   const double width = std::max(robot_size.x(), robot_size.y());
   if (sc.world.maze.door_width_m < width)
-    refuse("world.maze.door_width_m", "doors of " + fields::format_number(sc.world.maze.door_width_m) + " m are narrower than the " +
-                                          sc.vehicle + "'s " + fields::format_number(width) + " m box: no robot could pass them");
+    refuse("world.maze.door_width_m", "doors of " + format_number(sc.world.maze.door_width_m) + " m are narrower than the " +
+                                          sc.vehicle + "'s " + format_number(width) + " m box: no robot could pass them");
 }
 
 /// The gap between two robots' boxes at their starts that DSHTs need (a separating plane with
@@ -83,9 +85,9 @@ double dsht_start_gap(const ScenarioParams& sc) {
 void check_dsht_gap(const ScenarioParams& sc) {
   const double gap = dsht_start_gap(sc);
   if (sc.script.empty() && sc.robots > 1 && sc.placement.min_separation_m < gap)
-    refuse("robot.dsht.min_gap_m", "DSHTs need the robots to start more than " + fields::format_number(gap) +
+    refuse("robot.dsht.min_gap_m", "DSHTs need the robots to start more than " + format_number(gap) +
                                        " m apart (min_gap_m and plane_margin_m); starts are drawn placement.min_separation_m " +
-                                       fields::format_number(sc.placement.min_separation_m) + " m apart");
+                                       format_number(sc.placement.min_separation_m) + " m apart");
 }
 
 }  // namespace
@@ -141,7 +143,7 @@ void validate_script(const ScenarioParams& sc, const World& world) {
       if (a.overlaps_interior(b) || d.norm() < gap)
         refuse(key + ".start", point(sc.script[i].start) + " is too close to the start of script[" + std::to_string(j) +
                                    "]: robots must start apart" +
-                                   (gap > 0.0 ? " (with DSHTs, more than " + fields::format_number(gap) + " m between their boxes)" : ""));
+                                   (gap > 0.0 ? " (with DSHTs, more than " + format_number(gap) + " m between their boxes)" : ""));
     }
   }
 }

@@ -25,6 +25,8 @@ namespace mrnav::sim {
 
 namespace {
 
+using fields::format_number;
+
 namespace fs = std::filesystem;
 
 /// Largest CSV file read [bytes]: far more boxes than any planner can use.
@@ -35,7 +37,9 @@ constexpr const char* kAxes[3] = {"x", "y", "z"};
 constexpr const char* kColumns[6] = {"minx", "miny", "minz", "maxx", "maxy", "maxz"};
 
 
-std::string point(const Eigen::Vector3d& p) { return "[" + fields::format_number(p.x()) + ", " + fields::format_number(p.y()) + ", " + fields::format_number(p.z()) + "]"; }
+std::string point(const Eigen::Vector3d& p) {
+  return "[" + format_number(p.x()) + ", " + format_number(p.y()) + ", " + format_number(p.z()) + "]";
+}
 
 /// A file the loaders may read: present, regular (a pipe or device could block), not huge.
 void check_readable(const std::string& path, std::uintmax_t max_bytes, const std::string& key) {
@@ -99,8 +103,8 @@ Box3 parse_box_line(std::string_view line, int line_no, const std::string& path,
   const Box3 box(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Vector3d(v[3], v[4], v[5]));
   for (int k = 0; k < 3; ++k)
     if (!(box.max[k] > box.min[k]))
-      fail(f[static_cast<std::size_t>(3 + k)].column, std::string("max") + kAxes[k] + " " + fields::format_number(box.max[k]) +
-                                                          " must be above min" + kAxes[k] + " " + fields::format_number(box.min[k]));
+      fail(f[static_cast<std::size_t>(3 + k)].column, std::string("max") + kAxes[k] + " " + format_number(box.max[k]) +
+                                                          " must be above min" + kAxes[k] + " " + format_number(box.min[k]));
   if (!workspace.contains(box))
     fail(1, "box " + point(box.min) + " .. " + point(box.max) + " is not inside the workspace " + point(workspace.min) +
                 " .. " + point(workspace.max) + " (world.workspace_min, world.workspace_max)");
@@ -166,7 +170,7 @@ std::string extension(const std::string& path) {
 void check_tree_range(double res, const Box3& ws, const std::string& key) {
   const double limit = kMaxMapCells * res;
   if ((ws.min.array().abs() > limit).any() || (ws.max.array().abs() > limit).any())
-    throw ConfigError("at the octree's resolution " + fields::format_number(res) + " m the workspace must lie within " + fields::format_number(limit) +
+    throw ConfigError("at the octree's resolution " + format_number(res) + " m the workspace must lie within " + format_number(limit) +
                           " m of the origin",
                       {}, 0, 0, key);
 }
@@ -290,8 +294,8 @@ double occupied_voxel_count(const octomap::OcTree& tree) {
 std::vector<Box3> merge_occupied_voxels(const octomap::OcTree& tree, const std::string& key) {
   const double count = occupied_voxel_count(tree);
   if (count > kMaxOctomapVoxels)
-    throw ConfigError("the octree has " + fields::format_number(count) + " occupied voxels at its resolution " + fields::format_number(tree.getResolution()) +
-                          " m; at most " + fields::format_number(kMaxOctomapVoxels) + " are merged (write the map at a coarser resolution)",
+    throw ConfigError("the octree has " + format_number(count) + " occupied voxels at its resolution " + format_number(tree.getResolution()) +
+                          " m; at most " + format_number(kMaxOctomapVoxels) + " are merged (write the map at a coarser resolution)",
                       {}, 0, 0, key);
   const std::vector<std::array<std::uint16_t, 3>> keys = occupied_voxel_keys(tree);
   // Membership only: the boxes come out in the sorted order of `keys`, whatever the set's order.

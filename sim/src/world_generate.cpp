@@ -12,6 +12,8 @@
 
 namespace mrnav::sim {
 
+using fields::format_number;
+
 const char* to_string(WorldKind k) {
   switch (k) {
     case WorldKind::Forest: return "forest";
@@ -38,8 +40,8 @@ void ForestParams::validate() const {
 void BoxSpec::validate() const {
   for (int k = 0; k < 3; ++k)
     if (!(max[k] > min[k]))
-      throw ConfigError(std::string("max[") + std::to_string(k) + "] " + fields::format_number(max[k]) +
-                            " must be above min[" + std::to_string(k) + "] " + fields::format_number(min[k]),
+      throw ConfigError(std::string("max[") + std::to_string(k) + "] " + format_number(max[k]) +
+                            " must be above min[" + std::to_string(k) + "] " + format_number(min[k]),
                         {}, 0, 0, "max");
 }
 
@@ -51,7 +53,6 @@ void DynamicObstacleParams::validate() const {
 }
 
 namespace {
-
 
 [[noreturn]] void refuse(const std::string& key, const std::string& message) {
   throw ConfigError(message, {}, 0, 0, key);
@@ -65,12 +66,12 @@ void check_octree_range(const WorldParams& wp) {
   for (int k = 0; k < 3; ++k) {
     if (std::fabs(wp.workspace_min[k]) > limit)
       refuse(fields::index_key("workspace_min", static_cast<std::size_t>(k)),
-             fields::format_number(wp.workspace_min[k]) + " m is outside the static map's range: at static_resolution_m " + fields::format_number(res) +
-                 " m the workspace must lie within " + fields::format_number(limit) + " m of the origin");
+             format_number(wp.workspace_min[k]) + " m is outside the static map's range: at static_resolution_m " + format_number(res) +
+                 " m the workspace must lie within " + format_number(limit) + " m of the origin");
     if (std::fabs(wp.workspace_max[k]) > limit)
       refuse(fields::index_key("workspace_max", static_cast<std::size_t>(k)),
-             fields::format_number(wp.workspace_max[k]) + " m is outside the static map's range: at static_resolution_m " + fields::format_number(res) +
-                 " m the workspace must lie within " + fields::format_number(limit) + " m of the origin");
+             format_number(wp.workspace_max[k]) + " m is outside the static map's range: at static_resolution_m " + format_number(res) +
+                 " m the workspace must lie within " + format_number(limit) + " m of the origin");
   }
 }
 
@@ -85,15 +86,15 @@ void check_forest(const WorldParams& wp) {
   const double free_x = extent.x() - 2.0 * fp.border_margin_m, free_y = extent.y() - 2.0 * fp.border_margin_m;
   if (fp.num_pillars == 0) return;
   if (w_max > free_x || w_max > free_y)
-    refuse("forest.max_width_m", "a pillar of " + fields::format_number(w_max) + " m (max_width_m on the static grid) does not fit inside " +
-                                     "the workspace's " + fields::format_number(extent.x()) + " x " + fields::format_number(extent.y()) +
-                                     " m less border_margin_m " + fields::format_number(fp.border_margin_m) + " m on each side");
+    refuse("forest.max_width_m", "a pillar of " + format_number(w_max) + " m (max_width_m on the static grid) does not fit inside " +
+                                     "the workspace's " + format_number(extent.x()) + " x " + format_number(extent.y()) +
+                                     " m less border_margin_m " + format_number(fp.border_margin_m) + " m on each side");
   const double cell = w_min + fp.min_gap_m;
   const double fit = (free_x + fp.min_gap_m) * (free_y + fp.min_gap_m) / (cell * cell);
   if (static_cast<double>(fp.num_pillars) > fit)
     refuse("forest.num_pillars", std::to_string(fp.num_pillars) + " pillars cannot be placed: at most " +
-                                     fields::format_number(std::floor(fit)) + " pillars of " + fields::format_number(w_min) + " m with min_gap_m " +
-                                     fields::format_number(fp.min_gap_m) + " m fit inside the border margin");
+                                     format_number(std::floor(fit)) + " pillars of " + format_number(w_min) + " m with min_gap_m " +
+                                     format_number(fp.min_gap_m) + " m fit inside the border margin");
 }
 
 /// Cells of the maze grid along one axis, as generate_maze makes them (computed in double: no
@@ -105,21 +106,21 @@ void check_maze(const WorldParams& wp) {
   const Eigen::Vector3d extent = wp.workspace_max - wp.workspace_min;
   const double nx = maze_cells(extent.x(), mp.cell_size_m), ny = maze_cells(extent.y(), mp.cell_size_m);
   if (nx * ny > kMaxMazeCells)
-    refuse("maze.cell_size_m", "cell_size_m " + fields::format_number(mp.cell_size_m) + " m makes " + fields::format_number(nx) + " x " + fields::format_number(ny) +
-                                   " cells; the maze generator takes at most " + fields::format_number(kMaxMazeCells) +
+    refuse("maze.cell_size_m", "cell_size_m " + format_number(mp.cell_size_m) + " m makes " + format_number(nx) + " x " + format_number(ny) +
+                                   " cells; the maze generator takes at most " + format_number(kMaxMazeCells) +
                                    " (raise cell_size_m)");
   // A door sits between the walls that meet at each end of its wall: a cell edge must hold both.
   const double edge = std::min(extent.x() / nx, extent.y() / ny);
   const double need = mp.door_width_m + 2.0 * mp.wall_thickness_m;
   if (edge < need)
-    refuse("maze.cell_size_m", "cells of " + fields::format_number(edge) + " m cannot hold a door: a cell edge must be at least " +
-                                   fields::format_number(need) + " m (door_width_m " + fields::format_number(mp.door_width_m) + " + 2 x wall_thickness_m " +
-                                   fields::format_number(mp.wall_thickness_m) + ")");
+    refuse("maze.cell_size_m", "cells of " + format_number(edge) + " m cannot hold a door: a cell edge must be at least " +
+                                   format_number(need) + " m (door_width_m " + format_number(mp.door_width_m) + " + 2 x wall_thickness_m " +
+                                   format_number(mp.wall_thickness_m) + ")");
   // A spanning tree of k >= 2 cells has at most k - 1 leaves; one cell has none.
   const double most = nx * ny >= 2.0 ? nx * ny - 1.0 : 0.0;
   if (static_cast<double>(mp.min_u_traps) > most)
-    refuse("maze.min_u_traps", std::to_string(mp.min_u_traps) + " dead ends cannot exist in a " + fields::format_number(nx) + " x " +
-                                   fields::format_number(ny) + " maze: at most " + fields::format_number(most));
+    refuse("maze.min_u_traps", std::to_string(mp.min_u_traps) + " dead ends cannot exist in a " + format_number(nx) + " x " +
+                                   format_number(ny) + " maze: at most " + format_number(most));
 }
 
 /// The keys of the user-given worlds: each read by its kind only (a key another kind ignores would
@@ -138,9 +139,9 @@ void check_given(const WorldParams& wp) {
   for (std::size_t i = 0; i < wp.boxes.size(); ++i) {
     const BoxSpec& b = wp.boxes[i];
     if (!ws.contains(Box3(b.min, b.max)))
-      refuse(fields::index_key("boxes", i), "box [" + fields::format_number(b.min.x()) + ", " + fields::format_number(b.min.y()) + ", " + fields::format_number(b.min.z()) +
-                                                "] .. [" + fields::format_number(b.max.x()) + ", " + fields::format_number(b.max.y()) + ", " +
-                                                fields::format_number(b.max.z()) + "] is not inside the workspace");
+      refuse(fields::index_key("boxes", i), "box [" + format_number(b.min.x()) + ", " + format_number(b.min.y()) + ", " + format_number(b.min.z()) +
+                                                "] .. [" + format_number(b.max.x()) + ", " + format_number(b.max.y()) + ", " +
+                                                format_number(b.max.z()) + "] is not inside the workspace");
   }
 }
 
@@ -150,19 +151,19 @@ void check_dynamic(const WorldParams& wp) {
   if (dp.count == 0) return;
   const Eigen::Vector3d extent = wp.workspace_max - wp.workspace_min;
   if (dp.max_diagonal_m > extent.minCoeff())
-    refuse("dynamic.max_diagonal_m", "obstacles of diagonal " + fields::format_number(dp.max_diagonal_m) +
+    refuse("dynamic.max_diagonal_m", "obstacles of diagonal " + format_number(dp.max_diagonal_m) +
                                          " m do not fit in the workspace, whose smallest extent is " +
-                                         fields::format_number(extent.minCoeff()) + " m");
+                                         format_number(extent.minCoeff()) + " m");
   for (int k = 0; k < 2; ++k)
     if (!(dp.rotation_center_xy[k] >= wp.workspace_min[k] && dp.rotation_center_xy[k] <= wp.workspace_max[k]))
-      refuse("dynamic.rotation_center_xy", "the rotation axis (" + fields::format_number(dp.rotation_center_xy.x()) + ", " +
-                                               fields::format_number(dp.rotation_center_xy.y()) + ") must lie inside the workspace");
+      refuse("dynamic.rotation_center_xy", "the rotation axis (" + format_number(dp.rotation_center_xy.x()) + ", " +
+                                               format_number(dp.rotation_center_xy.y()) + ") must lie inside the workspace");
 }
 
 void check_prior(const WorldParams& wp) {
   const PriorMapParams& p = wp.prior;
   if (p.missing_share + p.moved_share > 1.0 + 1e-12)
-    refuse("prior.moved_share", "missing_share " + fields::format_number(p.missing_share) + " + moved_share " + fields::format_number(p.moved_share) +
+    refuse("prior.moved_share", "missing_share " + format_number(p.missing_share) + " + moved_share " + format_number(p.moved_share) +
                                     " exceeds 1: a box is either missing from the prior map or moved in it");
 }
 
@@ -289,7 +290,7 @@ std::vector<Box3> generate_forest(const WorldParams& wp, const Box3& ws, const R
     const double lo_x = ws.min.x() + fp.border_margin_m + w / 2, hi_x = ws.max.x() - fp.border_margin_m - w / 2;
     const double lo_y = ws.min.y() + fp.border_margin_m + w / 2, hi_y = ws.max.y() - fp.border_margin_m - w / 2;
     if (hi_x < lo_x || hi_y < lo_y)
-      throw ConfigError("a pillar of width " + fields::format_number(w) + " m does not fit inside the border margin", {}, 0, 0,
+      throw ConfigError("a pillar of width " + format_number(w) + " m does not fit inside the border margin", {}, 0, 0,
                         "forest.max_width_m");
     const double cx = r.uniform(lo_x, hi_x), cy = r.uniform(lo_y, hi_y);
     const double x0 = snap(cx - w / 2, res), y0 = snap(cy - w / 2, res);
@@ -305,7 +306,7 @@ std::vector<Box3> generate_forest(const WorldParams& wp, const Box3& ws, const R
   }
   if (static_cast<int>(pillars.size()) < fp.num_pillars)
     throw ConfigError("placed only " + std::to_string(pillars.size()) + " of " + std::to_string(fp.num_pillars) +
-                          " pillars with min_gap_m " + fields::format_number(fp.min_gap_m) + " m in max_attempts " +
+                          " pillars with min_gap_m " + format_number(fp.min_gap_m) + " m in max_attempts " +
                           std::to_string(fp.max_attempts) + " attempts; lower num_pillars or min_gap_m",
                       {}, 0, 0, "forest.num_pillars");
   return pillars;
