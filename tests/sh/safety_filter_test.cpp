@@ -382,11 +382,12 @@ TEST(SafetyFilter, UndefinedRowRecovers) {
   EXPECT_NEAR(out.safe_acceleration.x(), -push, 1e-9);
   EXPECT_TRUE(f.rows()[0].recovery);
   // Closing at 2 m/s inside the margin: the row asks for k_v·2 + push > α, no QP can meet it;
-  // the least-violation fallback pushes away at the full bound (the row's direction).
+  // the least-violation fallback pushes away at the full bound (the row's direction; the escape
+  // may aim the free axes along the wall).
   s.in.velocity = Vec(2.0, 0.0, 0.0);
   out = f.filter(s.in);
   EXPECT_EQ(out.outcome, Outcome::LeastViolation);
-  EXPECT_TRUE(out.safe_acceleration.isApprox(Vec(-f.params().max_accel_mps2, 0, 0), 1e-6));
+  EXPECT_NEAR(out.safe_acceleration.x(), -f.params().max_accel_mps2, 1e-6);
   EXPECT_EQ(f.counters().recovering, 1u);
   EXPECT_EQ(f.counters().least_violation, 1u);
   EXPECT_EQ(f.counters().undefined, 2u);
@@ -492,6 +493,8 @@ TEST(SafetyFilter, PinchEscapeLeavesABoxComingDownOnARobotAboveTheGround) {
   // A box falling at 0.8 m/s on a robot whose underside is 0.2 m above the ground: its row and
   // the ground's conflict along z. The way out is horizontal, out of the box's grown footprint:
   // 0.48 m to -x (the box is offset to +x), against 0.68 m to +x and 0.58 m either way along y.
+  // A diagonal to -x leaves the footprint as soon as -x alone does, and farther from the box (down
+  // too, as far as the face limit lets it).
   Scene s;
   s.in.position = Vec(0, 0, 0.35);
   s.in.half_extents = Vec(0.25, 0.25, 0.15);
@@ -503,7 +506,63 @@ TEST(SafetyFilter, PinchEscapeLeavesABoxComingDownOnARobotAboveTheGround) {
   ASSERT_EQ(out.outcome, Outcome::LeastViolation);
   EXPECT_EQ(f.counters().pinch_escapes, 1u);
   EXPECT_NEAR(out.safe_acceleration.x(), -f.params().max_accel_mps2, 1e-9);
-  EXPECT_NEAR(out.safe_acceleration.y(), 0.0, 1e-9);
+}
+
+// The smallest gap between the robot's box and any of `boxes` or the ground while a double
+// integrator starting at (p, v) is held at p under the filter for `duration_s` (zero-order hold
+// at the filter period, exact integration at sub-steps) and the moving boxes keep their
+// velocities.
+double hold_under_filter(Filter& f, Vec p, Vec v, std::vector<Agent> movers, const std::vector<Box>& statics,
+                         const Box& workspace, double duration_s) {
+  const Vec half(0.25, 0.25, 0.15), hold = p;
+  const double dt = f.params().control_period_s;
+  double gap = std::numeric_limits<double>::infinity();
+  for (int step = 0; step * dt < duration_s; ++step) {
+    Input in;
+    in.position = p;
+    in.velocity = v;
+    in.half_extents = half;
+    in.desired_acceleration = 5.6 * (hold - p) - 3.1 * v;  // the reference holds the robot where it was
+    in.dynamic_obstacles = movers;
+    in.static_boxes = statics;
+    in.workspace = workspace;
+    const Vec u = f.filter(in).safe_acceleration;
+    for (int sub = 0; sub < 10; ++sub) {
+      const double h = dt / 10;
+      p += v * h + 0.5 * u * h * h;
+      v += u * h;
+      for (Agent& m : movers) m.position += m.velocity * h;
+      for (const Agent& m : movers)
+        gap = std::min(gap, mrnav::point_box_distance<double, 3>(p, Box(m.position - m.half_extents - half,
+                                                                         m.position + m.half_extents + half))
+                                .distance);
+      for (const Box& b : statics) gap = std::min(gap, mrnav::point_box_distance<double, 3>(p, b.inflated(half)).distance);
+      gap = std::min(gap, p.z() - half.z() - workspace.min.z());
+    }
+  }
+  return gap;
+}
+
+TEST(SafetyFilter, EscapeLeavesACornerOfThree) {
+  // Two rotating boxes close on the robot from -x and from -y while a pillar's corner stands on
+  // its +x+y diagonal (the relative state of a robot cornered in the long run), the robot drifting
+  // at (0.17, 0.25, 0) m/s towards that corner and held there by its reference. The pair escape
+  // (the -x box against the pillar) takes +y along the pillar's face, but the pillar's row,
+  // diagonal at its corner, forbids the least-violation answer that acceleration, and the robot
+  // stays until the boxes reach it. Rolled forward against all three, (0, +1, -1) gets clear:
+  // along the pillar and down, out of both boxes' way, which the filter then follows.
+  const Box workspace(Vec(-10, -10, 0.18), Vec(10, 10, 5.8));
+  const std::vector<Box> pillar = {Box(Vec(0.5, 0.36, 0), Vec(1.5, 1.36, 6))};
+  const std::vector<Agent> movers = {Agent{Vec(-0.83, -0.44, 1.14), Vec(0.24, 0.10, 0), Vec(0.38, 0.38, 0.38), 0.0},
+                                     Agent{Vec(-0.09, -0.89, 1.27), Vec(0.27, 0.13, 0), Vec(0.4, 0.4, 0.4), 0.0}};
+  const Vec start(0, 0, 0.88), drift(0.17, 0.25, 0);
+  Filter f;
+  EXPECT_GT(hold_under_filter(f, start, drift, movers, pillar, workspace, 2.5), 0.1);
+  EXPECT_GT(f.counters().pinch_escapes, 0u);
+  mrnav::sh::SafetyFilterParams off;
+  off.pinch_escape = false;
+  Filter g(off);
+  EXPECT_LT(hold_under_filter(g, start, drift, movers, pillar, workspace, 2.5), 0.0);
 }
 
 TEST(SafetyFilter, UndefinedRowAndInvalidInputBrake) {

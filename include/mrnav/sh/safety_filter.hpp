@@ -21,6 +21,7 @@
 #include "mrnav/qp/problem.hpp"
 #include "mrnav/qp/solver.hpp"
 #include "mrnav/sh/barrier.hpp"
+#include "mrnav/sh/escape.hpp"
 #include "mrnav/sh/small_qp.hpp"
 
 namespace mrnav::sh {
@@ -56,11 +57,11 @@ struct SafetyFilterParams {
   /// coming; this moves it away as far as α allows (our addition to DESIGN §6.3's fallbacks).
   bool least_violation_fallback = true;
   double obstacle_slack_weight = 1e6;  ///< penalty on the squared slack of an obstacle row in that fallback, > 0
-  /// In that fallback: when two obstacle rows (one of them a dynamic obstacle's) conflict along
-  /// one axis — the robot is in a gap a moving obstacle is closing on a static box or on another
-  /// obstacle — the fallback aims at full α across that axis, horizontally, towards the nearer
-  /// edge of the region both boxes cover (a pinch escape). No trade between two opposite rows
-  /// moves the robot out; leaving that region does. See docs/safety-filter.md "Pinches".
+  /// In that fallback: roll the 3^DIM − 1 directions of {−1, 0, 1}^DIM forward against every
+  /// row's box and the workspace (EscapeSearch); follow the first that gets clear, or else aim
+  /// the fallback along the clearest. When obstacle rows conflict (a moving box closing on a
+  /// pillar, the ground or other boxes with the robot between them) no trade between the rows
+  /// moves the robot out; leaving does. See docs/safety-filter.md "Pinches".
   bool pinch_escape = true;
 
   /// The tuning fields. α, v_max and Δt are not among them: they are the vehicle's figures and
@@ -82,7 +83,7 @@ struct SafetyFilterParams {
     v.field("recovery_gain_vel", recovery_gain_vel, "k_v of the recovery row [1/s]", range::in(0.0, 1e4));
     v.field("least_violation_fallback", least_violation_fallback, "when the soft QP fails: least weighted violation of all rows (true) or braking (false, DESIGN §6.3)");
     v.field("obstacle_slack_weight", obstacle_slack_weight, "penalty on the squared slack of obstacle rows in the least-violation fallback", range::in_open_closed(0.0, 1e12));
-    v.field("pinch_escape", pinch_escape, "in the least-violation fallback: leave a gap that two conflicting obstacle rows close, sideways at full α");
+    v.field("pinch_escape", pinch_escape, "in the least-violation fallback: escape along the first of the 26 cube directions whose roll-out gets clear, else aim along the clearest");
   }
 };
 
@@ -180,7 +181,7 @@ struct SafetyFilterCounters {
   std::uint64_t softened = 0;          ///< fallback 1: teammate rows softened
   std::uint64_t braking = 0;           ///< fallback 3: braking (any reason)
   std::uint64_t least_violation = 0;   ///< fallback 2: least weighted violation of all rows
-  std::uint64_t pinch_escapes = 0;     ///< of those: aimed sideways out of a pinch (SafetyFilterParams::pinch_escape)
+  std::uint64_t pinch_escapes = 0;     ///< of those: answered or aimed by the escape (SafetyFilterParams::pinch_escape)
   std::uint64_t recovering = 0;        ///< calls with an undefined row that a QP solved (Outcome::Recovering)
   std::uint64_t undefined = 0;         ///< calls with an undefined row (recovering or braking)
   std::uint64_t invalid_input = 0;     ///< of the braking ones: non-finite input
@@ -207,14 +208,14 @@ struct BarrierRow {
 
 // ---- the filter -------------------------------------------------------------------------------
 
-/// One filter per robot (it owns its scratch buffers, its counters and the pinch escape under way;
+/// One filter per robot (it owns its scratch buffers, its counters and the escape under way;
 /// not thread-safe). Nothing throws in filter(); nothing is allocated once the largest row counts
 /// have been seen (or reserved with reserve()).
 ///
 /// filter() builds one row per teammate, dynamic obstacle and selected static box, then runs a
 /// chain of stages until one gives an acceptable acceleration: u_des itself, the hard QP, the QP
-/// with softened teammate rows, the least-violation QP (aimed sideways by the pinch escape when
-/// two obstacle rows close a gap), and braking. The three QPs share one layout (the DIM
+/// with softened teammate rows, the least-violation stage (an escape roll-out that gets clear, or
+/// else the least-violation QP aimed along the clearest one), and braking. The three QPs share one layout (the DIM
 /// accelerations, then one slack per softened row) and one fill routine.
 template <typename T, unsigned DIM>
 class SafetyFilter {
@@ -275,16 +276,6 @@ class SafetyFilter {
     qp::Result result;
     int used = 0;  ///< rows written by the last fill_qp (the rest have b = +inf)
   };
-  struct Escape {
-    int axis = -1;  // < 0: none
-    T direction = T(0);
-  };
-  struct PinchPair {  // the two boxes of a pinch, grown by the ego's half extents and D_s; their velocities
-    Box bi, bj;
-    Vector vi, vj;
-    T overlap_lo(unsigned t) const { return std::max(bi.min[t], bj.min[t]); }
-    T overlap_hi(unsigned t) const { return std::min(bi.max[t], bj.max[t]); }
-  };
   struct StaticCandidate {
     BarrierState<T, DIM> state;
     int index;
@@ -320,13 +311,10 @@ class SafetyFilter {
   bool solve_hard(const Vector& desired, Output& out, Vector& u);
   bool solve_softened(const Vector& desired, Output& out, Vector& u);
   bool solve_least_violation(const Input& in, Output& out, Vector& u);
-  Escape pinch_escape(const Input& in) const;
+  /// The escape candidate (EscapeSearch) of this call, rolled out against every row's box.
+  int escape(const Input& in);
   /// The box of a row's source (a face's slab for the workspace), not grown; its velocity.
   Box row_box(const Input& in, const Row& r, Vector& velocity) const;
-  PinchPair pinch_pair(const Input& in, const Row& ri, const Row& rj) const;
-  bool has_exit(const Input& in, const Row& ri, const Row& rj, unsigned k) const;
-  Escape choose_exit(const Input& in, int pi, int pj, unsigned k) const;
-  T escape_clearance(const Input& in, int pi, int pj, unsigned axis, T direction, T duration) const;
   Vector brake(const Vector& velocity) const;
   Output finish(const Input& in, Outcome o, const Vector& u, Output& out);
 
@@ -353,7 +341,8 @@ class SafetyFilter {
   SlackQp hard_;             // no slack
   SlackQp softened_;         // a slack per teammate row, weight ρ
   SlackQp least_violation_;  // a slack per row, weights set per call
-  Escape escaping_, escaped_;  // this call's pinch escape; the previous call's
+  EscapeSearch<T, DIM> escape_search_;
+  int escaping_ = -1, escaped_ = -1;  // this call's escape candidate; the previous call's (< 0: none)
 };
 
 // ---- implementation ---------------------------------------------------------------------------
@@ -361,8 +350,8 @@ class SafetyFilter {
 template <typename T, unsigned DIM>
 typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::filter(const Input& in) {
   ++counters_.calls;
-  escaped_ = escaping_;  // the previous call's escape, kept while the pinch lasts (choose_exit)
-  escaping_ = Escape{};
+  escaped_ = escaping_;  // the previous call's escape, kept while it lasts (EscapeSearch::choose)
+  escaping_ = -1;
   Output out;
   out.safe_acceleration = in.desired_acceleration;
   add_rows(in, out);
@@ -580,21 +569,31 @@ bool SafetyFilter<T, DIM>::solve_softened(const Vector& desired, Output& out, Ve
 template <typename T, unsigned DIM>
 bool SafetyFilter<T, DIM>::solve_least_violation(const Input& in, Output& out, Vector& u) {
   // Slack on every row (teammates ρ, obstacles obstacle_slack_weight), bounds hard. Always
-  // feasible; a solution is accepted when it is finite (it is within the bounds). In a pinch it
-  // aims at full α sideways instead of at u_des.
+  // feasible; a solution is accepted when it is finite (it is within the bounds). With the escape
+  // on, a way out that gets clear answers instead, and otherwise the QP aims along the best one.
   constexpr int n = static_cast<int>(DIM);
   const int m = static_cast<int>(rows_.size());
   if (!params_.least_violation_fallback || m == 0) return false;
-  const Escape escape = params_.pinch_escape ? pinch_escape(in) : Escape{};
-  escaping_ = escape;
+  escaping_ = params_.pinch_escape ? escape(in) : -1;
+  if (escaping_ >= 0 && escape_search_.gets_clear(escaping_)) {
+    // The roll-out keeps D_s from every box where the rows, each a linearisation at the current
+    // state, conflict: follow it rather than trade the rows.
+    u = escape_search_.acceleration(escaping_).cwiseMax(-alpha_).cwiseMin(alpha_);
+    ++counters_.pinch_escapes;
+    return true;
+  }
   qp::Problem& p = least_violation_.problem;
   for (int i = 0; i < m; ++i)
     p.H(n + i, n + i) = rows_[i].kind == RowKind::Teammate ? params_.teammate_slack_weight : params_.obstacle_slack_weight;
   for (int i = m; i < least_violation_.used; ++i) p.H(n + i, n + i) = 1.0;  // unused slack: any positive weight (it stays 0)
   fill_qp(least_violation_, in.desired_acceleration, m);
-  if (escape.axis >= 0) p.g[escape.axis] = -static_cast<double>(escape.direction * alpha_);
+  if (escaping_ >= 0) {
+    const Vector d = EscapeSearch<T, DIM>::direction(escaping_);
+    for (int k = 0; k < n; ++k)
+      if (d[k] != T(0)) p.g[k] = -static_cast<double>(d[k] * alpha_);
+  }
   if (!solve_qp(least_violation_, out, u) || !u.allFinite()) return false;
-  if (escape.axis >= 0) ++counters_.pinch_escapes;
+  if (escaping_ >= 0) ++counters_.pinch_escapes;
   return true;
 }
 
@@ -617,130 +616,21 @@ typename SafetyFilter<T, DIM>::Box SafetyFilter<T, DIM>::row_box(const Input& in
 }
 
 template <typename T, unsigned DIM>
-T SafetyFilter<T, DIM>::escape_clearance(const Input& in, int pi, int pj, unsigned axis, T direction, T duration) const {
-  // The ego accelerates at α along the exit (up to v_max on that axis) and brakes at α on the
-  // other axes; every box of a row moves on at its velocity. The answer is the smallest signed
-  // distance of the ego's centre to the box of any row but the pinch's own two (pi, pj), grown by
-  // the ego's half extents, or to the workspace shrunk by them, over the samples after now.
-  constexpr int kMaxSamples = 48;
-  const T step = std::max(duration / T(kMaxSamples), static_cast<T>(params_.control_period_s));
-  const T vmax = static_cast<T>(params_.max_speed_mps);
+int SafetyFilter<T, DIM>::escape(const Input& in) {
+  // Every row's box moves on at its velocity: teammates', moving obstacles' and static boxes'
+  // (the workspace's faces are the search's workspace).
   const Vector ego = in.half_extents.cwiseAbs();
-  const bool bounded = !in.workspace.is_empty();
-  T worst = std::numeric_limits<T>::infinity();
-  const T t_cap = std::max(T(0), (vmax - direction * in.velocity[axis]) / alpha_);  // the exit speed reaches v_max
-  const int samples = static_cast<int>(std::ceil(duration / step));
-  for (int n = 1; n <= samples; ++n) {
-    const T t = step * static_cast<T>(n);
-    const T ta = std::min(t, t_cap);
-    Vector p = in.position;
-    for (unsigned k = 0; k < DIM; ++k) {
-      const T v = in.velocity[k], tb = std::min(t, std::abs(v) / alpha_);  // braked to rest at tb
-      p[k] += k == axis ? v * t + direction * alpha_ * ta * (T(0.5) * ta + (t - ta)) : v * tb - T(0.5) * alpha_ * tb * tb * (v < T(0) ? T(-1) : T(1));
-    }
-    if (bounded)
-      for (unsigned k = 0; k < DIM; ++k)
-        worst = std::min({worst, p[k] - (in.workspace.min[k] + ego[k]), (in.workspace.max[k] - ego[k]) - p[k]});
-    for (int i = 0; i < static_cast<int>(rows_.size()); ++i) {
-      const Row& r = rows_[i];
-      if (i == pi || i == pj || r.kind == RowKind::Workspace) continue;  // the workspace itself is checked above
-      Vector velocity, gradient;
-      const Box b = row_box(in, r, velocity);
-      const Vector offset = p - (b.center() + velocity * t);
-      worst = std::min(worst, centred_box_distance<T, DIM>(offset, b.half_extents() + ego, gradient));
-    }
+  escape_search_.begin({in.position, in.velocity, ego, in.workspace},
+                       {alpha_, static_cast<T>(params_.max_speed_mps), margin_});
+  for (const Row& r : rows_) {
+    if (r.kind == RowKind::Workspace) continue;
+    MovingBox<T, DIM> box;
+    const Box b = row_box(in, r, box.velocity);
+    box.centre = b.center();
+    box.half_extents = b.half_extents() + ego;
+    escape_search_.add_box(box);
   }
-  return worst;
-}
-
-template <typename T, unsigned DIM>
-typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::pinch_escape(const Input& in) const {
-  // Two rows conflict along axis k when their normals are (mostly) ±e_k in opposite senses and
-  // their bounds along k admit no u_k: r_i/|a_ik| + r_j/|a_jk| < 0. The worst such pair, with at
-  // least one dynamic obstacle (static boxes do not close on each other), is the pinch, along a
-  // horizontal axis (a box closing on a pillar) or the vertical one (a box coming down on a robot
-  // above the ground, or one box on another).
-  constexpr T kAxial = T(0.7);  // |a_k| >= 0.7: the row's normal is within about 45° of the axis
-  int pi = -1, pj = -1;
-  unsigned pk = 0;
-  T worst = T(0);
-  const int m = static_cast<int>(rows_.size());
-  for (int i = 0; i < m; ++i) {
-    const Row& ri = rows_[i];
-    if (ri.kind != RowKind::DynamicObstacle) continue;
-    for (int j = 0; j < m; ++j) {
-      const Row& rj = rows_[j];
-      if (j == i || rj.kind == RowKind::Teammate) continue;
-      if (rj.kind == RowKind::DynamicObstacle && j < i) continue;  // each dynamic pair once
-      for (unsigned k = 0; k < DIM; ++k) {
-        const T ai = ri.a[k], aj = rj.a[k];
-        if (std::abs(ai) < kAxial || std::abs(aj) < kAxial || ai * aj >= T(0)) continue;
-        const T conflict = ri.rhs / std::abs(ai) + rj.rhs / std::abs(aj);
-        if (!(conflict < worst) || !has_exit(in, rows_[i], rows_[j], k)) continue;
-        worst = conflict;
-        pi = i, pj = j, pk = k;
-      }
-    }
-  }
-  if (pi < 0) return Escape{};
-  return choose_exit(in, pi, pj, pk);
-}
-
-template <typename T, unsigned DIM>
-typename SafetyFilter<T, DIM>::PinchPair SafetyFilter<T, DIM>::pinch_pair(const Input& in, const Row& ri,
-                                                                           const Row& rj) const {
-  PinchPair p;
-  const Vector grow = in.half_extents.cwiseAbs() + Vector::Constant(margin_);
-  p.bi = row_box(in, ri, p.vi).inflated(grow);
-  p.bj = row_box(in, rj, p.vj).inflated(grow);
-  return p;
-}
-
-template <typename T, unsigned DIM>
-bool SafetyFilter<T, DIM>::has_exit(const Input& in, const Row& ri, const Row& rj, unsigned k) const {
-  const PinchPair p = pinch_pair(in, ri, rj);
-  for (unsigned t = 0; t < DIM; ++t)
-    if (t != k && p.overlap_lo(t) < in.position[t] && in.position[t] < p.overlap_hi(t)) return true;
-  return false;
-}
-
-template <typename T, unsigned DIM>
-typename SafetyFilter<T, DIM>::Escape SafetyFilter<T, DIM>::choose_exit(const Input& in, int pi, int pj,
-                                                                         unsigned k) const {
-  // The way out is across k: out of the overlap of the two boxes' extents (grown by the ego's
-  // half extents and D_s) along another axis. Each exit's edge moves with the box that bounds it;
-  // the time to reach it at full α from the current relative velocity w is
-  // (−w + √(w² + 2α·distance))/α. Every exit is rolled out against the other rows' boxes and the
-  // workspace over that time and a little more. The first exit reached among those that keep D_s
-  // from everything else wins; when none does, the one that keeps the largest clearance. The exit
-  // of the previous call stays while it is nearly as good: turning back costs the speed gained.
-  constexpr T kTail = T(0.25);       // [s] rolled out past the exit
-  constexpr T kHysteresis = T(0.05);  // [m] of clearance
-  const PinchPair p = pinch_pair(in, rows_[pi], rows_[pj]);
-  Escape best;
-  T best_clearance = -std::numeric_limits<T>::infinity(), best_time = std::numeric_limits<T>::infinity();
-  T kept_clearance = -std::numeric_limits<T>::infinity();
-  for (unsigned t = 0; t < DIM; ++t) {
-    if (t == k) continue;
-    const T lo = p.overlap_lo(t), hi = p.overlap_hi(t), pt = in.position[t];
-    if (!(lo < pt && pt < hi)) continue;
-    for (const T dir : {T(-1), T(1)}) {
-      const T distance = dir < T(0) ? pt - lo : hi - pt;
-      const bool edge_i = dir < T(0) ? p.bi.min[t] >= p.bj.min[t] : p.bi.max[t] <= p.bj.max[t];
-      const T w = dir * (in.velocity[t] - (edge_i ? p.vi : p.vj)[t]);
-      const T time = (-w + std::sqrt(w * w + T(2) * alpha_ * distance)) / alpha_;
-      const T clearance = std::min(escape_clearance(in, pi, pj, t, dir, time + kTail), margin_);
-      if (static_cast<int>(t) == escaped_.axis && dir == escaped_.direction) kept_clearance = clearance;
-      if (clearance > best_clearance || (clearance == best_clearance && time < best_time)) {
-        best_clearance = clearance;
-        best_time = time;
-        best.axis = static_cast<int>(t);
-        best.direction = dir;
-      }
-    }
-  }
-  if (escaped_.axis >= 0 && kept_clearance >= best_clearance - kHysteresis) return escaped_;
-  return best;
+  return escape_search_.choose(escaped_);
 }
 
 template <typename T, unsigned DIM>
@@ -790,6 +680,7 @@ void SafetyFilter<T, DIM>::ensure_capacity(int rows, int teammates) {
     if (external_ == nullptr) own_solver_.reserve(most_variables, row_capacity_ + 2 * most_variables);
   }
   if (static_cast<int>(rows_.capacity()) < row_capacity_) rows_.reserve(row_capacity_);
+  escape_search_.reserve(row_capacity_);
 }
 
 template <typename T, unsigned DIM>
