@@ -138,7 +138,7 @@ struct ShSummary {
     v.field("fallbacks", fallbacks, "calls that needed a fallback");
     v.field("braking", braking, "calls that braked at full acceleration");
     v.field("least_violation", least_violation, "calls answered with the least-violation fallback");
-    v.field("pinch_escapes", pinch_escapes, "least-violation answers aimed out of a pinch");
+    v.field("pinch_escapes", pinch_escapes, "least-violation answers given or aimed by the escape search");
     v.field("intervention_mean_mps2", intervention_mean_mps2, "mean |a_safe - a_des| over calls [m/s²]");
     v.field("intervention_max_mps2", intervention_max_mps2, "largest |a_safe - a_des| [m/s²]");
   }
