@@ -18,7 +18,7 @@ struct SafetyFilterCounters {
   std::uint64_t softened = 0;          ///< fallback 1: teammate rows softened
   std::uint64_t braking = 0;           ///< fallback 3: braking (any reason)
   std::uint64_t least_violation = 0;   ///< fallback 2: least weighted violation of all rows
-  std::uint64_t pinch_escapes = 0;     ///< of those: aimed sideways out of a pinch (SafetyFilterParams::pinch_escape)
+  std::uint64_t pinch_escapes = 0;     ///< of those: answered or aimed by the escape (SafetyFilterParams::pinch_escape)
   std::uint64_t recovering = 0;        ///< calls with an undefined row that a QP solved (Outcome::Recovering)
   std::uint64_t undefined = 0;         ///< calls with an undefined row (recovering or braking)
   std::uint64_t invalid_input = 0;     ///< of the braking ones: non-finite input
@@ -36,7 +36,7 @@ struct SafetyFilterCounters {
     v.field("softened", softened, "calls answered with the teammate rows softened (the first fallback)");
     v.field("braking", braking, "calls that braked at full acceleration");
     v.field("least_violation", least_violation, "calls answered with the least-violation fallback");
-    v.field("pinch_escapes", pinch_escapes, "least-violation answers aimed out of a pinch");
+    v.field("pinch_escapes", pinch_escapes, "least-violation answers given or aimed by the escape search");
     v.field("recovering", recovering, "calls with a pair closer than D_s that a QP answered");
     v.field("undefined", undefined, "calls with a pair closer than D_s (recovering or braking)");
     v.field("invalid_input", invalid_input, "of the braking calls, those with a non-finite input");
