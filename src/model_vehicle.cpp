@@ -176,6 +176,12 @@ double hover_rotor_speed(const VehicleParams& p, double g) {
   return std::sqrt(p.mass_kg * g / (p.rotor_count * p.thrust_constant));
 }
 
+double horizontal_response_s(const VehicleParams& p) {
+  return std::max(p.gains.k_rate.x() / p.gains.k_attitude.x(), p.gains.k_rate.y() / p.gains.k_attitude.y());
+}
+
+double vertical_response_s(const VehicleParams& p) { return std::max(p.time_constant_up_s, p.time_constant_down_s); }
+
 double max_box_acceleration(const VehicleParams& p, double g) {
   // Specific thrust f = a + g e3 must satisfy f_z >= f_min, |f_xy| <= f_z tan(tilt), |f| <= f_max.
   // Worst corners of the box |a_k| <= α: (α, α, −α) for the first two, (α, α, α) for the last.

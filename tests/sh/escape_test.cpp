@@ -1,5 +1,5 @@
 // sh::EscapeSearch alone: the candidate directions, the workspace face limit of the roll-out,
-// the rule (the first to get clear, else the clearest) and the kept candidate.
+// the rule (the first to get clear, else the clearest), the kept candidate and the vehicle's lag.
 #include <gtest/gtest.h>
 
 #include <set>
@@ -85,6 +85,45 @@ TEST(EscapeSearch, KeepsThePreviousCandidateWhileItGetsClear) {
   EXPECT_EQ(s.choose(other), other);  // (1, 1, 1) gets clear too: kept
   const int sideways = candidate_index(Vec(0, 1, 0));
   EXPECT_EQ(s.choose(sideways), best);  // runs into the box's path: dropped
+}
+
+TEST(EscapeSearch, LaggedRollOutKeepsTheWayAlreadyTaken) {
+  // At rest but accelerating at 3 m/s² along +x, with a box 0.6 m ahead and 1.2 m to -y coming at
+  // it diagonally. Answering at once, turning back along -x (and off to +y) gets clear; with the
+  // Hummingbird's attitude lag (τ = k_Ω/k_R = 0.143 s) the robot still runs on along +x for a
+  // while and that way is caught, while going on along +x (and +y) passes ahead of the box.
+  const Vec accelerating(3.0, 0, 0);
+  const MovingBox box{Vec(0.6, -1.2, 1), Vec(-1.5, 1.5, 0), Vec(0.3, 0.3, 1.0) + kEgoHalf};
+  auto choose = [&](Search& s, double tau) {
+    Search::Limits limits = kLimits;
+    limits.response_s = Vec(tau, tau, 0.025);
+    s.begin({Vec(0, 0, 1), Vec::Zero(), kEgoHalf, Box::empty(), accelerating}, limits);
+    s.add_box(box);
+    return s.choose(-1);
+  };
+  Search at_once, lagged;
+  const int turn_back = choose(at_once, 0.0);
+  ASSERT_TRUE(at_once.gets_clear(turn_back));
+  EXPECT_EQ(Search::direction(turn_back).x(), -1.0);
+  const int go_on = choose(lagged, 0.1 / 0.7);
+  EXPECT_FALSE(lagged.gets_clear(turn_back));
+  EXPECT_TRUE(lagged.gets_clear(go_on));
+  EXPECT_EQ(Search::direction(go_on).x(), 1.0);
+}
+
+TEST(EscapeSearch, HoldingAnAxisCountersTheAccelerationUnderWay) {
+  // At rest and accelerating at 3 m/s² along +y: a candidate with d_y = 0 brakes the lead speed
+  // ṽ = v + τa = 0.43 m/s, so it commands full α along -y although the robot is not moving yet.
+  // Answering at once, the robot at rest is held at rest.
+  Search s;
+  Search::Limits limits = kLimits;
+  limits.response_s = Vec(0.1 / 0.7, 0.1 / 0.7, 0.025);
+  const int along_x = candidate_index(Vec(1, 0, 0));
+  s.begin({Vec(0, 0, 1), Vec::Zero(), kEgoHalf, Box::empty(), Vec(0, 3.0, 0)}, limits);
+  EXPECT_NEAR(s.acceleration(along_x).y(), -3.0, 1e-9);
+  EXPECT_NEAR(s.acceleration(along_x).x(), 3.0, 1e-9);
+  s.begin({Vec(0, 0, 1), Vec::Zero(), kEgoHalf, Box::empty(), Vec(0, 3.0, 0)}, kLimits);
+  EXPECT_NEAR(s.acceleration(along_x).y(), 0.0, 1e-12);
 }
 
 }  // namespace

@@ -457,7 +457,10 @@ TEST(SafetyFilter, PinchEscapeRollsEachExitOutAgainstTheMovingBoxes) {
   // 0.85 m to +y, 1.28 m below), with a third box 0.75 m beyond -y. Coming at 1 m/s, it meets the
   // robot on the way out to -y, so the escape takes +y. Leaving at 1.5 m/s, it is gone before the
   // robot gets there, so the escape takes the nearer -y although the box is nearer than that exit.
-  const double alpha = mrnav::sh::SafetyFilterParams{}.max_accel_mps2;
+  // The exits are timed for a vehicle that answers the command at once (no response lag).
+  mrnav::sh::SafetyFilterParams p;
+  p.horizontal_response_s = p.vertical_response_s = 0.0;
+  const double alpha = p.max_accel_mps2;
   Scene s;
   s.in.position = Vec(0, 0, 1);
   s.in.half_extents = Vec(0.25, 0.25, 0.15);
@@ -474,7 +477,7 @@ TEST(SafetyFilter, PinchEscapeRollsEachExitOutAgainstTheMovingBoxes) {
     EXPECT_EQ(f.counters().pinch_escapes, before + 1);
     return out.safe_acceleration.y();
   };
-  Filter f, g;
+  Filter f(p), g(p);
   EXPECT_NEAR(escape_y(f, coming), alpha, 1e-9);
   EXPECT_NEAR(escape_y(g, leaving), -alpha, 1e-9);
   // An escape under way keeps its exit while that exit stays clear: f, escaping to +y on its

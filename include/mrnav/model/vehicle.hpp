@@ -136,6 +136,17 @@ double commanded_tilt_bound(const VehicleParams& params, double gravity_mps2 = 9
 Eigen::Vector3d attitude_envelope(const VehicleParams& params, double gravity_mps2 = 9.81);
 
 
+/// Time constant of the first-order lag that stands for the horizontal acceleration's response to
+/// a step in the commanded one [s]: the mean delay (first moment of the impulse response) of the
+/// closed attitude loop J θ̈ = k_R (θ_d − θ) − k_Ω θ̇, which is k_Ω/k_R whatever J, and the lag of
+/// the motors inside the loop leaves it as it is; the larger of body x and y. A lag of this time
+/// constant loses the same speed to the step as the loop does (the horizontal acceleration is
+/// g·tan θ). Hummingbird: 0.1/0.7 = 0.143 s.
+double horizontal_response_s(const VehicleParams& params);
+/// Time constant of the lag of the vertical acceleration [s]: the collective thrust follows the
+/// rotor speeds, which rise with τ_up and fall with τ_down; the slower of the two.
+double vertical_response_s(const VehicleParams& params);
+
 /// Largest per-axis bound α such that every acceleration a with |a_k| ≤ α (gravity removed) is
 /// realisable without hitting the controller's tilt, thrust or minimum-thrust limits [m/s²], ≥ 0.
 double max_box_acceleration(const VehicleParams& params, double gravity_mps2 = 9.81);

@@ -381,6 +381,7 @@ class OnboardStack {
       in.desired_acceleration = t.desired_acceleration;
       in.position = state.p;
       in.velocity = state.v;
+      in.acceleration = realised_acceleration(state, t.output);
       in.half_extents = half_extents_;
       in.teammates = perception.teammates;
       in.dynamic_obstacles = perception.dynamic_obstacles;
@@ -417,11 +418,22 @@ class OnboardStack {
     p.max_accel_mps2 = v.max_accel_mps2;
     p.max_speed_mps = v.max_speed_mps;
     p.control_period_s = control_period_s;
+    p.horizontal_response_s = model::horizontal_response_s(v);
+    p.vertical_response_s = model::vertical_response_s(v);
     return p;
   }
 
  private:
   // ---- stages of step() ----
+
+  /// The acceleration the vehicle realises now, gravity removed: the thrust last commanded along
+  /// the body's z axis (the rotors' own lag and their drag left out) [m/s²]; zero before the first
+  /// command.
+  Eigen::Vector3d realised_acceleration(const model::QuadState& state, const control::ControlOutput& last) const {
+    if (!(last.thrust_N > 0.0)) return Eigen::Vector3d::Zero();
+    const double g = controller_.gravity_mps2();
+    return last.thrust_N / controller_.params().mass_kg * state.rotation().col(2) - g * Eigen::Vector3d::UnitZ();
+  }
 
   void report_to_lh(const TickInput& in) {
     const TimeNs now = in.now;

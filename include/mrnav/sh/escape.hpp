@@ -1,7 +1,7 @@
-// SH's escape from a conflict of obstacle rows (docs/safety-filter.md, "Escapes"): every direction
+// SH's escape from a conflict of obstacle rows (docs/safety-filter.md, "Pinches"): every direction
 // of the cube {−1, 0, 1}^DIM but its centre is rolled forward against every row's box, each moving
-// at its velocity, and the workspace; the first direction that gets clear wins, else the one that
-// keeps the largest clearance.
+// at its velocity, and the workspace, with the vehicle's acceleration lagging the command; the
+// first direction that gets clear wins, else the one that keeps the largest clearance.
 #pragma once
 
 #include <algorithm>
@@ -31,12 +31,18 @@ struct MovingBox {
 /// of its faces and edges. Owns its scratch (nothing is allocated once reserve() has seen the
 /// largest box count); one per filter, not thread-safe.
 ///
-/// The roll-out of d lasts kHorizonS and is sampled kSamples times. Along each axis the ego
-/// accelerates at d_k·α up to v_max (brakes to rest where d_k = 0) and is never faster towards a
-/// workspace face than braking at α stops it D_s short of that face, as the face's row does in
-/// the closed loop; so the axes roll out separately, and 3·DIM axis roll-outs make every
+/// The roll-out of d lasts kHorizonS and is sampled kSamples times. Along each axis the ego's
+/// command accelerates at d_k·α up to v_max (brakes to rest where d_k = 0) and is never faster
+/// towards a workspace face than braking at α stops it D_s short of that face, as the face's row
+/// does in the closed loop; so the axes roll out separately, and 3·DIM axis roll-outs make every
 /// candidate. Its clearance at a sample is the smallest signed distance of the ego's centre to any
 /// box at that time, or of the ego's box to the workspace, capped at kClearanceCapM.
+///
+/// The vehicle's acceleration a_k follows the command u_k with a first-order lag of time constant
+/// τ_k (Limits::response_s), starting from the acceleration it has now (Ego::acceleration). Then
+/// the lead state p̃ = p + τv, ṽ = v + τa is a double integrator of the command (dp̃/dt = ṽ,
+/// dṽ/dt = u), and the rule above commands it as it would an ego that answered at once; the ego
+/// itself, p = p̃ − τṽ + τ²a, trails it. With τ = 0 the two are one.
 ///
 /// The rule. A candidate *gets clear* when its clearance is at least D_s from some sample to the
 /// end of the roll-out and never falls, on the way, more than kDipM below the smaller of D_s and
@@ -68,11 +74,13 @@ class EscapeSearch {
     Vector velocity = Vector::Zero();      ///< [m/s]
     Vector half_extents = Vector::Zero();  ///< [m], >= 0
     Box workspace = Box::empty();          ///< where the ego's box stays (empty: nowhere in particular)
+    Vector acceleration = Vector::Zero();  ///< what the vehicle realises now, gravity removed [m/s²]
   };
   struct Limits {
     T max_accel = T(3);        ///< α [m/s²], > 0
     T max_speed = T(3);        ///< v_max [m/s], >= 0
     T safety_distance = T(0);  ///< D_s [m], >= 0
+    Vector response_s = Vector::Zero();  ///< τ_k, per axis: time constant of the acceleration's lag [s], >= 0 (0: at once)
   };
 
   void reserve(int boxes) {
@@ -90,7 +98,8 @@ class EscapeSearch {
   static Vector direction(int c);
   /// Whether candidate `c` got clear in the last choose().
   bool gets_clear(int c) const;
-  /// The acceleration of candidate `c`'s roll-out over its first step [m/s²].
+  /// The command of candidate `c`'s roll-out over its first step [m/s²] (what the vehicle
+  /// realises lags it).
   Vector acceleration(int c) const;
 
  private:
@@ -103,11 +112,16 @@ class EscapeSearch {
   static constexpr SignTable make_signs();
   static constexpr SignTable kSigns = make_signs();
   static const Signs& signs(int c) { return kSigns[c]; }
+  /// The lead state of one axis (p̃, ṽ) and the realised acceleration a.
+  struct AxisState {
+    T lead_p, lead_v, a;
+  };
   T& axis(int n, unsigned k, int sign) { return axis_[(static_cast<std::size_t>(n) * DIM + k) * 3 + (sign + 1)]; }
   T axis(int n, unsigned k, int sign) const { return axis_[(static_cast<std::size_t>(n) * DIM + k) * 3 + (sign + 1)]; }
   T step() const { return static_cast<T>(kHorizonS) / T(kSamples); }
   T cap() const { return static_cast<T>(kClearanceCapM); }
 
+  AxisState axis_start(unsigned k) const;
   void roll_axis(unsigned k, int sign);
   T next_velocity(unsigned k, int sign, T p, T v) const;
   T face_limited(unsigned k, T p, T v, T next) const;
@@ -121,6 +135,7 @@ class EscapeSearch {
   std::array<T, static_cast<std::size_t>(kSamples) * DIM * 3> axis_{};  // the ego's coordinate [sample][axis][sign]
   Vector reach_lo_ = Vector::Zero(), reach_hi_ = Vector::Zero();     // the region every roll-out covers
   std::vector<MovingBox<T, DIM>> boxes_;
+  Vector decay_ = Vector::Zero();  // exp(−step/τ_k): the lag's decay over one step (0 where τ_k = 0)
   std::array<Score, kCandidates> scores_{};
   T floor_ = T(0);  // a candidate that gets clear stays at least this clear
 };
@@ -152,6 +167,8 @@ void EscapeSearch<T, DIM>::begin(const Ego& ego, const Limits& limits) {
   ego_.half_extents = ego.half_extents.cwiseAbs();
   limits_ = limits;
   boxes_.clear();
+  for (unsigned k = 0; k < DIM; ++k)
+    decay_[k] = limits.response_s[k] > T(0) ? std::exp(-step() / limits.response_s[k]) : T(0);
   reach_lo_ = reach_hi_ = ego.position;
   for (unsigned k = 0; k < DIM; ++k)
     for (int sign = -1; sign <= 1; ++sign) {
@@ -164,16 +181,25 @@ void EscapeSearch<T, DIM>::begin(const Ego& ego, const Limits& limits) {
 }
 
 template <typename T, unsigned DIM>
+typename EscapeSearch<T, DIM>::AxisState EscapeSearch<T, DIM>::axis_start(unsigned k) const {
+  const T tau = limits_.response_s[k];
+  return {ego_.position[k] + tau * ego_.velocity[k], ego_.velocity[k] + tau * ego_.acceleration[k], ego_.acceleration[k]};
+}
+
+template <typename T, unsigned DIM>
 void EscapeSearch<T, DIM>::roll_axis(unsigned k, int sign) {
-  // At sign·α up to v_max (without cutting a speed already above it), or braking to rest; then
-  // held back by the face ahead. Trapezoidal positions, so a constant acceleration is exact.
-  const T dt = step();
-  T p = ego_.position[k], v = ego_.velocity[k];
+  // The lead state at sign·α up to v_max (without cutting a speed already above it), or braking
+  // to rest; then held back by the face ahead. Trapezoidal positions, so the command, constant
+  // over a step, is integrated exactly; so is the lag, a ← u + (a − u)·exp(−dt/τ).
+  const T dt = step(), tau = limits_.response_s[k], beta = decay_[k];
+  AxisState s = axis_start(k);
   for (int n = 0; n < kSamples; ++n) {
-    const T next = next_velocity(k, sign, p, v);
-    p += T(0.5) * (v + next) * dt;
-    v = next;
-    axis(n, k, sign) = p;
+    const T next = next_velocity(k, sign, s.lead_p, s.lead_v);
+    const T u = (next - s.lead_v) / dt;
+    s.lead_p += T(0.5) * (s.lead_v + next) * dt;
+    s.lead_v = next;
+    s.a = u + (s.a - u) * beta;
+    axis(n, k, sign) = s.lead_p - tau * s.lead_v + tau * tau * s.a;
   }
 }
 
@@ -194,8 +220,10 @@ template <typename T, unsigned DIM>
 typename EscapeSearch<T, DIM>::Vector EscapeSearch<T, DIM>::acceleration(int c) const {
   const Signs& s = signs(c);
   Vector u;
-  for (unsigned k = 0; k < DIM; ++k)
-    u[k] = (next_velocity(k, s[k], ego_.position[k], ego_.velocity[k]) - ego_.velocity[k]) / step();
+  for (unsigned k = 0; k < DIM; ++k) {
+    const AxisState a = axis_start(k);
+    u[k] = (next_velocity(k, s[k], a.lead_p, a.lead_v) - a.lead_v) / step();
+  }
   return u;
 }
 

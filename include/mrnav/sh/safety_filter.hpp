@@ -30,13 +30,18 @@ namespace mrnav::sh {
 // ---- parameters -------------------------------------------------------------------------------
 
 /// Parameters of the SH filter. Defaults: the Hummingbird's planning figures (α = 3 m/s²,
-/// v_max = 3 m/s, VehicleParams) and a 200 Hz control loop.
+/// v_max = 3 m/s, VehicleParams), its response times and a 200 Hz control loop.
 struct SafetyFilterParams {
   double max_accel_mps2 = 3.0;        ///< α: per-axis bound |u_k| <= α and the ego's braking capability [m/s²], > 0
   double gamma = 1.0;                 ///< γ of the class-K function γh³ [s/m²], > 0
   double safety_margin_m = 0.1;       ///< δ: clearance kept between the (folded) boxes [m], >= 0
   double control_period_s = 0.005;    ///< Δt of the filter loop (zero-order hold) [s], > 0
   double max_speed_mps = 3.0;         ///< v_max, for the sampled-data inflation [m/s], >= 0
+  /// Time constants of the lag with which the vehicle's acceleration follows the command, for the
+  /// escape's roll-outs: horizontal (x, y; every axis in 2-D) and vertical (z) [s], >= 0 (0: at
+  /// once). Defaults: the Hummingbird's, model::horizontal_response_s / vertical_response_s.
+  double horizontal_response_s = 0.1 / 0.7;
+  double vertical_response_s = 0.025;
   double sampled_data_factor = 2.0;   ///< D_s = δ + factor · v_max · Δt (2: two agents at v_max), >= 0
   double teammate_slack_weight = 1e4; ///< ρ: penalty ½ρσ² per softened teammate row against ½|u − u_des|² (σ in m/s², ρ dimensionless), > 0
   int max_static_boxes = 16;          ///< K: at most this many static boxes (the nearest) get a row, >= 0
@@ -65,8 +70,9 @@ struct SafetyFilterParams {
   /// moves the robot out; leaving does. See docs/safety-filter.md "Pinches".
   bool pinch_escape = true;
 
-  /// The tuning fields. α, v_max and Δt are not among them: they are the vehicle's figures and
-  /// the control loop's period, which the on-board stack sets (robot::OnboardStack::complete).
+  /// The tuning fields. α, v_max, the response times and Δt are not among them: they are the
+  /// vehicle's figures and the control loop's period, which the on-board stack sets
+  /// (robot::OnboardStack::complete).
   template <class V>
   void visit_fields(V& v) {
     v.field("gamma", gamma, "gain γ of the class-K function γh³ [s/m²]", range::in_open_closed(0.0, 1e6));
@@ -128,6 +134,10 @@ struct SafetyFilterInput {
   VectorDIM<T, DIM> desired_acceleration = VectorDIM<T, DIM>::Zero();  ///< from the controller, world frame, gravity removed [m/s²]
   VectorDIM<T, DIM> position = VectorDIM<T, DIM>::Zero();      ///< ego box centre [m]
   VectorDIM<T, DIM> velocity = VectorDIM<T, DIM>::Zero();      ///< ego velocity [m/s]
+  /// The acceleration the vehicle realises now, world frame, gravity removed [m/s²]: it follows
+  /// the safe acceleration with a lag (SafetyFilterParams::horizontal_response_s), and the escape
+  /// rolls out from it.
+  VectorDIM<T, DIM> acceleration = VectorDIM<T, DIM>::Zero();
   VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Zero();  ///< ego box half extents [m]
   View<Agent<T, DIM>> teammates;          ///< sensed teammates (cooperative)
   View<Agent<T, DIM>> dynamic_obstacles;  ///< sensed dynamic obstacles (full responsibility)
@@ -222,7 +232,8 @@ class SafetyFilter {
     reserve(8, 16, params_.max_static_boxes);
   }
 
-  /// α, v_max and Δt are not scenario keys (check_fields does not see them): checked here.
+  /// α, v_max, the response times and Δt are not scenario keys (check_fields does not see them):
+  /// checked here.
   static void check_vehicle_fields(const SafetyFilterParams& p) {
     const auto bad = [](const char* key, const char* want) {
       throw ConfigError(std::string("expected ") + want, {}, 0, 0, std::string("sh.") + key);
@@ -230,6 +241,8 @@ class SafetyFilter {
     if (!(p.max_accel_mps2 > 0.0 && p.max_accel_mps2 <= 1e4)) bad("max_accel_mps2", "α in (0, 1e4] m/s²");
     if (!(p.max_speed_mps >= 0.0 && p.max_speed_mps <= 1e3)) bad("max_speed_mps", "v_max in [0, 1e3] m/s");
     if (!(p.control_period_s > 0.0 && p.control_period_s <= 1.0)) bad("control_period_s", "Δt in (0, 1] s");
+    if (!(p.horizontal_response_s >= 0.0 && p.horizontal_response_s <= 10.0)) bad("horizontal_response_s", "τ in [0, 10] s");
+    if (!(p.vertical_response_s >= 0.0 && p.vertical_response_s <= 10.0)) bad("vertical_response_s", "τ in [0, 10] s");
   }
 
   /// Pre-sizes the buffers (optional: they also grow on first use).
@@ -603,8 +616,11 @@ int SafetyFilter<T, DIM>::escape(const Input& in) {
   // Every row's box moves on at its velocity: teammates', moving obstacles' and static boxes'
   // (the workspace's faces are the search's workspace).
   const Vector ego = in.half_extents.cwiseAbs();
-  escape_search_.begin({in.position, in.velocity, ego, in.workspace},
-                       {alpha_, static_cast<T>(params_.max_speed_mps), margin_});
+  Vector response = Vector::Constant(static_cast<T>(params_.horizontal_response_s));
+  if (DIM == 3) response[DIM - 1] = static_cast<T>(params_.vertical_response_s);
+  const Vector acceleration = in.acceleration.allFinite() ? in.acceleration : Vector::Zero();
+  escape_search_.begin({in.position, in.velocity, ego, in.workspace, acceleration},
+                       {alpha_, static_cast<T>(params_.max_speed_mps), margin_, response});
   for (const Row& r : rows_) {
     if (r.kind == RowKind::Workspace) continue;
     MovingBox<T, DIM> box;
