@@ -125,6 +125,18 @@ TEST(VehicleParams, MaxBoxAccelerationIsTight) {
   EXPECT_NEAR(std::sqrt(2.0 * ac * ac + (g + ac) * (g + ac)), f_max, 1e-12);
 }
 
+TEST(VehicleParams, ResponseTimesComeFromTheGainsAndTheMotors) {
+  // Horizontal: k_Ω/k_R of the attitude loop; vertical: the slower rotor time constant.
+  const VehicleParams h = hummingbird();
+  EXPECT_NEAR(horizontal_response_s(h), 0.1 / 0.7, 1e-12);
+  EXPECT_NEAR(vertical_response_s(h), 0.025, 1e-12);
+  VehicleParams slow_pitch = h;
+  slow_pitch.gains.k_rate.y() = 0.2;  // body y twice as damped: the larger ratio wins
+  EXPECT_NEAR(horizontal_response_s(slow_pitch), 0.2 / 0.7, 1e-12);
+  // The Crazyflie's gains are the Hummingbird's scaled by its frequency ratio: a faster loop.
+  EXPECT_LT(horizontal_response_s(crazyflie2()), horizontal_response_s(h));
+}
+
 TEST(VehicleParams, AttitudeEnvelopeHoldsTheTiltedBox) {
   // Every attitude the envelope claims to cover, sampled off its grid, puts the box's corners
   // inside it; level it is the box itself widened by the heading allowance only.

@@ -129,10 +129,14 @@ TEST(OnboardStack, FilterParametersComeFromTheVehicleAndTheControlPeriod) {
   model::VehicleParams v = model::hummingbird();
   v.max_accel_mps2 = 2.5;
   v.max_speed_mps = 2.0;
+  v.gains.k_rate = Eigen::Vector3d(0.14, 0.14, 0.025);
+  v.time_constant_down_s = 0.03;
   OnboardStack stack(0, v, OnboardParams{}, Modules::parse("lh,sh"), 0.01);
   EXPECT_EQ(stack.sh_params().max_accel_mps2, 2.5);
   EXPECT_EQ(stack.sh_params().max_speed_mps, 2.0);
   EXPECT_EQ(stack.sh_params().control_period_s, 0.01);
+  EXPECT_EQ(stack.sh_params().horizontal_response_s, model::horizontal_response_s(v));
+  EXPECT_EQ(stack.sh_params().vertical_response_s, 0.03);
 }
 
 // ---- medium horizon ----
