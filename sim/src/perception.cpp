@@ -53,6 +53,7 @@ Perception::Perception(const SensingParams& params, int robots, const map::Stati
 void Perception::begin_tick(const std::vector<model::QuadState>& states, const Eigen::Vector3d& robot_size,
                             const DynamicObstacleSet& obstacles) {
   for (std::size_t i = 0; i < states.size(); ++i) kinematics_[i] = RobotKinematics{states[i].p, states[i].v, robot_size};
+  sensor_.index_obstacles(obstacles.boxes());
   for (auto& s : surroundings_) s.begin_tick(kinematics_, obstacles);
 }
 

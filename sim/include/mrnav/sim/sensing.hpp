@@ -58,11 +58,36 @@ class Sensor {
     sense(robot, robots, obstacles.boxes(), obstacles.velocities(), out);
   }
 
+  /// Indexes `boxes` (the obstacles as they are for the coming sense() calls; the vector must
+  /// stay unchanged until then) so that a robot tests only the boxes near it. sense() gives the
+  /// same scene with or without the index; calls with other boxes scan them all.
+  void index_obstacles(const std::vector<AlignedBox<double, 3>>& boxes);
+
  private:
   SensedObject observe(std::uint32_t id, const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                        const Eigen::Vector3d& size, Rng& rng) const;
+  /// The indexed boxes that may lie within the range of `p`, ascending (the scan's order).
+  const std::vector<std::uint32_t>& candidates(std::size_t robot, const Eigen::Vector3d& p);
+
+  /// A uniform grid over x and y, cells of the sensing range; each box is listed in every cell
+  /// its footprint overlaps (cell c's boxes are items[start[c] .. start[c + 1])).
+  struct Grid {
+    const std::vector<AlignedBox<double, 3>>* boxes = nullptr;  ///< what was indexed (null: nothing)
+    std::size_t size = 0;
+    double x0 = 0, y0 = 0, cell = 1;
+    int nx = 0, ny = 0;
+    std::vector<std::uint32_t> start, items;
+    std::vector<std::uint32_t> next;  ///< while filling: each cell's next free item
+  };
   SensingParams params_;
   std::vector<Rng> rngs_;
+  Grid grid_;
+  /// A robot's candidates: a bit per indexed box, and the set ones listed.
+  struct Candidates {
+    std::vector<std::uint64_t> mask;
+    std::vector<std::uint32_t> ids;
+  };
+  std::vector<Candidates> candidates_;  ///< per robot: sense() runs for several robots at once
 };
 
 }  // namespace mrnav::sim
