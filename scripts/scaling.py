@@ -8,7 +8,7 @@ thread count, the thread counts alternating within a repetition so that both see
 The table gives medians over the repetitions.
 
   scripts/scaling.py --mrnav build/bin/mrnav --out runs/scaling --robots 8,16,32 --obstacles 400 \
-      --threads 1,2 --repeat 3 --duration 60 [--phase-slots 0] [--side 60]
+      --threads 1,2 --repeat 3 --duration 60 [--phase-slots 0] [--latency-ms 0,20] [--side 60]
 """
 import argparse
 import json
@@ -26,12 +26,12 @@ def side_m(robots, side):
     return side if side else 30.0 * math.sqrt(robots / 8.0)
 
 
-def scenario(base, robots, obstacles, slots, duration, side=None):
+def scenario(base, robots, obstacles, slots, latency_ms, duration, side=None):
     with open(base) as f:
         d = yaml.safe_load(f)
     scale = side_m(robots, side) / 30.0
     half = 15.0 * scale
-    d["name"] = f"scaling_r{robots}_o{obstacles}_s{slots}" + (f"_w{side:g}" if side else "")
+    d["name"] = f"scaling_r{robots}_o{obstacles}_s{slots}_l{latency_ms}" + (f"_w{side:g}" if side else "")
     d["robots"] = robots
     d["duration_s"] = duration
     w = d["world"]
@@ -40,6 +40,7 @@ def scenario(base, robots, obstacles, slots, duration, side=None):
     w["dynamic"]["count"] = int(round(obstacles * scale * scale))
     w.setdefault("forest", {})["num_pillars"] = int(round(w.get("forest", {}).get("num_pillars", 70) * scale * scale))
     d.setdefault("timing", {})["mh_phase_slots"] = slots
+    d["timing"]["mh_latency_s"] = latency_ms / 1000.0
     return d
 
 
@@ -59,7 +60,7 @@ def row(cfg, threads, runs, side):
     med = lambda key: statistics.median(key(s) for s in runs)
     sim = runs[0]["sim_time_s"]
     return {
-        "robots": cfg[0], "obstacles": cfg[1], "slots": cfg[2], "threads": threads, "n": len(runs),
+        "robots": cfg[0], "obstacles": cfg[1], "slots": cfg[2], "latency_ms": cfg[3], "threads": threads, "n": len(runs),
         "side_m": side_m(cfg[0], side),
         "cpu_per_sim_s": med(lambda s: s["cpu_time_s"] / sim),
         "wall_s": med(lambda s: s["wall_time_s"]),
@@ -81,6 +82,7 @@ def main():
     ap.add_argument("--robots", default="8,16,32,64")
     ap.add_argument("--obstacles", default="400")
     ap.add_argument("--phase-slots", default="0")
+    ap.add_argument("--latency-ms", default="0", help="MH planning times (timing.mh_latency_s) [ms]")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--duration", type=float, default=60.0)
@@ -88,11 +90,12 @@ def main():
     a = ap.parse_args()
     ints = lambda s: [int(x) for x in s.split(",")]
     os.makedirs(a.out, exist_ok=True)
-    configs = [(r, o, k) for r in ints(a.robots) for o in ints(a.obstacles) for k in ints(a.phase_slots)]
+    configs = [(r, o, k, l) for r in ints(a.robots) for o in ints(a.obstacles) for k in ints(a.phase_slots)
+               for l in ints(a.latency_ms)]
     world = f"_w{a.side:g}" if a.side else ""
     results = {}
     for cfg in configs:
-        name = f"r{cfg[0]}_o{cfg[1]}_s{cfg[2]}{world}"
+        name = f"r{cfg[0]}_o{cfg[1]}_s{cfg[2]}_l{cfg[3]}{world}"
         path = os.path.join(a.out, f"{name}.yaml")
         with open(path, "w") as f:
             yaml.safe_dump(scenario(a.base, *cfg, a.duration, a.side), f)
@@ -102,20 +105,21 @@ def main():
                 out = os.path.join(a.out, f"{name}_t{t}_{rep}")
                 s = run(a.mrnav, path, t, out)
                 results.setdefault((cfg, t), []).append(s)
-                print(f"robots {cfg[0]} obstacles {cfg[1]} slots {cfg[2]} threads {t} rep {rep}: "
+                print(f"robots {cfg[0]} obstacles {cfg[1]} slots {cfg[2]} latency {cfg[3]} ms threads {t} rep {rep}: "
                       f"{s['wall_time_s']:.1f} s wall, {s['cpu_time_s']:.1f} s CPU", file=sys.stderr, flush=True)
     rows = [row(cfg, t, runs, a.side) for (cfg, t), runs in results.items()]
     with open(os.path.join(a.out, "scaling.json"), "w") as f:
         json.dump(rows, f, indent=1)
-    print("| robots | side [m] | obstacles/900 m² | phase slots | threads | CPU s per sim s | wall [s] | × real time "
+    print("| robots | side [m] | obstacles/900 m² | phase slots | planning time [ms] | threads | CPU s per sim s | wall [s] | × real time "
           "| speed-up | peak RSS [MB] | MH p50 / p99 [ms] | completed | episodes | deadlocked | log same for all threads |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        one = next(x for x in rows if (x["robots"], x["obstacles"], x["slots"], x["threads"]) ==
-                   (r["robots"], r["obstacles"], r["slots"], 1))
+        one = next(x for x in rows if (x["robots"], x["obstacles"], x["slots"], x["latency_ms"], x["threads"]) ==
+                   (r["robots"], r["obstacles"], r["slots"], r["latency_ms"], 1))
         same = all(x["hash"] == r["hash"] for x in rows
-                   if (x["robots"], x["obstacles"], x["slots"]) == (r["robots"], r["obstacles"], r["slots"]))
-        print(f"| {r['robots']} | {r['side_m']:.1f} | {r['obstacles']} | {r['slots']} | {r['threads']} | "
+                   if (x["robots"], x["obstacles"], x["slots"], x["latency_ms"]) ==
+                   (r["robots"], r["obstacles"], r["slots"], r["latency_ms"]))
+        print(f"| {r['robots']} | {r['side_m']:.1f} | {r['obstacles']} | {r['slots']} | {r['latency_ms']} | {r['threads']} | "
               f"{r['cpu_per_sim_s']:.3f} | {r['wall_s']:.1f} | {r['rtf']:.2f} | {one['wall_s'] / r['wall_s']:.2f} | "
               f"{r['rss_mb']:.0f} | {r['mh_p50_ms']:.2f} / {r['mh_p99_ms']:.1f} | {r['completed']} | "
               f"{r['episodes']} | {r['deadlocked']} | {'yes' if same and r['same_log'] else 'NO'} |")

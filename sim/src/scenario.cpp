@@ -38,6 +38,10 @@ void check_clocks(const ScenarioParams& sc) {
   const double dt = sc.timing.physics_step_s;
   if (!whole_multiple(sc.timing.control_period_s, dt) || std::round(sc.timing.control_period_s / dt) < 1)
     refuse("timing.control_period_s", "timing.control_period_s must be a whole multiple of timing.physics_step_s");
+  if (!whole_multiple(sc.timing.mh_latency_s, sc.timing.control_period_s))
+    refuse("timing.mh_latency_s", "timing.mh_latency_s must be a whole multiple of timing.control_period_s");
+  if (sc.timing.mh_latency_s >= sc.robot.mh.replan_period_s)
+    refuse("timing.mh_latency_s", "timing.mh_latency_s must be shorter than robot.mh.replan_period_s");
   if (!whole_multiple(sc.recorder.state_period_s, dt))
     refuse("recorder.state_period_s", "recorder.state_period_s must be a whole multiple of timing.physics_step_s");
   if (!whole_multiple(sc.recorder.obstacle_period_s, dt))

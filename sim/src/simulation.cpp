@@ -23,6 +23,7 @@
 #include "mrnav/sim/quadrotor_dynamics.hpp"
 #include "mrnav/sim/recorder.hpp"
 #include "mrnav/sim/run_metrics.hpp"
+#include "mrnav/sim/job_queue.hpp"
 #include "mrnav/sim/worker_pool.hpp"
 #include "mrnav/sim/world_prior.hpp"
 #include "lh_link.hpp"
@@ -101,6 +102,7 @@ struct Simulation::Impl {
   Channel<comm::PlanBroadcast3d> mh_channel;  ///< robot-to-robot plan broadcasts (DSHTs)
   std::vector<robot::OnboardStack> stacks;
   std::unique_ptr<WorkerPool> pool;
+  std::unique_ptr<JobQueue> plan_jobs;  ///< the MH plans in flight (timing.mh_latency_s > 0), else null
 
   Clocks clock;
 
@@ -175,7 +177,13 @@ void Simulation::Impl::start() {
   validate_script(sc, world);
   const std::vector<Eigen::Vector3d> starts = robot_starts();
   // Recording writes plan inputs to one file as the plans run: one thread keeps them in order.
-  pool = std::make_unique<WorkerPool>(options.mh_record_path.empty() ? std::min(options.threads, sc.robots) : 1);
+  const int threads = options.mh_record_path.empty() ? std::min(options.threads, sc.robots) : 1;
+  // With a planning time the threads compute the plans in flight; a tick's steps are then cheap
+  // and run on this thread.
+  const bool latency = sc.timing.mh_latency_s > 0.0 && modules.mh;
+  pool = std::make_unique<WorkerPool>(latency ? 1 : threads);
+  if (latency)
+    plan_jobs = std::make_unique<JobQueue>(threads, n, [this](std::size_t i) { stacks[i].compute_plan(); });
   states.resize(n);
   outputs.assign(n, nullptr);
   bodies.resize(n);
@@ -215,6 +223,7 @@ void Simulation::Impl::add_robots(const std::vector<Eigen::Vector3d>& starts) {
     st.hold(p, 0);
     stack_metrics.attach(st);
     st.set_replan_phase(replan_phase(i));
+    st.set_plan_latency(seconds_to_ns(sc.timing.mh_latency_s));
     // Stagger the periodic reports so that robots do not all talk in the same tick.
     st.set_first_state_report(seconds_to_ns(sc.robot.state_report_period_s * (1.0 + static_cast<double>(i) / n)));
     st.set_goal_tolerance(sc.tasks.goal_tolerance_m);
@@ -282,17 +291,23 @@ void Simulation::Impl::control_tick(TimeNs now) {
   if (lh.has_waiting()) lh.start_waiting(now, [&](int i) { return dynamics.state(i).p; });
   for (int i = 0; i < n; ++i) states[static_cast<std::size_t>(i)] = dynamics.state(i);
   perception.begin_tick(states, vehicle.box_size_m, obstacles);
+  if (plan_jobs)
+    for (int i = 0; i < n; ++i)
+      if (stacks[static_cast<std::size_t>(i)].plan_finishes_at(now)) plan_jobs->wait(static_cast<std::size_t>(i));
   auto task = [this, now](std::size_t i) { robot_step(now, static_cast<int>(i)); };
   // Without two MH plans in the tick the robots' steps are a few microseconds each, less than
   // waking the workers costs: they run on this thread (the result is the same either way).
-  int plans = 0;
-  for (const auto& stack : stacks) plans += stack.replan_due(now) ? 1 : 0;
-  if (plans >= 2) {
+  int due = 0;
+  for (const auto& stack : stacks) due += stack.replan_due(now) ? 1 : 0;
+  if (due >= 2) {
     pool->run(static_cast<std::size_t>(n), task);
   } else {
     for (int i = 0; i < n; ++i) task(static_cast<std::size_t>(i));
   }
   for (int i = 0; i < n; ++i) commit_robot(now, i);
+  if (plan_jobs)
+    for (int i = 0; i < n; ++i)
+      if (outputs[static_cast<std::size_t>(i)]->plan_begun) plan_jobs->submit(static_cast<std::size_t>(i));
 }
 
 // Robot i's step (runs on the pool): what it senses in, what it commands and sends out.
@@ -322,7 +337,7 @@ void Simulation::Impl::commit_robot(TimeNs now, int i) {
 // An MH plan's outcome: metrics, estimator scoring, a failure record, the broadcast.
 void Simulation::Impl::commit_plan(TimeNs now, int i, const robot::TickOutput& out) {
   metrics.mh_plan(now, i, out.plan_status == Status::Ok);
-  stack_metrics.plan_done(now, i, out, obstacles);
+  stack_metrics.plan_done(out.plan_time, i, out, obstacles);
   if (out.plan_status != Status::Ok) {
     const char* stage = out.plan->status == Status::Ok ? "dsht_check" : mh::to_string(out.plan->failed_stage);
     recorder.begin('P').add(now).add(i).add("mh").add("failed").add(stage).add(to_string(out.plan_status)).end();
@@ -410,6 +425,8 @@ void Simulation::Impl::run_until(TimeNs t) {
   const double cpu0 = process_cpu_s();
   // end_ns may move earlier while stepping (benchmark.stop_when_arrived).
   while (clock.now() < std::min(t, clock.end_ns)) step_once();
+  // No plan is computed while the caller reads the run (the results do not depend on it).
+  if (plan_jobs) plan_jobs->wait_all();
   if (clock.now() >= clock.end_ns) metrics.finish(clock.now());
   recorder.flush();
   wall_s += std::chrono::duration<double>(Clock::now() - t0).count();

@@ -165,5 +165,54 @@ TEST(OnboardStackStep, AsksItsSurroundingsOnlyForWhatTheTickUses) {
   }
 }
 
+// A plan with a planning time (set_plan_latency): the step at t takes its input and begins it, a
+// caller computes it, and it takes effect in the step at t + latency, with t = 0 of its reference
+// at t. It is the plan the robot without a planning time made at t from the same input; meanwhile
+// the robot flies its previous reference and begins no other plan.
+TEST(OnboardStackStep, APlanWithAPlanningTimeTakesEffectLater) {
+  const Modules modules = Modules::parse("lh,mh,sh");
+  OnboardStack at_once(0, model::hummingbird(), boxes_params(), modules, 0.005);
+  OnboardStack later(0, model::hummingbird(), boxes_params(), modules, 0.005);
+  const TimeNs tick = 5'000'000, latency = 4 * tick;
+  later.set_plan_latency(latency);
+  for (OnboardStack* s : {&at_once, &later}) {
+    s->hold(V(0, 0, 1), 0);
+    ASSERT_TRUE(s->accept(assignment(V(0, 0, 1), V(4, 0, 1)), 0));
+  }
+  FakeSurroundings world;
+  const auto step = [&](OnboardStack& s, TimeNs now) -> const TickOutput& {
+    world.next_tick();
+    TickInput in;
+    in.now = now;
+    in.state.p = V(0, 0, 1);
+    in.surroundings = &world;
+    in.workspace = kWorkspace;
+    return s.step(in);
+  };
+  ASSERT_TRUE(step(at_once, 0).planned);
+  const PiecewiseCurve<double, 3> planned_at_0 = at_once.reference().curve;
+  const PiecewiseCurve<double, 3> held = later.reference().curve;
+  const TickOutput& first = step(later, 0);
+  EXPECT_TRUE(first.plan_begun);
+  EXPECT_FALSE(first.planned);
+  later.compute_plan();
+  for (TimeNs now = tick; now < latency; now += tick) {
+    EXPECT_TRUE(later.plan_in_flight());
+    EXPECT_FALSE(later.replan_due(now));
+    const TickOutput& out = step(later, now);
+    EXPECT_FALSE(out.planned || out.plan_begun) << now;
+    EXPECT_EQ(later.reference().curve.eval(0.01, 0), held.eval(0.01, 0)) << now;
+  }
+  EXPECT_TRUE(later.plan_finishes_at(latency));
+  const TickOutput& done = step(later, latency);
+  EXPECT_TRUE(done.planned);
+  EXPECT_EQ(done.plan_time, 0);
+  EXPECT_EQ(done.plan_status, Status::Ok);
+  EXPECT_FALSE(later.plan_in_flight());
+  EXPECT_EQ(later.reference().start_ns, 0);
+  for (double t : {0.0, 0.1, 0.5, 1.0}) EXPECT_EQ(later.reference().curve.eval(t, 0), planned_at_0.eval(t, 0)) << t;
+  EXPECT_NE(planned_at_0.eval(1.0, 0), held.eval(1.0, 0));  // the plan moved the robot
+}
+
 }  // namespace
 }  // namespace mrnav::robot

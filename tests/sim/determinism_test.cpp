@@ -92,6 +92,17 @@ TEST(Determinism, OnePhaseGivesTheSameLogAtEveryThreadCount) {
   for (int threads : counts) EXPECT_EQ(run_hash(one_phase, "lh,mh,sh", threads), at_one) << threads << " threads";
 }
 
+// With a planning time the plans of robots that began in different ticks are computed side by
+// side, beside the loop: the log must not depend on the thread count either.
+TEST(Determinism, PlanningTimeGivesTheSameLogAtEveryThreadCount) {
+  std::string with_latency = kScenario;
+  with_latency += "timing: {mh_latency_s: 0.02}\n";
+  const std::string at_one = run_hash(with_latency, "lh,mh,sh", 1);
+  EXPECT_NE(at_one, "add067f357c80b43");  // the plans take effect later
+  const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4};
+  for (int threads : counts) EXPECT_EQ(run_hash(with_latency, "lh,mh,sh", threads), at_one) << threads << " threads";
+}
+
 // LH on an imperfect prior map (missing, moved and extra pillars): its own golden hash, the same
 // at every thread count.
 std::string with_imperfect_prior() {

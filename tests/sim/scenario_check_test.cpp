@@ -60,6 +60,15 @@ TEST(ScenarioCheck, TheIssueCasesNameTheirKeys) {
             "script[0].goals[1]");
 }
 
+TEST(ScenarioCheck, PlanningTimeFitsTheClocks) {
+  std::string why;
+  EXPECT_EQ(refused_key("timing:\n  mh_latency_s: 0.012\n", &why), "timing.mh_latency_s");
+  EXPECT_NE(why.find("whole multiple of timing.control_period_s"), std::string::npos) << why;
+  EXPECT_EQ(refused_key("timing:\n  mh_latency_s: 0.2\n", &why), "timing.mh_latency_s");
+  EXPECT_NE(why.find("shorter than robot.mh.replan_period_s"), std::string::npos) << why;
+  EXPECT_EQ(refused_key("timing:\n  mh_latency_s: 0.04\n"), "");
+}
+
 TEST(ScenarioCheck, NamesAreOneLine) {
   EXPECT_EQ(refused_key("name: \"a\\nb\"\n"), "name");  // it would break the event log's header
   EXPECT_EQ(refused_key("name: \"a b/c\"\nrobots: 2\n"), "");

@@ -245,18 +245,44 @@ class OnboardStack {
   /// a reference to track first: hold() or an assignment.
   const TickOutput& step(const TickInput& in) {
     report_to_lh(in);
-    out_.planned = replan_due(in.now);
-    observe_obstacles(in);
+    out_.planned = false;
+    out_.plan_begun = false;
     out_.plan = nullptr;
     out_.predictions = {};
     out_.send_plan = false;
-    if (out_.planned) plan_stage(in);
+    if (plan_finishes_at(in.now)) finish_stage(in.now);
+    const bool due = replan_due(in.now);
+    observe_obstacles(in);
+    if (due && plan_latency_ns_ == 0) {
+      plan_stage(in);
+    } else if (due) {
+      begin_stage(in);
+    }
     control_stage(in);
     return out_;
   }
   /// The output of the latest step.
   const TickOutput& last_output() const { return out_; }
 
+  // ---- planning time ----
+
+  /// MH's planning time in simulated time: a plan begun by the step at t (from what the robot
+  /// sensed, received and executed at t) takes effect in the first step at or after t + latency;
+  /// meanwhile the robot flies its previous reference. 0 (the default): in the step that began it.
+  /// The latency must stay below mh.replan_period_s.
+  void set_plan_latency(TimeNs latency) { plan_latency_ns_ = latency; }
+  /// True from the step that began a plan (TickOutput::plan_begun) until the one it takes effect in.
+  bool plan_in_flight() const { return in_flight_; }
+  /// True when the step at `now` will finish the plan in flight: compute_plan() must have returned.
+  bool plan_finishes_at(TimeNs now) const { return in_flight_ && now >= commit_ns_; }
+  /// Computes the plan in flight, the expensive part of a plan. It touches only the plan's own
+  /// state (its input, copied when it began, the planner and its output), so it may run on another
+  /// thread while this robot's steps go on, until the step that finishes it.
+  void compute_plan() {
+    if (observer_) observer_->on_plan_begin(id_);
+    pending_status_ = planner_->plan(mh_in_, *mh_out_);
+    if (observer_) observer_->on_plan_end(id_);
+  }
   // ---- medium horizon ----
 
   /// The first planning instant (the phase of this robot's re-planning clock); later plans follow
@@ -266,7 +292,7 @@ class OnboardStack {
   /// True when MH is on, a desired trajectory is held and the re-planning clock is due (or a new
   /// assignment arrived).
   bool replan_due(TimeNs now) const {
-    return planner_ && !desired_.empty() && (plan_now_ || now >= next_plan_ns_);
+    return planner_ && !desired_.empty() && !in_flight_ && (plan_now_ || now >= next_plan_ns_);
   }
   /// Turns the DSHT protocol on (MH on and teammates = dsht): `team` holds every robot's start
   /// point and box half extents in robot-index order; all robots hover at their start points from
@@ -447,7 +473,7 @@ class OnboardStack {
   }
   // MH's perception: the sensed teammates (obstacle boxes unless DSHTs keep them apart) and the
   // known static boxes of the planning region (a box the robot does not know is free to MH).
-  void plan_stage(const TickInput& in) {
+  MhPerception mh_perception(const TickInput& in) {
     mh_teammates_.clear();
     mh_boxes_.clear();
     if (in.surroundings) {
@@ -459,12 +485,50 @@ class OnboardStack {
     mp.static_boxes = View<AlignedBox<double, 3>>(mh_boxes_);
     mp.teammates = View<mh::Teammate<double, 3>>(mh_teammates_);
     mp.workspace = in.workspace;
-    out_.plan_status = replan(in.now, in.state, mp);
+    return mp;
+  }
+  // A plan that takes effect in the step that computes it.
+  void plan_stage(const TickInput& in) {
+    out_.planned = true;
+    out_.plan_time = in.now;
+    out_.plan_status = replan(in.now, in.state, mh_perception(in));
+    report_plan(in.now);
+  }
+  // A plan with a planning time: its input is taken now, compute_plan() runs it, a later step
+  // finishes it.
+  void begin_stage(const TickInput& in) {
+    prepare_plan(in.now, in.state, mh_perception(in));
+    own_plan_input();
+    in_flight_ = true;
+    plan_start_ns_ = in.now;
+    commit_ns_ = in.now + plan_latency_ns_;
+    out_.plan_begun = true;
+  }
+  void finish_stage(TimeNs now) {
+    in_flight_ = false;
+    out_.planned = true;
+    out_.plan_time = plan_start_ns_;
+    out_.plan_status = finish_plan(pending_status_, plan_start_ns_, now);
+    report_plan(now);
+  }
+  // The plan's outcome in the step's output. Every planning instant, successful or not, the robot
+  // tells its teammates what it executes and which DSHTs it holds (docs/dsht-protocol.md: a robot
+  // that stops talking pins old DSHTs).
+  void report_plan(TimeNs now) {
     out_.plan = mh_out_.get();
     out_.predictions = View<mh::PredictedObstacle<double, 3>>(predicted_);
-    // Every planning instant, successful or not, the robot tells its teammates what it executes
-    // and which DSHTs it holds (docs/dsht-protocol.md: a robot that stops talking pins old DSHTs).
-    out_.send_plan = make_plan_message(out_.plan_message, in.now);
+    out_.send_plan = make_plan_message(out_.plan_message, now);
+  }
+  // The input's views into state that later steps change (the desired trajectory, the DSHT
+  // store) point to copies instead, so that compute_plan() can run beside those steps.
+  void own_plan_input() {
+    plan_desired_ = desired_.curve;
+    mh_in_.desired = &plan_desired_;
+    dsht_copies_.resize(dsht_held_.size());
+    for (std::size_t k = 0; k < dsht_held_.size(); ++k) {
+      dsht_copies_[k] = *dsht_held_[k];
+      dsht_held_[k] = &dsht_copies_[k];
+    }
   }
   // SH's perception: the sensed bodies and the known static boxes within the filter's radius.
   void control_stage(const TickInput& in) {
@@ -549,6 +613,14 @@ class OnboardStack {
   std::unique_ptr<mh::DshtAgent<double, 3>> dsht_;
   std::vector<mh::TimedPlane<double, 3>> dsht_rows_;
   std::vector<const mh::Dsht<double, 3>*> dsht_held_;
+  // a plan in flight (set_plan_latency)
+  TimeNs plan_latency_ns_ = 0;
+  bool in_flight_ = false;
+  TimeNs plan_start_ns_ = 0;  ///< its input's time, t = 0 of its reference
+  TimeNs commit_ns_ = 0;      ///< the first step that may finish it
+  Status pending_status_ = Status::Ok;
+  Trajectory3 plan_desired_;
+  std::vector<mh::Dsht<double, 3>> dsht_copies_;
   /// The failure counter of a planner stage.
   std::uint64_t& failures_in(mh::Stage stage) {
     switch (stage) {
@@ -560,26 +632,34 @@ class OnboardStack {
   }
   /// The plan of replan(), between the observer's hooks.
   Status plan_once(TimeNs now, const model::QuadState& state, const MhPerception& perception) {
+    prepare_plan(now, state, perception);
+    return finish_plan(planner_->plan(mh_in_, *mh_out_), now, now);
+  }
+  /// A plan's input at `now`; advances the re-planning clock by whole periods past `now`.
+  void prepare_plan(TimeNs now, const model::QuadState& state, const MhPerception& perception) {
     plan_now_ = false;
     while (next_plan_ns_ <= now) next_plan_ns_ += replan_period_ns_;
     mh_input(now, state, perception, mh_in_);
     if (observer_) observer_->on_plan_input(id_, now, mh_in_);
     ++mh_counters_.plans;
-    const Status st = planner_->plan(mh_in_, *mh_out_);
+  }
+  /// A computed plan (status `st`, t = 0 at `start_ns`) takes effect at `now`, if it succeeded
+  /// and keeps every DSHT held now; counts its outcome.
+  Status finish_plan(Status st, TimeNs start_ns, TimeNs now) {
     const auto& dyn = mh_out_->dynamic;
     mh_counters_.dynamic_obstacles += static_cast<std::uint64_t>(dyn.obstacles);
     mh_counters_.dynamic_considered += static_cast<std::uint64_t>(dyn.obstacles_considered);
     mh_counters_.hypotheses_considered += static_cast<std::uint64_t>(dyn.hypotheses_considered);
     mh_counters_.unseparable += static_cast<std::uint64_t>(dyn.unseparable);
     bool accepted = st == Status::Ok;
-    if (accepted && dsht_ && dsht_->on_plan_success(mh_out_->reference, now, now) != mh::PlanVerdict::Accepted) {
+    if (accepted && dsht_ && dsht_->on_plan_success(mh_out_->reference, start_ns, now) != mh::PlanVerdict::Accepted) {
       accepted = false;
       ++mh_counters_.dsht_rejected;
     }
     if (accepted) {
       mh_counters_.dynamic_rows += static_cast<std::uint64_t>(dyn.rows);
       reference_.curve = mh_out_->reference;
-      reference_.start_ns = now;
+      reference_.start_ns = start_ns;
       if (mh_out_->optimization.soft_used) ++mh_counters_.soft_used;
       if (mh_out_->search.partial) ++mh_counters_.partial;
       if (mh_out_->search.truncated) ++mh_counters_.truncated;

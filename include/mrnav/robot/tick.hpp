@@ -86,7 +86,9 @@ struct TickOutput {
   std::optional<comm::DeadlockReport> deadlock;  ///< no progress along the desired trajectory: LH should re-plan
   std::optional<comm::StateReport> state_report; ///< the periodic report
   // Medium horizon.
-  bool planned = false;                          ///< an MH plan ran at this tick ...
+  bool plan_begun = false;                       ///< an MH plan with a planning time began: compute it before it finishes
+  bool planned = false;                          ///< an MH plan took effect (or failed) at this tick ...
+  TimeNs plan_time = 0;                          ///< ... planned from what the robot knew at this time ...
   Status plan_status = Status::Ok;               ///< ... with this result
   const mh::MediumHorizonOutput<double, 3>* plan = nullptr;  ///< ... and this output (when planned)
   View<mh::PredictedObstacle<double, 3>> predictions;        ///< the moving obstacles as the plan predicted them

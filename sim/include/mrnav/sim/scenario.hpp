@@ -34,6 +34,12 @@ struct TimingParams {
   /// are dealt round-robin into k phases spread evenly over the period; the robots of one phase
   /// plan in the same control tick, so their plans run in parallel on the simulator's threads.
   int mh_phase_slots = 0;
+  /// MH's planning time in simulated time: a plan taken from what a robot knows at t takes effect
+  /// at t + mh_latency_s, the robot flying its previous plan meanwhile (a DSHT received in between
+  /// is checked before the plan takes effect). 0: at once. With a latency the plans of robots
+  /// that began in different ticks overlap, so they run side by side on the simulator's threads.
+  /// A whole multiple of control_period_s, below robot.mh.replan_period_s.
+  double mh_latency_s = 0.0;
 
   template <class V>
   void visit_fields(V& v) {
@@ -47,6 +53,10 @@ struct TimingParams {
     v.field("mh_phase_slots", mh_phase_slots, "MH re-planning phases: 0 = one per robot, spread over the period; "
                                               "k = the robots dealt into k phases (a phase's plans run in parallel)",
             range::in(0, 1e6));
+    v.field("mh_latency_s", mh_latency_s, "MH's planning time: a plan takes effect this long after the instant it "
+                                          "plans from, so plans of several robots overlap and run in parallel; 0 = "
+                                          "at once; a multiple of control_period_s, below robot.mh.replan_period_s [s]",
+            range::in(0.0, 10.0));
   }
 };
 
