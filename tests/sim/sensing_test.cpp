@@ -133,5 +133,45 @@ TEST(Sensing, NoiseStatisticsAndDeterminism) {
   EXPECT_EQ(data, sa.obstacles.data());
 }
 
+// The grid index (index_obstacles) changes which boxes a robot tests, never what it senses: the
+// same objects in the same order with the same noise as the full scan, for robots inside, at the
+// edge of and outside the boxes' spread, with boxes of every size (some spanning many cells).
+TEST(Sensing, TheObstacleIndexSensesWhatTheFullScanSenses) {
+  SensingParams p;
+  p.position_noise_std_m = 0.05;
+  p.velocity_noise_std_mps = 0.1;
+  Rng draw(11);
+  std::vector<Box3> boxes;
+  std::vector<V3> vels;
+  for (int i = 0; i < 300; ++i) {
+    const V3 c(draw.uniform(-30, 30), draw.uniform(-30, 30), draw.uniform(0, 6));
+    const V3 size = V3::Constant(i % 50 == 0 ? 12.0 : draw.uniform(0.1, 1.6));
+    boxes.push_back(Box3::from_center_size(c, size));
+    vels.push_back(V3(draw.uniform(-1, 1), draw.uniform(-1, 1), 0));
+  }
+  std::vector<RobotKinematics> robots;
+  for (int i = 0; i < 12; ++i) robots.push_back(robot(V3(draw.uniform(-40, 40), draw.uniform(-40, 40), 1)));
+  robots.push_back(robot(V3(30, 30, 1)));
+  for (double range : {0.5, 5.0, 200.0}) {
+    p.range_m = range;
+    Sensor indexed(p, robots.size(), Rng(5)), scanned(p, robots.size(), Rng(5));
+    for (int tick = 0; tick < 3; ++tick) {
+      indexed.index_obstacles(boxes);
+      for (std::size_t r = 0; r < robots.size(); ++r) {
+        SensedScene a, b;
+        indexed.sense(r, robots, boxes, vels, a);
+        scanned.sense(r, robots, boxes, vels, b);
+        ASSERT_EQ(a.obstacles.size(), b.obstacles.size()) << "range " << range << " robot " << r;
+        for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
+          EXPECT_EQ(a.obstacles[k].id, b.obstacles[k].id);
+          EXPECT_EQ(a.obstacles[k].position, b.obstacles[k].position);
+          EXPECT_EQ(a.obstacles[k].velocity, b.obstacles[k].velocity);
+        }
+      }
+      for (auto& b : boxes) b = Box3::from_center_size(b.center() + V3(0.7, -0.4, 0), b.size());
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mrnav::sim
