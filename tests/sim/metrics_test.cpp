@@ -1,6 +1,8 @@
 // The run metrics (DESIGN §5) on scripted scenes, each counted as the definitions say, and an
 // independent recount from events.log (tests/support/log_recount.hpp) held against summary.json
 // for every module combination.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -27,9 +29,10 @@ struct SceneRun {
   test::Recount recount;
 };
 
-/// Runs `yaml` with events.log and summary.json in a fresh directory, and recounts the log.
+/// Runs `yaml` with events.log and summary.json in a fresh directory (one per process: test
+/// runs of two build trees may share the machine), and recounts the log.
 SceneRun run_scene(const std::string& yaml, const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("mrnav_metrics_" + name);
+  const fs::path dir = fs::temp_directory_path() / ("mrnav_metrics_" + name + "." + std::to_string(::getpid()));
   fs::remove_all(dir);
   RunOptions opt;
   opt.out_dir = dir.string();
