@@ -283,6 +283,7 @@ class OnboardStack {
     pending_status_ = planner_->plan(mh_in_, *mh_out_);
     if (observer_) observer_->on_plan_end(id_);
   }
+
   // ---- medium horizon ----
 
   /// The first planning instant (the phase of this robot's re-planning clock); later plans follow
