@@ -273,6 +273,48 @@ TEST(OnboardStackMh, PlansFromTheSensedStateWhenTheRobotLagsTheReferenceFarBehin
   }
 }
 
+// A reset plan (from the sensed state) that fails leaves a reference the robot cannot follow; the
+// next plan starts on that reference and brings it back to where the robot is.
+TEST(OnboardStackMh, AFailedResetPlanBringsTheReferenceBackToTheRobot) {
+  OnboardParams params;
+  params.plan_start = PlanStart::Reference;
+  params.teammates = TeammateMode::Boxes;
+  OnboardStack stack(0, model::hummingbird(), params, Modules::parse("lh,mh,sh"), 0.005);
+  stack.hold(V(0, 0, 1), 0);
+  ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(8, 0, 1)), 0));
+  const std::vector<AlignedBox<double, 3>> none;
+  ASSERT_EQ(stack.replan(0, at(V(0, 0, 1)), open_space(none)), Status::Ok);
+  const TimeNs later = 2 * kNsPerSecond;
+  const V ahead = stack.reference().curve.eval(stack.reference().local_time(later), 0);
+  ASSERT_GT((ahead - V(0, 0, 1)).norm(), 1.5);
+  // The robot is still at its start; LH's new desired trajectory lies inside an obstacle, so the
+  // reset plan (triggered by the assignment) fails at goal selection.
+  const std::vector<AlignedBox<double, 3>> block{AlignedBox<double, 3>(V(3.5, -10, 0), V(10, 10, 4))};
+  ASSERT_LT(ahead.x(), 3.0);
+  ASSERT_TRUE(stack.accept(assignment(1, 2, V(4, 0, 1), V(6, 0, 1)), later));
+  EXPECT_NE(stack.replan(later, at(V(0, 0, 1)), open_space(block)), Status::Ok);
+  EXPECT_EQ(stack.mh_counters().reference_resets, 1u);
+  EXPECT_EQ(stack.mh_counters().reference_returns, 0u);
+  // The next plan: from the reference, back to the robot.
+  const TimeNs next = later + 200'000'000;
+  ASSERT_TRUE(stack.replan_due(next));
+  const V on_reference = stack.reference().curve.eval(stack.reference().local_time(next), 0);
+  ASSERT_EQ(stack.replan(next, at(V(0, 0, 1)), open_space(block)), Status::Ok);
+  EXPECT_EQ(stack.mh_counters().reference_returns, 1u);
+  EXPECT_EQ(stack.mh_counters().reference_resets, 1u);
+  EXPECT_TRUE(stack.last_plan_from_reference());
+  const auto& back = stack.reference().curve;
+  EXPECT_LT((back.eval(0.0, 0) - on_reference).norm(), 1e-6);
+  // It ends within the search lattice's reach of the robot, inside the reset distance.
+  EXPECT_LT((back.eval(back.duration(), 0) - V(0, 0, 1)).norm(), 0.5 * params.reference_reset_m);
+  // Once the reference is back, plans follow LH's desired trajectory again.
+  const TimeNs after = next + 200'000'000;
+  mh::MediumHorizonInput<double, 3> in;
+  stack.mh_input(after, at(V(0, 0, 1)), open_space(block), in);
+  EXPECT_EQ(in.desired, &stack.desired().curve);
+  EXPECT_EQ(stack.mh_counters().reference_returns, 1u);
+}
+
 // max_schedule_lag_s: a robot held back at its start sees MH's goal no further along the desired
 // trajectory than the cap allows; without the cap the goal runs on with the clock.
 TEST(OnboardStackMh, TheGoalWaitsForARobotThatFellBehindItsSchedule) {

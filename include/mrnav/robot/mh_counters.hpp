@@ -25,6 +25,7 @@ struct MhCounters {
   std::uint64_t unseparable = 0;         ///< piece windows of avoided pairs without a separating plane
   std::uint64_t dsht_rejected = 0;       ///< plans the DSHT agent rejected (counted in failures too)
   std::uint64_t reference_resets = 0;    ///< plans started from the sensed state because the robot lagged the reference by more than reference_reset_m
+  std::uint64_t reference_returns = 0;   ///< plans from the reference back to the robot, after a reset plan failed
 
   template <class V>
   void visit_fields(V& v) {
@@ -43,6 +44,8 @@ struct MhCounters {
     v.field("unseparable_windows", unseparable, "piece windows of avoided pairs without a separating plane");
     v.field("dsht_rejected", dsht_rejected, "plans the DSHT agent rejected");
     v.field("reference_resets", reference_resets, "plans started from the sensed state (robot far from its reference)");
+    v.field("reference_returns", reference_returns,
+            "plans from the reference back to where the robot is, after a plan from the sensed state failed");
   }
 };
 

@@ -321,8 +321,8 @@ class OnboardStack {
   /// Fills the planner input for a plan at `now` from the sensed `state` (the plan's initial
   /// position and velocity; the initial acceleration is the last safe acceleration, which is what
   /// the controller is realising). replan() builds its input with this (StepObserver::on_plan_input
-  /// shows it); called on its own it updates the estimator and counts a reference reset as a plan
-  /// would.
+  /// shows it); called on its own it updates the estimator and counts a reference reset or return
+  /// as a plan would.
   void mh_input(TimeNs now, const model::QuadState& state, const MhPerception& perception,
                 mh::MediumHorizonInput<double, 3>& in) {
     if (estimator_) {
@@ -335,24 +335,7 @@ class OnboardStack {
     if (params_.max_schedule_lag_s > 0.0 && !desired_.empty())
       in.desired_time = std::min(in.desired_time, lh::schedule_time(desired_.curve, state.p, schedule_piece_) +
                                                       params_.max_schedule_lag_s);
-    last_plan_from_reference_ = false;
-    if (plans_from_reference() && !reference_.empty()) {
-      const double t = reference_.local_time(now);
-      in.position = reference_.curve.eval(t, 0);
-      in.velocity = reference_.curve.eval(t, 1);
-      in.acceleration = reference_.curve.eval(t, 2);
-      last_plan_from_reference_ = true;
-    }
-    if (last_plan_from_reference_ && params_.reference_reset_m > 0.0 &&
-        (in.position - state.p).norm() > params_.reference_reset_m) {
-      last_plan_from_reference_ = false;
-      ++mh_counters_.reference_resets;
-    }
-    if (!last_plan_from_reference_) {
-      in.position = state.p;
-      in.velocity = state.v;
-      in.acceleration = out_.control.safe_acceleration;
-    }
+    plan_start_state(now, state, in);
     in.half_extents = half_extents_;
     // The box keeps MH's static-obstacle margin from the workspace's faces too.
     in.workspace = shrunk(perception.workspace, tilt_margin_ + Eigen::Vector3d::Constant(params_.mh.obstacle_margin_m));
@@ -374,6 +357,42 @@ class OnboardStack {
       in.timed_planes = View<mh::TimedPlane<double, 3>>(dsht_rows_);
       in.dshts = dsht_held_;
       in.plan_start_ns = now;
+    }
+  }
+  /// The plan's initial state: the executing reference at `now`, or the sensed state (by
+  /// plan_start, or by a reference reset when the robot is far from the reference). After a
+  /// reset plan failed, the reference the robot cannot follow would run on with nothing to bring
+  /// it back; the next plan starts from it and goes back to where the robot is instead (its
+  /// desired trajectory is the robot's position), so that the reference the controller tracks
+  /// is one the robot can reach, planned against everything the reference must keep to (with
+  /// DSHTs, the robot cannot plan from the sensed state while it is across a held plane).
+  void plan_start_state(TimeNs now, const model::QuadState& state, mh::MediumHorizonInput<double, 3>& in) {
+    const bool from_reference = plans_from_reference() && !reference_.empty();
+    const bool returning = return_to_robot_ && from_reference;
+    return_to_robot_ = false;
+    last_plan_reset_ = false;
+    last_plan_from_reference_ = from_reference;
+    if (from_reference) {
+      const double t = reference_.local_time(now);
+      in.position = reference_.curve.eval(t, 0);
+      in.velocity = reference_.curve.eval(t, 1);
+      in.acceleration = reference_.curve.eval(t, 2);
+    }
+    if (returning) {
+      return_desired_ = Trajectory3::piecewise_linear({state.p, state.p}, {1.0});
+      in.desired = &return_desired_;
+      in.desired_time = 0.0;
+      ++mh_counters_.reference_returns;
+    } else if (from_reference && params_.reference_reset_m > 0.0 &&
+               (in.position - state.p).norm() > params_.reference_reset_m) {
+      last_plan_from_reference_ = false;
+      last_plan_reset_ = true;
+      ++mh_counters_.reference_resets;
+    }
+    if (!last_plan_from_reference_) {
+      in.position = state.p;
+      in.velocity = state.v;
+      in.acceleration = out_.control.safe_acceleration;
     }
   }
   /// One MH plan at `now` (call when replan_due()). On success the reference becomes the new plan
@@ -535,7 +554,7 @@ class OnboardStack {
   // The input's views into state that later steps change (the desired trajectory, the DSHT
   // store) point to copies instead, so that compute_plan() can run beside those steps.
   void own_plan_input() {
-    plan_desired_ = desired_.curve;
+    plan_desired_ = *mh_in_.desired;
     mh_in_.desired = &plan_desired_;
     dsht_copies_.resize(dsht_held_.size());
     for (std::size_t k = 0; k < dsht_held_.size(); ++k) {
@@ -678,9 +697,11 @@ class OnboardStack {
       if (mh_out_->search.truncated) ++mh_counters_.truncated;
     } else if (st != Status::Ok) {
       ++mh_counters_.failures;
+      return_to_robot_ = last_plan_reset_;
       ++failures_in(mh_out_->failed_stage);
     } else {
       ++mh_counters_.failures;  // DSHT rejection (counted above)
+      return_to_robot_ = last_plan_reset_;
     }
     return accepted ? Status::Ok : (st == Status::Ok ? Status::Infeasible : st);
   }
@@ -698,6 +719,9 @@ class OnboardStack {
   TimeNs next_plan_ns_ = 0;
   bool plan_now_ = false;
   bool last_plan_from_reference_ = false;
+  bool last_plan_reset_ = false;   ///< the last plan started from the sensed state by a reference reset
+  bool return_to_robot_ = false;   ///< the next plan goes from the reference back to the robot
+  Trajectory3 return_desired_;     ///< that plan's desired trajectory: the robot's position
   MhCounters mh_counters_;
 };
 
