@@ -363,7 +363,7 @@ class OnboardStack {
   /// plan_start, or by a reference reset when the robot is far from the reference). After a
   /// reset plan failed, the reference the robot cannot follow would run on with nothing to bring
   /// it back; the next plan starts from it and goes back to where the robot is instead (its
-  /// desired trajectory is the robot's position), so that the reference the controller tracks
+  /// desired trajectory ends at the robot's position), so that the reference the controller tracks
   /// is one the robot can reach, planned against everything the reference must keep to (with
   /// DSHTs, the robot cannot plan from the sensed state while it is across a held plane).
   void plan_start_state(TimeNs now, const model::QuadState& state, mh::MediumHorizonInput<double, 3>& in) {
@@ -379,7 +379,9 @@ class OnboardStack {
       in.acceleration = reference_.curve.eval(t, 2);
     }
     if (returning) {
-      return_desired_ = Trajectory3::piecewise_linear({state.p, state.p}, {1.0});
+      // The line from the reference to the robot: goal selection moves the goal back along it
+      // when the robot's own place is unsafe (pinned inside a margin).
+      return_desired_ = Trajectory3::piecewise_linear({in.position, state.p}, {1.0});
       in.desired = &return_desired_;
       in.desired_time = 0.0;
       ++mh_counters_.reference_returns;
