@@ -229,6 +229,16 @@ TEST(OnboardStackMh, AFailedPlanKeepsThePreviousReference) {
     EXPECT_EQ(stack.reference().curve.eval(t, 0), before.eval(t, 0)) << "t = " << t;
 }
 
+// Holds at the start, takes a task to (8, 0, 1) and plans it; returns where the reference is at
+// `later` while the robot stays at its start.
+V reference_when_left_behind(OnboardStack& stack, TimeNs later) {
+  stack.hold(V(0, 0, 1), 0);
+  EXPECT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(8, 0, 1)), 0));
+  const std::vector<AlignedBox<double, 3>> none;
+  EXPECT_EQ(stack.replan(0, at(V(0, 0, 1)), open_space(none)), Status::Ok);
+  return stack.reference().curve.eval(stack.reference().local_time(later), 0);
+}
+
 // Plans from the reference switch to the sensed state once the robot lags the reference by more
 // than reference_reset_m (something held it back); a small tracking error keeps the reference.
 TEST(OnboardStackMh, PlansFromTheSensedStateWhenTheRobotLagsTheReferenceFarBehind) {
@@ -240,13 +250,10 @@ TEST(OnboardStackMh, PlansFromTheSensedStateWhenTheRobotLagsTheReferenceFarBehin
     params.teammates = TeammateMode::Boxes;
     params.reference_reset_m = reset;
     OnboardStack stack(0, model::hummingbird(), params, Modules::parse("lh,mh,sh"), 0.005);
-    stack.hold(V(0, 0, 1), 0);
-    ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(8, 0, 1)), 0));
     const std::vector<AlignedBox<double, 3>> none;
-    ASSERT_EQ(stack.replan(0, at(V(0, 0, 1)), open_space(none)), Status::Ok);
     // 2 s on, the reference is well ahead of the start.
     const TimeNs later = 2 * kNsPerSecond;
-    const V ahead = stack.reference().curve.eval(stack.reference().local_time(later), 0);
+    const V ahead = reference_when_left_behind(stack, later);
     ASSERT_GT((ahead - V(0, 0, 1)).norm(), 1.5);
     mh::MediumHorizonInput<double, 3> in;
     // Near the reference (0.3 m off): the plan starts on the reference.
@@ -280,12 +287,8 @@ TEST(OnboardStackMh, AFailedResetPlanBringsTheReferenceBackToTheRobot) {
   params.plan_start = PlanStart::Reference;
   params.teammates = TeammateMode::Boxes;
   OnboardStack stack(0, model::hummingbird(), params, Modules::parse("lh,mh,sh"), 0.005);
-  stack.hold(V(0, 0, 1), 0);
-  ASSERT_TRUE(stack.accept(assignment(1, 1, V(0, 0, 1), V(8, 0, 1)), 0));
-  const std::vector<AlignedBox<double, 3>> none;
-  ASSERT_EQ(stack.replan(0, at(V(0, 0, 1)), open_space(none)), Status::Ok);
   const TimeNs later = 2 * kNsPerSecond;
-  const V ahead = stack.reference().curve.eval(stack.reference().local_time(later), 0);
+  const V ahead = reference_when_left_behind(stack, later);
   ASSERT_GT((ahead - V(0, 0, 1)).norm(), 1.5);
   // The robot is still at its start; LH's new desired trajectory lies inside an obstacle, so the
   // reset plan (triggered by the assignment) fails at goal selection.
