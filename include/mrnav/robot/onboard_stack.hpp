@@ -699,12 +699,11 @@ class OnboardStack {
       if (mh_out_->search.truncated) ++mh_counters_.truncated;
     } else if (st != Status::Ok) {
       ++mh_counters_.failures;
-      return_to_robot_ = last_plan_reset_;
       ++failures_in(mh_out_->failed_stage);
     } else {
       ++mh_counters_.failures;  // DSHT rejection (counted above)
-      return_to_robot_ = last_plan_reset_;
     }
+    return_to_robot_ = !accepted && last_plan_reset_;
     return accepted ? Status::Ok : (st == Status::Ok ? Status::Infeasible : st);
   }
   /// The longest plan the optimiser can return (search pieces at the least speed, every duration
@@ -723,7 +722,7 @@ class OnboardStack {
   bool last_plan_from_reference_ = false;
   bool last_plan_reset_ = false;   ///< the last plan started from the sensed state by a reference reset
   bool return_to_robot_ = false;   ///< the next plan goes from the reference back to the robot
-  Trajectory3 return_desired_;     ///< that plan's desired trajectory: the robot's position
+  Trajectory3 return_desired_;     ///< that plan's desired trajectory: the line from the reference to the robot
   MhCounters mh_counters_;
 };
 
