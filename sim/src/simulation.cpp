@@ -465,7 +465,7 @@ RunSummary Simulation::summary() const {
   s.log_hash = m.recorder.hash_hex();
   s.log_lines = m.recorder.lines();
   m.stack_metrics.fill(s);
-  s.threads = m.pool->threads();
+  s.threads = m.plan_jobs ? m.plan_jobs->threads() : m.pool->threads();
   s.cpu_time_s = m.cpu_s;
   m.lh.fill(s);
   s.sh = sh_summary(m.stacks);

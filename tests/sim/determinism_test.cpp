@@ -3,6 +3,7 @@
 // separate processes and the sanitizer build (Debug, -O1) vs Release (-O3) are compared in CI.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -101,6 +102,26 @@ TEST(Determinism, PlanningTimeGivesTheSameLogAtEveryThreadCount) {
   EXPECT_NE(at_one, "add067f357c80b43");  // the plans take effect later
   const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4};
   for (int threads : counts) EXPECT_EQ(run_hash(with_latency, "lh,mh,sh", threads), at_one) << threads << " threads";
+}
+
+// The summary names the threads that did the robots' work: with a planning time those computing
+// the plans in flight (the steps then run on the loop's thread), else the tick's pool; at most
+// one per robot either way.
+TEST(Determinism, TheSummaryCountsTheThreadsThatDidTheWork) {
+  std::string with_latency = kScenario;
+  with_latency += "timing: {mh_latency_s: 0.02}\n";
+  for (const std::string& text : {std::string(kScenario), with_latency}) {
+    ScenarioParams sc = load_yaml_string<ScenarioParams>(text, "golden");
+    sc.duration_s = 0.5;
+    sc.modules = "lh,mh,sh";
+    for (int threads : {1, 2, 6}) {
+      RunOptions options;
+      options.threads = threads;
+      Simulation sim(sc, options);
+      sim.run();
+      EXPECT_EQ(sim.summary().threads, std::min(threads, sc.robots)) << threads << " threads";
+    }
+  }
 }
 
 // LH on an imperfect prior map (missing, moved and extra pillars): its own golden hash, the same

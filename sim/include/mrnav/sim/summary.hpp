@@ -314,7 +314,7 @@ struct RunSummary {
     v.field("sim_time_s", sim_time_s, "simulated time [s]");
     v.field("wall_time_s", wall_time_s, "wall time spent stepping [s] (machine-dependent)");
     v.field("real_time_factor", real_time_factor, "sim_time_s / wall_time_s (machine-dependent)");
-    v.field("threads", threads, "threads that ran the robots' work in each control tick (the log does not depend on it)");
+    v.field("threads", threads, "threads that ran the robots' work: the MH plans in flight with a planning time (timing.mh_latency_s > 0), else each control tick's steps (the log does not depend on it)");
     v.field("cpu_time_s", cpu_time_s, "CPU time of the process while stepping, all threads [s] (machine-dependent)");
     v.field("finished", finished, "the run reached its end");
     v.field("clean", clean, "no collision episode of any kind, no deadlocked robot and no abandoned task");
