@@ -304,5 +304,21 @@ TYPED_TEST(BoxTest, ContainsIntersectsMatchPerAxisIntervals) {
   EXPECT_GT(touching, 100);
 }
 
+TEST(Box, SegmentEntryIsWhereTheSegmentFirstTouches) {
+  using V = VectorDIM<double, 3>;
+  const AlignedBox<double, 3> b(V(1, -1, 0), V(2, 1, 3));
+  const auto entry = [&](const V& from, const V& dir, double length) { return segment_entry(b, from, dir, length); };
+  const V x(1, 0, 0);
+  EXPECT_DOUBLE_EQ(entry(V(0, 0, 1), x, 5.0), 1.0);    // in front
+  EXPECT_DOUBLE_EQ(entry(V(0, 0, 1), x, 0.5), 0.5);    // too short to reach
+  EXPECT_DOUBLE_EQ(entry(V(0, 2, 1), x, 5.0), 5.0);    // beside (dir 0 on y)
+  EXPECT_DOUBLE_EQ(entry(V(3, 0, 1), x, 5.0), 5.0);    // behind
+  EXPECT_DOUBLE_EQ(entry(V(1.5, 0, 1), x, 5.0), 0.0);  // inside
+  // Along the diagonal from (0, −2): the x slab is entered at s = √2, the y slab at √2 too.
+  EXPECT_NEAR(entry(V(0, -2, 1), V(1, 1, 0).normalized(), 10.0), std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(entry(V(0, -3, 1), V(1, 1, 0).normalized(), 10.0), 2 * std::sqrt(2.0), 1e-12);  // the corner
+  EXPECT_DOUBLE_EQ(entry(V(0, -3.5, 1), V(1, 1, 0).normalized(), 10.0), 10.0);  // passes below it
+}
+
 }  // namespace
 }  // namespace mrnav

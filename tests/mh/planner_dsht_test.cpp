@@ -52,6 +52,28 @@ double worst_side_distance(const Dsht<double, 3>& d, const TimedTrajectory<doubl
 }
 
 // ---------------------------------------------------------------------------------------------
+// Sidestep
+
+TEST(PlannerDsht, TheSidestepEndsAtTheFirstWallRightOfTheGoal) {
+  // Goal at the origin, right = −y. A wall across y = −1.2 .. −1.0 (grown by the robot's half
+  // extents: its face at y = −0.75) stops the 3 m step there; a teammate's box does not, nor a
+  // wall on the left or behind.
+  using Obstacle = PlanningObstacle<double, 3>;
+  const V3 goal(0, 0, 1), right(0, -1, 0);
+  std::vector<Obstacle> obstacles;
+  const auto length = [&] { return sidestep_length<double, 3>(goal, right, kRobotHalf, obstacles, 3.0); };
+  EXPECT_DOUBLE_EQ(length(), 3.0);
+  obstacles.push_back({Box(V3(-5, 0.5, 0), V3(5, 0.7, 3))});  // left of the goal
+  obstacles.push_back({Box(V3(-3, -5, 0), V3(-2.5, 5, 3))});  // behind
+  Obstacle mate{Box(V3(-0.3, -0.6, 0.8), V3(0.3, -0.2, 1.2))};
+  mate.source = ObstacleSource::Teammate;
+  obstacles.push_back(mate);
+  EXPECT_DOUBLE_EQ(length(), 3.0);
+  obstacles.push_back({Box(V3(-5, -1.2, 0), V3(5, -1.0, 3))});
+  EXPECT_NEAR(length(), 0.75, 1e-12);
+}
+
+// ---------------------------------------------------------------------------------------------
 // Search
 
 TEST(PlannerDsht, CompositeSearchCountsViolationsLikeTheEvaluator) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "mrnav/core/types.hpp"
 
@@ -94,6 +95,26 @@ DistanceResult<T, DIM> point_box_distance(const VectorDIM<T, DIM>& p, const Alig
 template <typename T, unsigned DIM>
 DistanceResult<T, DIM> box_box_distance(const AlignedBox<T, DIM>& a, const AlignedBox<T, DIM>& b) {
   return point_box_distance<T, DIM>(a.center(), b.inflated(a.half_extents()));
+}
+
+/// How far along the segment from + s · dir, s in [0, length] (dir a unit vector), it first
+/// touches box b: the smallest such s, 0 when `from` is in b, and length when it never does
+/// (slab method).
+template <typename T, unsigned DIM>
+T segment_entry(const AlignedBox<T, DIM>& b, const VectorDIM<T, DIM>& from, const VectorDIM<T, DIM>& dir, T length) {
+  T enter = T(0), leave = length;
+  for (unsigned k = 0; k < DIM; ++k) {
+    if (dir[k] == T(0)) {
+      if (from[k] < b.min[k] || from[k] > b.max[k]) return length;
+      continue;
+    }
+    T s0 = (b.min[k] - from[k]) / dir[k], s1 = (b.max[k] - from[k]) / dir[k];
+    if (s0 > s1) std::swap(s0, s1);
+    enter = std::max(enter, s0);
+    leave = std::min(leave, s1);
+    if (enter > leave) return length;
+  }
+  return enter;
 }
 
 extern template struct AlignedBox<double, 3>;

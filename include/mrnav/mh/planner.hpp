@@ -200,6 +200,20 @@ class PlanObserver : public QpObserver {
   virtual void on_stage_end(Stage /*stage*/, Status /*status*/) {}
 };
 
+/// How far along `right` (horizontal, unit) from the goal the DSHT sidestep point lies:
+/// max_length, or less where a static obstacle, grown by the robot's half extents, comes first.
+/// A point behind a wall is no step to the right: progress measured to it leads to whichever
+/// door is nearest that point.
+template <typename T, unsigned DIM>
+T sidestep_length(const VectorDIM<T, DIM>& goal, const VectorDIM<T, DIM>& right, const VectorDIM<T, DIM>& half_extents,
+                  View<PlanningObstacle<T, DIM>> obstacles, T max_length) {
+  T length = max_length;
+  for (const auto& o : obstacles)
+    if (o.source == ObstacleSource::Static)
+      length = segment_entry<T, DIM>(o.box.inflated(half_extents), goal, right, length);
+  return length;
+}
+
 template <typename T, unsigned DIM>
 class MediumHorizonPlanner {
  public:
@@ -578,8 +592,10 @@ class MediumHorizonPlanner {
         Vector right = Vector::Zero();
         right[0] = dir[1];
         right[1] = -dir[0];
+        right.normalize();
         rq.use_partial_target = true;
-        rq.partial_target = out.goal + right.normalized() * static_cast<T>(params_.dsht_sidestep_m);
+        rq.partial_target = out.goal + right * sidestep_length<T, DIM>(out.goal, right, in.half_extents, obstacles,
+                                                                        static_cast<T>(params_.dsht_sidestep_m));
         rq.partial_target = rq.partial_target.cwiseMax(bounds.min).cwiseMin(bounds.max);
         run.progress_from = (rq.partial_target - in.position).norm();
         run.min_progress = params_.dsht_min_progress_m;
