@@ -17,15 +17,22 @@ class StackMetrics::LhTimer : public lh::PlanObserver {
   Clock::time_point start_;
 };
 
-/// One robot's probe: times its step's stages (whole plans, MH's stages, SH, the control stage)
-/// and passes its plan inputs on to the recording. Written only by the robot's own step.
+/// One robot's probe: times its step's stages (whole plans, MH's stages, SH, the control stage),
+/// passes its plan inputs on to the recording and, as a plan ends, takes its predictions' top
+/// guesses (a plan with a planning time ends on the thread that computed it, so that work leaves
+/// the loop's thread too). Written only by the robot's own step or plan.
 struct StackMetrics::RobotProbe : robot::StepObserver, mh::PlanObserver {
   explicit RobotProbe(PlanInputRecording& r) : recording(r) {}
   void on_plan_begin(int) override { plan_start = Clock::now(); }
   void on_plan_input(int robot, TimeNs now, const mh::MediumHorizonInput<double, 3>& in) override {
     recording.on_plan_input(robot, now, in);
   }
-  void on_plan_end(int) override { mh_ms = elapsed_us(plan_start) / 1000.0; }
+  void on_plan_end(int) override {
+    mh_ms = elapsed_us(plan_start) / 1000.0;
+    const auto& predicted = stack->predicted_obstacles();
+    guess_all(View<mh::PredictedObstacle<double, 3>>(predicted), guesses);
+    guessed = true;
+  }
   void on_control_begin(int) override { control_start = Clock::now(); }
   void on_filter_begin(int) override { filter_start = Clock::now(); }
   void on_filter_end(int) override { sh_us.add(elapsed_us(filter_start)); }
@@ -34,7 +41,10 @@ struct StackMetrics::RobotProbe : robot::StepObserver, mh::PlanObserver {
   void on_stage_end(mh::Stage s, Status) override { stage_ms[static_cast<int>(s)].add(elapsed_us(stage_start) / 1000.0); }
 
   PlanInputRecording& recording;
+  const robot::OnboardStack* stack = nullptr;
   double mh_ms = 0, control_us = 0;  ///< the latest plan's and control stage's
+  std::vector<TopGuess> guesses;  ///< of the latest plan's predictions, when guessed
+  bool guessed = false;
   LatencyHistogram sh_us;
   LatencyHistogram stage_ms[3];  ///< goal, search, optimize
   Clock::time_point plan_start, control_start, filter_start, stage_start;
@@ -50,6 +60,7 @@ StackMetrics::~StackMetrics() = default;
 
 void StackMetrics::attach(robot::OnboardStack& stack) {
   RobotProbe& p = *probes_[static_cast<std::size_t>(stack.id())];
+  p.stack = &stack;
   stack.set_observer(&p);
   stack.set_plan_observer(&p);
 }
@@ -60,7 +71,8 @@ void StackMetrics::control_done(int i) { control_us_.add(probes_[static_cast<std
 
 void StackMetrics::plan_done(TimeNs now, int i, const robot::TickOutput& out, const DynamicObstacleSet& truth) {
   const auto iu = static_cast<std::size_t>(i);
-  mh_ms_.add(probes_[iu]->mh_ms);
+  RobotProbe& probe = *probes_[iu];
+  mh_ms_.add(probe.mh_ms);
   if (out.plan) {
     scratch_released_ += static_cast<std::uint64_t>(out.plan->scratch_released);
     auto& kept = scratch_kept_[iu];
@@ -68,27 +80,40 @@ void StackMetrics::plan_done(TimeNs now, int i, const robot::TickOutput& out, co
     kept = out.plan->scratch_kept_bytes;
     scratch_kept_max_ = std::max(scratch_kept_max_, scratch_kept_sum_);
   }
-  score_estimator(now, out.predictions, truth);
+  // A plan that did not end through the probe (none ran) is guessed here.
+  if (!probe.guessed || probe.guesses.size() != out.predictions.size) guess_all(out.predictions, probe.guesses);
+  probe.guessed = false;
+  score_estimator(now, out.predictions, probe.guesses, truth);
+}
+
+void StackMetrics::guess_all(View<mh::PredictedObstacle<double, 3>> predicted, std::vector<TopGuess>& out) {
+  out.clear();
+  for (const auto& o : predicted) {
+    TopGuess g;
+    for (int h = 1; h < o.num_hypotheses; ++h)
+      if (o.hypotheses[static_cast<std::size_t>(h)].probability > o.hypotheses[static_cast<std::size_t>(g.top)].probability) g.top = h;
+    // The same model rolled forward with the robot held where it is (what the model predicts for
+    // a hovering robot; exact for the non-interactive ones).
+    if (o.num_hypotheses > 0)
+      g.at_horizon = o.hypotheses[static_cast<std::size_t>(g.top)].model.rollout(o.position, kPredictionCheckHorizon_s);
+    out.push_back(g);
+  }
 }
 
 // Estimator accuracy against the simulator's ground truth (the robot never reads it).
 void StackMetrics::score_estimator(TimeNs now, View<mh::PredictedObstacle<double, 3>> predicted,
-                                   const DynamicObstacleSet& truth) {
-  for (const auto& o : predicted) {
+                                   const std::vector<TopGuess>& guesses, const DynamicObstacleSet& truth) {
+  for (std::size_t j = 0; j < predicted.size; ++j) {
+    const auto& o = predicted[j];
     if (o.num_hypotheses == 0 || o.id >= truth.size()) continue;
-    int top = 0;
-    for (int h = 1; h < o.num_hypotheses; ++h)
-      if (o.hypotheses[static_cast<std::size_t>(h)].probability > o.hypotheses[static_cast<std::size_t>(top)].probability) top = h;
+    const int top = guesses[j].top;
     const auto& guess = o.hypotheses[static_cast<std::size_t>(top)].model;
     const auto& real = truth.behavior(o.id);
     // A scripted motion has no true hypothesis to name: only its position prediction is scored.
     const bool modelled = truth.has_behavior_model(o.id);
     predictions_ += modelled;
     if (modelled && guess.movement.kind == real.movement.kind && guess.interaction.kind == real.interaction.kind) ++top_correct_;
-    // The same model rolled forward with the robot held where it is (what the model predicts for
-    // a hovering robot; exact for the non-interactive ones).
-    pending_.push_back({now + seconds_to_ns(kPredictionCheckHorizon_s), o.id,
-                        guess.rollout(o.position, kPredictionCheckHorizon_s)});
+    pending_.push_back({now + seconds_to_ns(kPredictionCheckHorizon_s), o.id, guesses[j].at_horizon});
     if (modelled && guess.movement.kind == mh::MovementKind::Rotation && real.movement.kind == mh::MovementKind::Rotation) {
       ++rotation_fits_;
       center_error_sum_ += (guess.movement.center - real.movement.center).head<2>().norm();

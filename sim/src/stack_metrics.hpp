@@ -60,7 +60,16 @@ class StackMetrics {
     std::uint32_t id;
     Eigen::Vector3d predicted;
   };
-  void score_estimator(TimeNs now, View<mh::PredictedObstacle<double, 3>> predicted, const DynamicObstacleSet& truth);
+  /// A prediction's top hypothesis and where that model puts the obstacle
+  /// kPredictionCheckHorizon_s ahead: the expensive part of scoring, which the probe computes
+  /// at the end of the plan, on the thread that ran it.
+  struct TopGuess {
+    int top = 0;
+    Eigen::Vector3d at_horizon = Eigen::Vector3d::Zero();
+  };
+  static void guess_all(View<mh::PredictedObstacle<double, 3>> predicted, std::vector<TopGuess>& out);
+  void score_estimator(TimeNs now, View<mh::PredictedObstacle<double, 3>> predicted,
+                       const std::vector<TopGuess>& guesses, const DynamicObstacleSet& truth);
 
   PlanInputRecording& recording_;
   LatencyHistogram lh_ms_, control_us_, physics_us_, collision_us_, mh_ms_;

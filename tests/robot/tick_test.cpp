@@ -214,5 +214,44 @@ TEST(OnboardStackStep, APlanWithAPlanningTimeTakesEffectLater) {
   EXPECT_NE(planned_at_0.eval(1.0, 0), held.eval(1.0, 0));  // the plan moved the robot
 }
 
+// A plan that finishes in a step which begins the next one (a new assignment arrived while it
+// was in flight) reports the moving obstacles as predicted for it, not for the plan just begun.
+TEST(OnboardStackStep, AFinishedPlanReportsItsOwnPredictions) {
+  OnboardStack stack(0, model::hummingbird(), boxes_params(), Modules::parse("lh,mh,sh"), 0.005);
+  const TimeNs tick = 5'000'000, latency = 4 * tick;
+  stack.set_plan_latency(latency);
+  stack.hold(V(0, 0, 1), 0);
+  ASSERT_TRUE(stack.accept(assignment(V(0, 0, 1), V(4, 0, 1)), 0));
+  FakeSurroundings world;
+  const auto step = [&](TimeNs now, const V& obstacle) -> const TickOutput& {
+    world.next_tick();
+    world.seen.obstacles = {body(7, obstacle, V(0, 0.5, 0), V(0.4, 0.4, 0.4))};
+    TickInput in;
+    in.now = now;
+    in.state.p = V(0, 0, 1);
+    in.surroundings = &world;
+    in.workspace = kWorkspace;
+    return stack.step(in);
+  };
+  ASSERT_TRUE(step(0, V(3, -2, 1)).plan_begun);
+  stack.compute_plan();
+  ASSERT_EQ(stack.predicted_obstacles().size(), 1u);
+  const V predicted_at_0 = stack.predicted_obstacles()[0].position;
+  for (TimeNs now = tick; now < latency; now += tick) step(now, V(3, -2, 1) + V(0, 0.5, 0) * ns_to_seconds(now));
+  comm::TaskAssignment next = assignment(V(0, 0, 1), V(-4, 0, 1));
+  next.task_id = 2;
+  next.plan_id = 2;
+  ASSERT_TRUE(stack.accept(next, latency));
+  const TickOutput& out = step(latency, V(3, -1, 1));
+  ASSERT_TRUE(out.planned);
+  ASSERT_TRUE(out.plan_begun);
+  ASSERT_EQ(out.predictions.size, 1u);
+  EXPECT_EQ(out.predictions[0].position, predicted_at_0);
+  stack.compute_plan();
+  EXPECT_EQ(out.predictions[0].position, predicted_at_0);  // still: the output keeps its own
+  ASSERT_EQ(stack.predicted_obstacles().size(), 1u);
+  EXPECT_NE(stack.predicted_obstacles()[0].position, predicted_at_0);  // the new plan's
+}
+
 }  // namespace
 }  // namespace mrnav::robot

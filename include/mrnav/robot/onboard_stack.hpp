@@ -280,6 +280,13 @@ class OnboardStack {
   /// thread while this robot's steps go on, until the step that finishes it.
   void compute_plan() {
     if (observer_) observer_->on_plan_begin(id_);
+    if (estimate_in_plan_) {
+      // The estimator's refit is part of the plan's cost, so it runs here too; the observations
+      // made in flight wait until the plan is finished (finish_stage).
+      estimate(plan_start_ns_);
+      mh_in_.dynamic_obstacles = View<mh::PredictedObstacle<double, 3>>(predicted_);
+      if (observer_) observer_->on_plan_input(id_, plan_start_ns_, mh_in_);
+    }
     pending_status_ = planner_->plan(mh_in_, *mh_out_);
     if (observer_) observer_->on_plan_end(id_);
   }
@@ -313,9 +320,10 @@ class OnboardStack {
     return params_.plan_start == PlanStart::Reference || (params_.plan_start == PlanStart::Auto && dsht_ != nullptr);
   }
 
-  /// The behaviour estimator (null when MH is off).
+  /// The behaviour estimator (null when MH is off). A plan in flight refits it: read it between
+  /// plans.
   const mh::BehaviorEstimator<double, 3>* estimator() const { return estimator_.get(); }
-  /// The moving obstacles as predicted for the last plan.
+  /// The moving obstacles as predicted for the last plan (with a planning time, once computed).
   const std::vector<mh::PredictedObstacle<double, 3>>& predicted_obstacles() const { return predicted_; }
 
   /// Fills the planner input for a plan at `now` from the sensed `state` (the plan's initial
@@ -325,10 +333,18 @@ class OnboardStack {
   /// as a plan would.
   void mh_input(TimeNs now, const model::QuadState& state, const MhPerception& perception,
                 mh::MediumHorizonInput<double, 3>& in) {
-    if (estimator_) {
-      estimator_->update(ns_to_seconds(now));
-      estimator_->predictions(ns_to_seconds(now), predicted_);
-    }
+    estimate(now);
+    input_without_estimate(now, state, perception, in);
+  }
+  /// The estimator's update and predictions for a plan at `now`.
+  void estimate(TimeNs now) {
+    if (!estimator_) return;
+    estimator_->update(ns_to_seconds(now));
+    estimator_->predictions(ns_to_seconds(now), predicted_);
+  }
+  /// mh_input() but for the estimator: `in.dynamic_obstacles` views the last predictions.
+  void input_without_estimate(TimeNs now, const model::QuadState& state, const MhPerception& perception,
+                              mh::MediumHorizonInput<double, 3>& in) {
     in = mh::MediumHorizonInput<double, 3>{};
     in.desired = &desired_.curve;
     in.desired_time = desired_.local_time(now);
@@ -531,6 +547,13 @@ class OnboardStack {
   // A plan with a planning time: its input is taken now, compute_plan() runs it, a later step
   // finishes it.
   void begin_stage(const TickInput& in) {
+    // A plan that finished in this step reports the predictions it was planned with, which the
+    // new plan's input would overwrite.
+    if (out_.planned) {
+      std::swap(predicted_, reported_predictions_);
+      out_.predictions = View<mh::PredictedObstacle<double, 3>>(reported_predictions_);
+    }
+    estimate_in_plan_ = estimator_ != nullptr;
     prepare_plan(in.now, in.state, mh_perception(in));
     own_plan_input();
     in_flight_ = true;
@@ -540,6 +563,10 @@ class OnboardStack {
   }
   void finish_stage(TimeNs now) {
     in_flight_ = false;
+    estimate_in_plan_ = false;
+    for (const InFlightObservation& o : in_flight_observations_)
+      estimator_->observe(o.id, o.t, o.p, o.v, o.half_extents, o.own_p, o.own_v);
+    in_flight_observations_.clear();
     out_.planned = true;
     out_.plan_time = plan_start_ns_;
     out_.plan_status = finish_plan(pending_status_, plan_start_ns_, now);
@@ -592,7 +619,9 @@ class OnboardStack {
   /// when MH is off. The estimator keeps a bounded window per obstacle.
   void observe_obstacle(TimeNs now, std::uint32_t id, const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                         const Eigen::Vector3d& half_extents, const model::QuadState& own) {
-    if (estimator_) estimator_->observe(id, ns_to_seconds(now), p, v, half_extents, own.p, own.v);
+    if (!estimator_) return;
+    if (estimate_in_plan_) in_flight_observations_.push_back({id, ns_to_seconds(now), p, v, half_extents, own.p, own.v});
+    else estimator_->observe(id, ns_to_seconds(now), p, v, half_extents, own.p, own.v);
   }
   /// True once per task when the robot is within `tolerance_m` of its goal.
   bool check_arrival(const Eigen::Vector3d& p, double tolerance_m) {
@@ -655,6 +684,16 @@ class OnboardStack {
   Status pending_status_ = Status::Ok;
   Trajectory3 plan_desired_;
   std::vector<mh::Dsht<double, 3>> dsht_copies_;
+  std::vector<mh::PredictedObstacle<double, 3>> reported_predictions_;  ///< of a plan finished as the next began
+  /// True while a plan in flight owns the estimator (compute_plan() refits it): observations
+  /// wait in in_flight_observations_, in order, until the plan is finished.
+  bool estimate_in_plan_ = false;
+  struct InFlightObservation {
+    std::uint32_t id;
+    double t;
+    Eigen::Vector3d p, v, half_extents, own_p, own_v;
+  };
+  std::vector<InFlightObservation> in_flight_observations_;
   /// The failure counter of a planner stage.
   std::uint64_t& failures_in(mh::Stage stage) {
     switch (stage) {
@@ -673,8 +712,12 @@ class OnboardStack {
   void prepare_plan(TimeNs now, const model::QuadState& state, const MhPerception& perception) {
     plan_now_ = false;
     while (next_plan_ns_ <= now) next_plan_ns_ += replan_period_ns_;
-    mh_input(now, state, perception, mh_in_);
-    if (observer_) observer_->on_plan_input(id_, now, mh_in_);
+    if (estimate_in_plan_) {
+      input_without_estimate(now, state, perception, mh_in_);  // compute_plan() completes it
+    } else {
+      mh_input(now, state, perception, mh_in_);
+      if (observer_) observer_->on_plan_input(id_, now, mh_in_);
+    }
     ++mh_counters_.plans;
   }
   /// A computed plan (status `st`, t = 0 at `start_ns`) takes effect at `now`, if it succeeded
