@@ -67,6 +67,17 @@ SensedObject body(std::uint32_t id, const V& p, const V& v, const V& size) {
 
 const Box kWorkspace(V(-10, -10, 0), V(10, 10, 4));
 
+// The tick at `now` of a robot hovering at (0, 0, 1) among `world` (a new tick of it).
+TickInput hover_tick(TimeNs now, FakeSurroundings& world) {
+  world.next_tick();
+  TickInput in;
+  in.now = now;
+  in.state.p = V(0, 0, 1);
+  in.surroundings = &world;
+  in.workspace = kWorkspace;
+  return in;
+}
+
 OnboardParams boxes_params() {
   OnboardParams params;
   params.teammates = TeammateMode::Boxes;  // sensed teammates are MH obstacles
@@ -180,15 +191,7 @@ TEST(OnboardStackStep, APlanWithAPlanningTimeTakesEffectLater) {
     ASSERT_TRUE(s->accept(assignment(V(0, 0, 1), V(4, 0, 1)), 0));
   }
   FakeSurroundings world;
-  const auto step = [&](OnboardStack& s, TimeNs now) -> const TickOutput& {
-    world.next_tick();
-    TickInput in;
-    in.now = now;
-    in.state.p = V(0, 0, 1);
-    in.surroundings = &world;
-    in.workspace = kWorkspace;
-    return s.step(in);
-  };
+  const auto step = [&](OnboardStack& s, TimeNs now) -> const TickOutput& { return s.step(hover_tick(now, world)); };
   ASSERT_TRUE(step(at_once, 0).planned);
   const PiecewiseCurve<double, 3> planned_at_0 = at_once.reference().curve;
   const PiecewiseCurve<double, 3> held = later.reference().curve;
@@ -224,14 +227,8 @@ TEST(OnboardStackStep, AFinishedPlanReportsItsOwnPredictions) {
   ASSERT_TRUE(stack.accept(assignment(V(0, 0, 1), V(4, 0, 1)), 0));
   FakeSurroundings world;
   const auto step = [&](TimeNs now, const V& obstacle) -> const TickOutput& {
-    world.next_tick();
     world.seen.obstacles = {body(7, obstacle, V(0, 0.5, 0), V(0.4, 0.4, 0.4))};
-    TickInput in;
-    in.now = now;
-    in.state.p = V(0, 0, 1);
-    in.surroundings = &world;
-    in.workspace = kWorkspace;
-    return stack.step(in);
+    return stack.step(hover_tick(now, world));
   };
   ASSERT_TRUE(step(0, V(3, -2, 1)).plan_begun);
   stack.compute_plan();
