@@ -566,6 +566,25 @@ TEST(SafetyFilter, EscapeLeavesACornerOfThree) {
   EXPECT_LT(hold_under_filter(g, start, drift, movers, pillar, workspace, 2.5), 0.0);
 }
 
+TEST(SafetyFilter, EscapeStopsInAPocketOverAClosingBox) {
+  // A box closing from -x at 0.3 m/s, 0.15 m away, its top 0.12 m above the robot's underside; a
+  // pillar 0.05 m away in +x and a slab 0.3 m above the robot's top; the reference holds the
+  // robot where it is. Every full way up runs into the slab and sideways the boxes are 2 m wide:
+  // the escape steps up 0.25 m, over the box and under the slab, and stays there as the box
+  // passes beneath. Without the escape the box hits the robot.
+  const Box workspace(Vec(-10, -10, 0), Vec(10, 10, 6));
+  const std::vector<Box> statics = {Box(Vec(0.3, -1, 0), Vec(0.9, 1, 2)),         // the pillar
+                                    Box(Vec(-1, -1, 1.45), Vec(1, 1, 1.65))};    // the slab
+  const std::vector<Agent> movers = {Agent{Vec(-0.7, 0, 0.57), Vec(0.3, 0, 0), Vec(0.3, 1.0, 0.4), 0.0}};
+  Filter f;
+  EXPECT_GT(hold_under_filter(f, Vec(0, 0, 1), Vec::Zero(), movers, statics, workspace, 2.5), 0.01);
+  EXPECT_GT(f.counters().pinch_escapes, 0u);
+  mrnav::sh::SafetyFilterParams off;
+  off.pinch_escape = false;
+  Filter g(off);
+  EXPECT_LT(hold_under_filter(g, Vec(0, 0, 1), Vec::Zero(), movers, statics, workspace, 2.5), 0.0);
+}
+
 TEST(SafetyFilter, UndefinedRowAndInvalidInputBrake) {
   mrnav::sh::SafetyFilterParams params;
   params.recover_inside_margin = false;  // DESIGN §6.3 as written

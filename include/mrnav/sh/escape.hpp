@@ -1,7 +1,8 @@
 // SH's escape from a conflict of obstacle rows (docs/safety-filter.md, "Pinches"): every direction
-// of the cube {−1, 0, 1}^DIM but its centre is rolled forward against every row's box, each moving
-// at its velocity, and the workspace, with the vehicle's acceleration lagging the command; the
-// first direction that gets clear wins, else the one that keeps the largest clearance.
+// of the cube {−1, 0, 1}^DIM but its centre, at full α or as a short step that stops, is rolled
+// forward against every row's box, each moving at its velocity, and the workspace, with the
+// vehicle's acceleration lagging the command; the first that gets clear wins, else the one that
+// keeps the largest clearance.
 #pragma once
 
 #include <algorithm>
@@ -24,19 +25,27 @@ struct MovingBox {
   VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Zero();  ///< [m], grown by the ego's
 };
 
-/// Chooses an escape direction among the 3^DIM − 1 sign patterns d ∈ {−1, 0, 1}^DIM \ {0}: the
-/// face directions are the axis-aligned ways out, the edge and corner directions the diagonal
-/// ones. Under the per-axis bound |u_k| <= α these are the accelerations at full α on the axes
-/// with d_k ≠ 0 and braking on the rest, the extreme points of the admissible cube and the middles
-/// of its faces and edges. Owns its scratch (nothing is allocated once reserve() has seen the
-/// largest box count); one per filter, not thread-safe.
+/// Chooses an escape among the 3^DIM − 1 sign patterns d ∈ {−1, 0, 1}^DIM \ {0}, each in
+/// 1 + kSteps.size() kinds: the face directions are the axis-aligned ways out, the edge and corner
+/// directions the diagonal ones. The first kind, *full*, accelerates at full α on the axes with
+/// d_k ≠ 0 and brakes on the rest: under the per-axis bound |u_k| <= α, the extreme points of the
+/// admissible cube and the middles of its faces and edges. A *step* of length s (kSteps) moves the
+/// same way but stops s from the anchor on each axis with d_k ≠ 0 (Ego::anchor, where the escape
+/// began): a full candidate runs on over the second, through the pocket between boxes that a
+/// short step would stop in. Candidate c is kind c / kDirections of direction c % kDirections.
+/// Owns its scratch (nothing is allocated once reserve() has seen the largest box count); one per
+/// filter, not thread-safe.
 ///
-/// The roll-out of d lasts kHorizonS and is sampled kSamples times. Along each axis the ego's
-/// command accelerates at d_k·α up to v_max (brakes to rest where d_k = 0) and is never faster
-/// towards a workspace face than braking at α stops it D_s short of that face, as the face's row
-/// does in the closed loop; so the axes roll out separately, and 3·DIM axis roll-outs make every
-/// candidate. Its clearance at a sample is the smallest signed distance of the ego's centre to any
-/// box at that time, or of the ego's box to the workspace, capped at kClearanceCapM.
+/// The roll-out of a candidate lasts kHorizonS and is sampled kSamples times. Along each axis the
+/// ego's command accelerates at d_k·α up to v_max (brakes to rest where d_k = 0), a step's never
+/// faster towards its end than braking at α stops it there, and none faster towards a workspace
+/// face than braking at α stops it D_s short of that face, as the face's row does in the closed
+/// loop; so the axes roll out separately, and (1 + 2·(1 + kSteps.size()))·DIM axis roll-outs make
+/// every candidate. Its clearance at a sample is the smallest signed distance of the ego's box to
+/// any box at that time, or to the workspace, capped at kClearanceCapM. In 3-D the ego's box is
+/// the one of the body tilted to its realised horizontal acceleration (as the checker tilts it):
+/// to first order in the tilt, a quadrotor accelerating at a_x leans its thrust axis by a_x/g,
+/// which widens its box by |a_x|/g·h_z along x and by (|a_x|·h_x + |a_y|·h_y)/g vertically.
 ///
 /// The vehicle's acceleration a_k follows the command u_k with a first-order lag of time constant
 /// τ_k (Limits::response_s), starting from the acceleration it has now (Ego::acceleration). Then
@@ -46,10 +55,13 @@ struct MovingBox {
 ///
 /// The rule. A candidate *gets clear* when its clearance is at least D_s from some sample to the
 /// end of the roll-out and never falls, on the way, more than kDipM below the smaller of D_s and
-/// the clearance now. Among those that get clear, the first to reach D_s for good wins (ties: the
-/// larger smallest clearance, then the lower index); when none gets clear, the largest smallest
-/// clearance. The previous call's candidate is kept while it gets clear, or while no candidate
-/// gets clear and it is at most kHysteresisM less clear than the best: turning back spends the
+/// the clearance now. A candidate *stays out* when its smallest clearance is at least kStayOutM:
+/// it touches nothing on the way, though it may stay within D_s. Candidates rank: those that get
+/// clear, then those that stay out, then those that end the roll-out D_s clear (after a dip), then
+/// the rest. Among those that get clear, the first to reach D_s for good wins (ties: the larger
+/// smallest clearance, then the lower index); in every other rank the largest smallest clearance.
+/// The previous call's candidate is kept while it gets clear, or while no candidate gets clear and
+/// it ranks no lower than the best and is at most kHysteresisM less clear: turning back spends the
 /// speed already gained, and alternating leaves the robot where it was.
 template <typename T, unsigned DIM>
 class EscapeSearch {
@@ -57,16 +69,22 @@ class EscapeSearch {
   using Vector = VectorDIM<T, DIM>;
   using Box = AlignedBox<T, DIM>;
 
-  static constexpr int kCandidates = [] {
+  static constexpr int kDirections = [] {
     int n = 1;
     for (unsigned k = 0; k < DIM; ++k) n *= 3;
     return n - 1;
   }();                                       ///< 26 in 3-D, 8 in 2-D
+  /// [m]: the steps' lengths; a gap between boxes, or a box and the ground, is a few tenths of a metre
+  static constexpr std::array<double, 2> kSteps{0.25, 0.1};
+  static constexpr int kKinds = 1 + static_cast<int>(kSteps.size());  ///< full, then each step
+  static constexpr int kCandidates = kKinds * kDirections;            ///< 78 in 3-D, 24 in 2-D
   static constexpr int kSamples = 40;        ///< samples of a roll-out (every 25 ms)
   static constexpr double kHorizonS = 1.0;   ///< [s]: at α = 3 m/s² the ego covers 1.5 m from rest
   static constexpr double kClearanceCapM = 0.5;  ///< [m]: more clearance than this counts as this
   static constexpr double kDipM = 0.01;      ///< [m]: the dip a candidate that gets clear may have on the way
   static constexpr double kHysteresisM = 0.05;   ///< [m] of clearance
+  static constexpr double kStayOutM = 0.01;  ///< [m]: the smallest clearance of a candidate that stays out
+  static constexpr double kGravity = 9.81;   ///< [m/s²]: the tilt's scale
 
   /// The ego at the start of the roll-out.
   struct Ego {
@@ -75,6 +93,8 @@ class EscapeSearch {
     Vector half_extents = Vector::Zero();  ///< [m], >= 0
     Box workspace = Box::empty();          ///< where the ego's box stays (empty: nowhere in particular)
     Vector acceleration = Vector::Zero();  ///< what the vehicle realises now, gravity removed [m/s²]
+    /// where the steps are measured from [m] (not finite: the position)
+    Vector anchor = Vector::Constant(std::numeric_limits<T>::quiet_NaN());
   };
   struct Limits {
     T max_accel = T(3);        ///< α [m/s²], > 0
@@ -90,14 +110,20 @@ class EscapeSearch {
   /// Starts a search: rolls the ego's axes out and forgets the boxes of the previous one.
   void begin(const Ego& ego, const Limits& limits);
   /// Adds a box to roll out against; one that stays farther than the clearance cap from the
-  /// region every roll-out covers is left out (it could change no clearance).
+  /// region every roll-out covers is left out (it could change no clearance below D_s).
   void add_box(const MovingBox<T, DIM>& box);
   /// The chosen candidate's index; `kept` is the previous call's (< 0: none).
   int choose(int kept);
   /// Candidate `c`'s direction, components in {−1, 0, 1}.
   static Vector direction(int c);
+  /// Candidate `c`'s step length [m] (0: full, no step).
+  static T step_length(int c) { return c < kDirections ? T(0) : static_cast<T>(kSteps[c / kDirections - 1]); }
   /// Whether candidate `c` got clear in the last choose().
   bool gets_clear(int c) const;
+  /// Whether candidate `c` stayed out of every box in the last choose().
+  bool stays_out(int c) const { return min_clearance(c) >= static_cast<T>(kStayOutM); }
+  /// Candidate `c`'s smallest clearance over its roll-out in the last choose() [m], capped.
+  T min_clearance(int c) const { return scores_[c].min_clearance; }
   /// The command of candidate `c`'s roll-out over its first step [m/s²] (what the vehicle
   /// realises lags it).
   Vector acceleration(int c) const;
@@ -108,35 +134,47 @@ class EscapeSearch {
     int last_below;   // the last sample below D_s (−1: none)
   };
   using Signs = std::array<signed char, DIM>;
-  using SignTable = std::array<Signs, kCandidates>;
+  using SignTable = std::array<Signs, kDirections>;
   static constexpr SignTable make_signs();
   static constexpr SignTable kSigns = make_signs();
-  static const Signs& signs(int c) { return kSigns[c]; }
+  static const Signs& signs(int c) { return kSigns[c % kDirections]; }
+  /// An axis roll-out: braking (0), or sign ±1 of kind 0..kKinds−1 (1 + 2·kind + (sign > 0)).
+  static constexpr int kProfiles = 1 + 2 * kKinds;
+  static constexpr int profile(int sign, int kind) { return sign == 0 ? 0 : 1 + 2 * kind + (sign > 0 ? 1 : 0); }
+  static int profile(int c, unsigned k) { return profile(signs(c)[k], c / kDirections); }
   /// The lead state of one axis (p̃, ṽ) and the realised acceleration a.
   struct AxisState {
     T lead_p, lead_v, a;
   };
-  T& axis(int n, unsigned k, int sign) { return axis_[(static_cast<std::size_t>(n) * DIM + k) * 3 + (sign + 1)]; }
-  T axis(int n, unsigned k, int sign) const { return axis_[(static_cast<std::size_t>(n) * DIM + k) * 3 + (sign + 1)]; }
+  static std::size_t at(int n, unsigned k, int prof) { return (static_cast<std::size_t>(n) * DIM + k) * kProfiles + prof; }
+  T& axis(int n, unsigned k, int prof) { return axis_[at(n, k, prof)]; }
+  T axis(int n, unsigned k, int prof) const { return axis_[at(n, k, prof)]; }
   T step() const { return static_cast<T>(kHorizonS) / T(kSamples); }
   T cap() const { return static_cast<T>(kClearanceCapM); }
 
   AxisState axis_start(unsigned k) const;
-  void roll_axis(unsigned k, int sign);
-  T next_velocity(unsigned k, int sign, T p, T v) const;
+  void roll_axis(unsigned k, int sign, int kind);
+  T next_velocity(unsigned k, int sign, int kind, T p, T v) const;
   T face_limited(unsigned k, T p, T v, T next) const;
+  T stop_limited(T stop, T p, T v, T next) const;
   T face_clearance(unsigned k, T p) const;
+  /// What the tilt adds to the ego's half extent along each axis at accelerations `lean_k` = |a_k|/g.
+  Vector tilt_growth(const std::array<T, DIM>& lean) const;
   T clearance_now() const;
   void score_sample(int n);
+  /// 0: gets clear; 1: stays out; 2: ends D_s clear, though not without a dip; 3: the rest.
+  int rank(int c) const;
   int best() const;
 
   Ego ego_;
   Limits limits_;
-  std::array<T, static_cast<std::size_t>(kSamples) * DIM * 3> axis_{};  // the ego's coordinate [sample][axis][sign]
+  std::array<T, static_cast<std::size_t>(kSamples) * DIM * kProfiles> axis_{};  // the ego's coordinate [sample][axis][profile]
+  std::array<T, static_cast<std::size_t>(kSamples) * DIM * kProfiles> lean_{};  // |a_k|/g of the realised acceleration, same index
   Vector reach_lo_ = Vector::Zero(), reach_hi_ = Vector::Zero();     // the region every roll-out covers
   std::vector<MovingBox<T, DIM>> boxes_;
   Vector decay_ = Vector::Zero();  // exp(−step/τ_k): the lag's decay over one step (0 where τ_k = 0)
   std::array<Score, kCandidates> scores_{};
+  std::array<Vector, kCandidates> grow_{};  // each candidate's tilt growth at the sample being scored
   T floor_ = T(0);  // a candidate that gets clear stays at least this clear
 };
 
@@ -144,10 +182,10 @@ class EscapeSearch {
 
 template <typename T, unsigned DIM>
 constexpr typename EscapeSearch<T, DIM>::SignTable EscapeSearch<T, DIM>::make_signs() {
-  // Candidates in base 3, digit k = d_k + 1, skipping the centre (every digit 1).
+  // Directions in base 3, digit k = d_k + 1, skipping the centre (every digit 1).
   SignTable table{};
-  for (int c = 0; c < kCandidates; ++c) {
-    int code = c < kCandidates / 2 ? c : c + 1;
+  for (int c = 0; c < kDirections; ++c) {
+    int code = c < kDirections / 2 ? c : c + 1;
     for (unsigned k = 0; k < DIM; ++k, code /= 3) table[c][k] = static_cast<signed char>(code % 3 - 1);
   }
   return table;
@@ -165,19 +203,24 @@ template <typename T, unsigned DIM>
 void EscapeSearch<T, DIM>::begin(const Ego& ego, const Limits& limits) {
   ego_ = ego;
   ego_.half_extents = ego.half_extents.cwiseAbs();
+  if (!ego.anchor.allFinite()) ego_.anchor = ego.position;
   limits_ = limits;
   boxes_.clear();
   for (unsigned k = 0; k < DIM; ++k)
     decay_[k] = limits.response_s[k] > T(0) ? std::exp(-step() / limits.response_s[k]) : T(0);
   reach_lo_ = reach_hi_ = ego.position;
-  for (unsigned k = 0; k < DIM; ++k)
-    for (int sign = -1; sign <= 1; ++sign) {
-      roll_axis(k, sign);
-      for (int n = 0; n < kSamples; ++n) {
-        reach_lo_[k] = std::min(reach_lo_[k], axis(n, k, sign));
-        reach_hi_[k] = std::max(reach_hi_[k], axis(n, k, sign));
-      }
+  for (unsigned k = 0; k < DIM; ++k) {
+    roll_axis(k, 0, 0);
+    for (int kind = 0; kind < kKinds; ++kind) {
+      roll_axis(k, -1, kind);
+      roll_axis(k, 1, kind);
     }
+    for (int prof = 0; prof < kProfiles; ++prof)
+      for (int n = 0; n < kSamples; ++n) {
+        reach_lo_[k] = std::min(reach_lo_[k], axis(n, k, prof));
+        reach_hi_[k] = std::max(reach_hi_[k], axis(n, k, prof));
+      }
+  }
 }
 
 template <typename T, unsigned DIM>
@@ -187,29 +230,33 @@ typename EscapeSearch<T, DIM>::AxisState EscapeSearch<T, DIM>::axis_start(unsign
 }
 
 template <typename T, unsigned DIM>
-void EscapeSearch<T, DIM>::roll_axis(unsigned k, int sign) {
+void EscapeSearch<T, DIM>::roll_axis(unsigned k, int sign, int kind) {
   // The lead state at sign·α up to v_max (without cutting a speed already above it), or braking
-  // to rest; then held back by the face ahead. Trapezoidal positions, so the command, constant
+  // to rest; then held back by a step's end and by the face ahead. Trapezoidal positions, so the command, constant
   // over a step, is integrated exactly; so is the lag, a ← u + (a − u)·exp(−dt/τ).
   const T dt = step(), tau = limits_.response_s[k], beta = decay_[k];
   AxisState s = axis_start(k);
   for (int n = 0; n < kSamples; ++n) {
-    const T next = next_velocity(k, sign, s.lead_p, s.lead_v);
+    const T next = next_velocity(k, sign, kind, s.lead_p, s.lead_v);
     const T u = (next - s.lead_v) / dt;
     s.lead_p += T(0.5) * (s.lead_v + next) * dt;
     s.lead_v = next;
     s.a = u + (s.a - u) * beta;
-    axis(n, k, sign) = s.lead_p - tau * s.lead_v + tau * tau * s.a;
+    axis(n, k, profile(sign, kind)) = s.lead_p - tau * s.lead_v + tau * tau * s.a;
+    lean_[at(n, k, profile(sign, kind))] = std::abs(s.a) / static_cast<T>(kGravity);
   }
 }
 
 template <typename T, unsigned DIM>
-T EscapeSearch<T, DIM>::next_velocity(unsigned k, int sign, T p, T v) const {
+T EscapeSearch<T, DIM>::next_velocity(unsigned k, int sign, int kind, T p, T v) const {
   const T dt = step(), a = limits_.max_accel, vmax = limits_.max_speed;
   T next;
   if (sign != 0) {
     next = v + static_cast<T>(sign) * a * dt;
     if (static_cast<T>(sign) * next > vmax) next = static_cast<T>(sign) * std::max(vmax, static_cast<T>(sign) * v);
+    // A step's end is the lead state's, where it comes to rest.
+    if (kind > 0 && static_cast<T>(sign) * next > T(0))
+      next = stop_limited(ego_.anchor[k] + static_cast<T>(sign) * static_cast<T>(kSteps[kind - 1]), p, v, next);
   } else {
     next = std::abs(v) <= a * dt ? T(0) : v - (v > T(0) ? a : -a) * dt;
   }
@@ -222,22 +269,31 @@ typename EscapeSearch<T, DIM>::Vector EscapeSearch<T, DIM>::acceleration(int c) 
   Vector u;
   for (unsigned k = 0; k < DIM; ++k) {
     const AxisState a = axis_start(k);
-    u[k] = (next_velocity(k, s[k], a.lead_p, a.lead_v) - a.lead_v) / step();
+    u[k] = (next_velocity(k, s[k], c / kDirections, a.lead_p, a.lead_v) - a.lead_v) / step();
   }
   return u;
 }
 
 template <typename T, unsigned DIM>
 T EscapeSearch<T, DIM>::face_limited(unsigned k, T p, T v, T next) const {
-  // Towards a face, no faster at the end of the step than braking at α stops the ego D_s short
-  // of it (1 mm more, against rounding), the step's own travel counted (trapezoidal: the speed
-  // w' solves w'² + α·dt·w' = 2α·room); slowing down to that speed takes at most α too.
+  // Towards a face, no faster than braking at α stops the ego D_s short of it (1 mm more,
+  // against rounding).
   if (ego_.workspace.is_empty() || next == T(0)) return next;
-  const T a = limits_.max_accel, dt = step(), keep = limits_.safety_distance + T(1e-3);
+  const T keep = limits_.safety_distance + T(1e-3);
+  const T face = next < T(0) ? ego_.workspace.min[k] + ego_.half_extents[k] + keep
+                             : ego_.workspace.max[k] - ego_.half_extents[k] - keep;
+  return stop_limited(face, p, v, next);
+}
+
+template <typename T, unsigned DIM>
+T EscapeSearch<T, DIM>::stop_limited(T stop, T p, T v, T next) const {
+  // Towards `stop`, no faster at the end of the step than braking at α stops the ego there, the
+  // step's own travel counted (trapezoidal: the speed w' solves w'² + α·dt·w' = 2α·room); slowing
+  // down to that speed takes at most α too. Past `stop`, it brakes.
+  if (next == T(0)) return next;
+  const T a = limits_.max_accel, dt = step();
   const T toward = next < T(0) ? T(-1) : T(1);
-  const T face = toward < T(0) ? ego_.workspace.min[k] + ego_.half_extents[k] + keep
-                               : ego_.workspace.max[k] - ego_.half_extents[k] - keep;
-  const T room = toward * (face - p) - T(0.5) * toward * v * dt;
+  const T room = toward * (stop - p) - T(0.5) * toward * v * dt;
   const T limit = room > T(0) ? T(0.5) * (-a * dt + std::sqrt(a * a * dt * dt + T(8) * a * room)) : T(0);
   if (toward * next <= limit) return next;
   return toward * std::max(limit, toward * v - a * dt);
@@ -246,7 +302,9 @@ T EscapeSearch<T, DIM>::face_limited(unsigned k, T p, T v, T next) const {
 template <typename T, unsigned DIM>
 void EscapeSearch<T, DIM>::add_box(const MovingBox<T, DIM>& box) {
   // The distance is at least the gap on any one axis, so a box whose path over the horizon keeps
-  // a gap of the cap on some axis to the region every roll-out covers cannot matter.
+  // a gap of the cap on some axis to the region every roll-out covers could change no clearance
+  // of the level box. The tilt takes at most (α/g)·(h_x + h_y) of it (0.15 m for the Hummingbird
+  // at 3 m/s²), which leaves such a box far beyond D_s on every candidate.
   const T horizon = static_cast<T>(kHorizonS);
   for (unsigned k = 0; k < DIM; ++k) {
     const T end = box.centre[k] + box.velocity[k] * horizon;
@@ -283,12 +341,29 @@ T capped_box_distance(const std::array<T, DIM>& q, T cap) {
 }
 
 template <typename T, unsigned DIM>
+typename EscapeSearch<T, DIM>::Vector EscapeSearch<T, DIM>::tilt_growth(const std::array<T, DIM>& lean) const {
+  // Only a 3-D ego leans (x, y horizontal, z vertical); to first order the thrust axis tips by
+  // lean_x, lean_y towards x, y.
+  Vector g = Vector::Zero();
+  if constexpr (DIM == 3) {
+    const Vector& h = ego_.half_extents;
+    g[0] = lean[0] * h[2];
+    g[1] = lean[1] * h[2];
+    g[2] = lean[0] * h[0] + lean[1] * h[1];
+  }
+  return g;
+}
+
+template <typename T, unsigned DIM>
 T EscapeSearch<T, DIM>::clearance_now() const {
+  std::array<T, DIM> lean;
+  for (unsigned k = 0; k < DIM; ++k) lean[k] = std::abs(ego_.acceleration[k]) / static_cast<T>(kGravity);
+  const Vector grow = tilt_growth(lean);
   T c = cap();
-  for (unsigned k = 0; k < DIM; ++k) c = std::min(c, face_clearance(k, ego_.position[k]));
+  for (unsigned k = 0; k < DIM; ++k) c = std::min(c, face_clearance(k, ego_.position[k]) - grow[k]);
   for (const MovingBox<T, DIM>& b : boxes_) {
     std::array<T, DIM> q;
-    for (unsigned k = 0; k < DIM; ++k) q[k] = std::abs(ego_.position[k] - b.centre[k]) - b.half_extents[k];
+    for (unsigned k = 0; k < DIM; ++k) q[k] = std::abs(ego_.position[k] - b.centre[k]) - b.half_extents[k] - grow[k];
     c = std::min(c, capped_box_distance<T, DIM>(q, cap()));
   }
   return c;
@@ -296,25 +371,27 @@ T EscapeSearch<T, DIM>::clearance_now() const {
 
 template <typename T, unsigned DIM>
 void EscapeSearch<T, DIM>::score_sample(int n) {
-  // Each box's per-axis excess for the three axis roll-outs, then every candidate from them.
+  // Each box's per-axis excess for every axis roll-out, then every candidate from them (less its
+  // tilt's growth).
   const T t = step() * static_cast<T>(n + 1);
   std::array<T, kCandidates> clearance;
   for (int c = 0; c < kCandidates; ++c) {
-    const Signs s = signs(c);
+    std::array<T, DIM> lean;
+    for (unsigned k = 0; k < DIM; ++k) lean[k] = lean_[at(n, k, profile(c, k))];
+    grow_[c] = tilt_growth(lean);
     T v = cap();
-    for (unsigned k = 0; k < DIM; ++k) v = std::min(v, face_clearance(k, axis(n, k, s[k])));
+    for (unsigned k = 0; k < DIM; ++k) v = std::min(v, face_clearance(k, axis(n, k, profile(c, k))) - grow_[c][k]);
     clearance[c] = v;
   }
   for (const MovingBox<T, DIM>& b : boxes_) {
-    std::array<std::array<T, 3>, DIM> q;
+    std::array<std::array<T, kProfiles>, DIM> q;
     for (unsigned k = 0; k < DIM; ++k) {
       const T centre = b.centre[k] + b.velocity[k] * t;
-      for (int sign = -1; sign <= 1; ++sign) q[k][sign + 1] = std::abs(axis(n, k, sign) - centre) - b.half_extents[k];
+      for (int prof = 0; prof < kProfiles; ++prof) q[k][prof] = std::abs(axis(n, k, prof) - centre) - b.half_extents[k];
     }
     for (int c = 0; c < kCandidates; ++c) {
-      const Signs s = signs(c);
       std::array<T, DIM> qc;
-      for (unsigned k = 0; k < DIM; ++k) qc[k] = q[k][s[k] + 1];
+      for (unsigned k = 0; k < DIM; ++k) qc[k] = q[k][profile(c, k)] - grow_[c][k];
       clearance[c] = std::min(clearance[c], capped_box_distance<T, DIM>(qc, cap()));
     }
   }
@@ -330,18 +407,25 @@ bool EscapeSearch<T, DIM>::gets_clear(int c) const {
 }
 
 template <typename T, unsigned DIM>
+int EscapeSearch<T, DIM>::rank(int c) const {
+  if (gets_clear(c)) return 0;
+  if (stays_out(c)) return 1;
+  return scores_[c].last_below < kSamples - 1 ? 2 : 3;
+}
+
+template <typename T, unsigned DIM>
 int EscapeSearch<T, DIM>::best() const {
-  // The first to reach D_s for good among those that get clear, else the clearest; ties to the
-  // larger smallest clearance, then to the lower index.
+  // The lowest rank; among those that get clear the first to reach D_s for good, else the
+  // clearest; ties to the larger smallest clearance, then to the lower index.
   int best = 0;
   for (int c = 1; c < kCandidates; ++c) {
     const Score &s = scores_[c], &b = scores_[best];
-    const bool clear = gets_clear(c), best_clear = gets_clear(best);
-    if (clear != best_clear) {
-      if (clear) best = c;
+    const int r = rank(c), best_r = rank(best);
+    if (r != best_r) {
+      if (r < best_r) best = c;
       continue;
     }
-    if (clear && s.last_below != b.last_below) {
+    if (r == 0 && s.last_below != b.last_below) {
       if (s.last_below < b.last_below) best = c;
       continue;
     }
@@ -356,10 +440,10 @@ int EscapeSearch<T, DIM>::choose(int kept) {
   for (Score& s : scores_) s = Score{cap(), -1};
   for (int n = 0; n < kSamples; ++n) score_sample(n);
   const int b = best();
-  if (kept >= 0 && kept < kCandidates &&
-      (gets_clear(kept) ||
-       (!gets_clear(b) && scores_[kept].min_clearance >= scores_[b].min_clearance - static_cast<T>(kHysteresisM))))
-    return kept;
+  if (kept < 0 || kept >= kCandidates) return b;
+  if (gets_clear(kept)) return kept;
+  const bool close = scores_[kept].min_clearance >= scores_[b].min_clearance - static_cast<T>(kHysteresisM);
+  if (rank(b) > 0 && rank(kept) <= rank(b) && close) return kept;
   return b;
 }
 

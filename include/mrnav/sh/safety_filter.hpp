@@ -90,7 +90,7 @@ struct SafetyFilterParams {
     v.field("recovery_gain_vel", recovery_gain_vel, "k_v of the recovery row [1/s]", range::in(0.0, 1e4));
     v.field("least_violation_fallback", least_violation_fallback, "when the soft QP fails: least weighted violation of all rows (true) or braking (false, DESIGN §6.3)");
     v.field("obstacle_slack_weight", obstacle_slack_weight, "penalty on the squared slack of obstacle rows in the least-violation fallback", range::in_open_closed(0.0, 1e12));
-    v.field("pinch_escape", pinch_escape, "in the least-violation fallback: escape along the first of the 26 cube directions whose roll-out gets clear, else aim along the clearest");
+    v.field("pinch_escape", pinch_escape, "in the least-violation fallback: escape along the first of 78 roll-outs (26 cube directions, at full α or as short steps) that gets clear, else the clearest that touches nothing, else aim along the clearest");
   }
 };
 
@@ -339,6 +339,7 @@ class SafetyFilter {
   SlackQp least_violation_;  // a slack per row, weights set per call
   EscapeSearch<T, DIM> escape_search_;
   int escaping_ = -1, escaped_ = -1;  // this call's escape candidate; the previous call's (< 0: none)
+  Vector escape_anchor_ = Vector::Zero();  // where the escape under way began (its steps' origin)
 };
 
 // ---- implementation ---------------------------------------------------------------------------
@@ -571,9 +572,10 @@ bool SafetyFilter<T, DIM>::solve_least_violation(const Input& in, Output& out, V
   const int m = static_cast<int>(rows_.size());
   if (!params_.least_violation_fallback || m == 0) return false;
   escaping_ = params_.pinch_escape ? escape(in) : -1;
-  if (escaping_ >= 0 && escape_search_.gets_clear(escaping_)) {
-    // The roll-out keeps D_s from every box where the rows, each a linearisation at the current
-    // state, conflict: follow it rather than trade the rows.
+  if (escaping_ >= 0 && (escape_search_.gets_clear(escaping_) || escape_search_.stays_out(escaping_))) {
+    // The roll-out keeps D_s from every box, or at least touches none, where the rows, each a
+    // linearisation at the current state, conflict: follow it rather than trade the rows, whose
+    // answer the roll-out has not checked.
     u = escape_search_.acceleration(escaping_).cwiseMax(-alpha_).cwiseMin(alpha_);
     ++counters_.pinch_escapes;
     return true;
@@ -619,7 +621,8 @@ int SafetyFilter<T, DIM>::escape(const Input& in) {
   Vector response = Vector::Constant(static_cast<T>(params_.horizontal_response_s));
   if (DIM == 3) response[DIM - 1] = static_cast<T>(params_.vertical_response_s);
   const Vector acceleration = in.acceleration.allFinite() ? in.acceleration : Vector::Zero();
-  escape_search_.begin({in.position, in.velocity, ego, in.workspace, acceleration},
+  if (escaped_ < 0) escape_anchor_ = in.position;
+  escape_search_.begin({in.position, in.velocity, ego, in.workspace, acceleration, escape_anchor_},
                        {alpha_, static_cast<T>(params_.max_speed_mps), margin_, response});
   for (const Row& r : rows_) {
     if (r.kind == RowKind::Workspace) continue;
