@@ -75,13 +75,15 @@ TEST(DshtSimulation, NearPairsRunAsWithoutOnePlaneDshts) {
 
 // Six robots swap across a 40 m circle: pairs start far apart (one-plane DSHTs) and close in
 // at the centre (per-window DSHTs), over the faulty channel. No contact, they get through, and
-// the far pairs' planes change no plan.
+// the far pairs' planes change no plan. With the schedule-lag cap (the default) no far pair's
+// plane reaches this scene's optimiser at all (the two plane counts are equal), so the cap is
+// off here, for the one-plane form to have planes to save.
 TEST(DshtSimulation, FarPairsThatCloseInNeverTouch) {
   std::string y = swap_scene(6, 20.0, 1);
   const std::string world = "workspace_min: [-8, -8, 0]\n  workspace_max: [8, 8, 3]";
   y.replace(y.find(world), world.size(), "workspace_min: [-23, -23, 0]\n  workspace_max: [23, 23, 3]");
   y.replace(y.find("duration_s: 25"), 14, "duration_s: 60");
-  Simulation sim(load_yaml_string<ScenarioParams>(y, "swap"));
+  Simulation sim(load_yaml_string<ScenarioParams>(y + "robot: {max_schedule_lag_s: 0}\n", "swap"));
   sim.run();
   const RunSummary s = sim.summary();
   EXPECT_EQ(s.collisions.teammate, 0);
@@ -90,7 +92,8 @@ TEST(DshtSimulation, FarPairsThatCloseInNeverTouch) {
   EXPECT_GE(s.tasks.tasks_completed, s.tasks.robots - 1);
   // The one-plane form was used (far pairs hand the optimiser one TimedPlane per DSHT instead of
   // one per window), and its planes stayed out of every plan: the run is the same as without.
-  Simulation unbounded(load_yaml_string<ScenarioParams>(y + "robot: {dsht: {far_gap_m: 0}}\n", "swap"));
+  Simulation unbounded(
+      load_yaml_string<ScenarioParams>(y + "robot: {max_schedule_lag_s: 0, dsht: {far_gap_m: 0}}\n", "swap"));
   unbounded.run();
   EXPECT_LT(s.mh.dsht.timed_planes, unbounded.summary().mh.dsht.timed_planes);
   EXPECT_EQ(sim.log_hash(), unbounded.log_hash());

@@ -79,7 +79,7 @@ struct OnboardParams {
   /// otherwise see its goal run on along the route, to the last point of it inside the planning
   /// region, which in a maze is often behind the wall the robot is at: its partial paths then
   /// lead into the dead end nearest to that goal.
-  double max_schedule_lag_s = 0.0;
+  double max_schedule_lag_s = 2.0;
   mh::DshtParams dsht;                  ///< DSHTs (teammates = dsht); every robot must use the same values
   sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
 
