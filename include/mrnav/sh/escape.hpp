@@ -232,8 +232,8 @@ typename EscapeSearch<T, DIM>::AxisState EscapeSearch<T, DIM>::axis_start(unsign
 template <typename T, unsigned DIM>
 void EscapeSearch<T, DIM>::roll_axis(unsigned k, int sign, int kind) {
   // The lead state at sign·α up to v_max (without cutting a speed already above it), or braking
-  // to rest; then held back by a step's end and by the face ahead. Trapezoidal positions, so the command, constant
-  // over a step, is integrated exactly; so is the lag, a ← u + (a − u)·exp(−dt/τ).
+  // to rest; then held back by a step's end and by the face ahead. Trapezoidal positions, so the
+  // command, constant over a step, is integrated exactly; so is the lag, a ← u + (a − u)·exp(−dt/τ).
   const T dt = step(), tau = limits_.response_s[k], beta = decay_[k];
   AxisState s = axis_start(k);
   for (int n = 0; n < kSamples; ++n) {
