@@ -365,6 +365,42 @@ TEST(SafetyFilter, WorkspaceFacesInReachAreObstacles) {
   EXPECT_TRUE(f.rows().empty());
 }
 
+TEST(SafetyFilter, LeanRowsKeepTheTiltedBodyOutOfABoxAbove) {
+  // A box 9 cm above the ego's level box, over all of it, and a desired acceleration of 6 m/s²
+  // sideways. The body tilts towards its acceleration: its corners rise (|a_x| h_x + |a_y| h_y)/(g + a_z)
+  // to first order. With the lean rows, that stays within the gap less 1 cm; without them the
+  // filter passes nearly 3 m/s² on both axes, 0.15 m of rise.
+  Scene s;
+  s.in.position = Vec(0, 0, 0.46);
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.in.velocity = Vec::Zero();
+  s.in.desired_acceleration = Vec(-5.6, 2.7, -0.1);
+  s.statics = {Box(Vec(-0.8, -0.7, 0.70), Vec(0.9, 0.8, 1.5))};
+  s.bind();
+  auto rise = [&](const Vec& u) { return (std::abs(u.x()) * 0.25 + std::abs(u.y()) * 0.25) / (9.81 + u.z()); };
+
+  mrnav::sh::SafetyFilterParams params;
+  params.lean_rows = false;
+  Filter level(params);
+  const Vec u_level = level.filter(s.in).safe_acceleration;
+  EXPECT_EQ(level.rows().size(), 1u);
+  EXPECT_GT(rise(u_level), 0.1);
+
+  Filter leaning;
+  const auto out = leaning.filter(s.in);
+  int lean = 0;
+  for (const auto& r : leaning.rows()) lean += r.kind == RowKind::Lean;
+  EXPECT_EQ(lean, 4);
+  EXPECT_LE(rise(out.safe_acceleration), 0.09 - 0.01 + 1e-6);
+  EXPECT_LT(out.safe_acceleration.z(), 0.0);  // the recovery row still draws it down
+  EXPECT_LT(out.safe_acceleration.x(), -1.0);  // and it still moves the way it was asked to
+
+  // Half a metre below the box the lean cannot reach it within the bounds: no lean row.
+  s.in.position.z() = 0.70 - 0.15 - 0.5;
+  leaning.filter(s.in);
+  for (const auto& r : leaning.rows()) EXPECT_NE(r.kind, RowKind::Lean);
+}
+
 TEST(SafetyFilter, UndefinedRowRecovers) {
   Filter f;  // recover_inside_margin = true
   Scene s;

@@ -69,6 +69,11 @@ struct SafetyFilterParams {
   /// pillar, the ground or other boxes with the robot between them) no trade between the rows
   /// moves the robot out; leaving does. See docs/safety-filter.md "Pinches".
   bool pinch_escape = true;
+  /// Rows that keep the body's lean out of the gap to each near box (3-D only): a quadrotor
+  /// tilts towards its acceleration, and its corners reach past the level box the barrier rows
+  /// keep clear, by (|a_x| h_x + |a_y| h_y)/(g + a_z) upwards and downwards and |a_x| h_z/(g + a_z)
+  /// sideways, to first order. See docs/safety-filter.md "The body's lean".
+  bool lean_rows = true;
 
   /// The tuning fields. α, v_max, the response times and Δt are not among them: they are the
   /// vehicle's figures and the control loop's period, which the on-board stack sets
@@ -91,6 +96,7 @@ struct SafetyFilterParams {
     v.field("least_violation_fallback", least_violation_fallback, "when the soft QP fails: least weighted violation of all rows (true) or braking (false, DESIGN §6.3)");
     v.field("obstacle_slack_weight", obstacle_slack_weight, "penalty on the squared slack of obstacle rows in the least-violation fallback", range::in_open_closed(0.0, 1e12));
     v.field("pinch_escape", pinch_escape, "in the least-violation fallback: escape along the first of 78 roll-outs (26 cube directions, at full α or as short steps) that gets clear, else the clearest that touches nothing, else aim along the clearest");
+    v.field("lean_rows", lean_rows, "3-D: rows that keep the body's first-order lean towards its acceleration within each near box's clearance, less 1 cm");
   }
 };
 
@@ -184,8 +190,8 @@ struct SafetyFilterOutput {
 };
 
 /// Which list a row came from (a Workspace row's source is its face: 2k for min along axis k,
-/// 2k + 1 for max).
-enum class RowKind { Teammate, DynamicObstacle, StaticObstacle, Workspace };
+/// 2k + 1 for max; a Lean row's source is the index of the barrier row it guards).
+enum class RowKind { Teammate, DynamicObstacle, StaticObstacle, Workspace, Lean };
 
 /// One row aᵀu <= rhs of the last filter call (a = −n; for teammates rhs is the ego's share).
 template <typename T, unsigned DIM>
@@ -195,7 +201,7 @@ struct BarrierRow {
   RowKind kind = RowKind::StaticObstacle;
   int source = 0;  ///< index into the input list of its kind
   T distance = T(0);
-  T h = T(0);            ///< NaN for a recovery row
+  T h = T(0);            ///< NaN for a recovery row, +inf for a Lean row
   bool recovery = false;  ///< a recovery row of an undefined pair (d <= D_s)
 };
 
@@ -218,6 +224,9 @@ class SafetyFilter {
   using Input = SafetyFilterInput<T, DIM>;
   using Output = SafetyFilterOutput<T, DIM>;
   using Row = BarrierRow<T, DIM>;
+  static constexpr double kGravity = 9.81;      ///< [m/s²]: the lean's scale
+  /// Clearance the lean rows keep [m]: what the escape counts as touching nothing.
+  static constexpr double kLeanMarginM = EscapeSearch<T, DIM>::kStayOutM;
 
   /// `solver`: the QP backend, not owned (must outlive the filter); nullptr = the built-in
   /// SmallQpSolver. @throws mrnav::ConfigError for parameters out of range.
@@ -286,12 +295,14 @@ class SafetyFilter {
     return own_solver_;
   }
 
-  // Rows (rows_: teammates first, then dynamic obstacles, then static boxes).
+  // Rows (rows_: teammates first, then dynamic obstacles, static boxes, the workspace's faces
+  // and the lean rows).
   void add_rows(const Input& in, Output& out);
   void add_teammate_rows(const Input& in, Output& out);
   void add_dynamic_obstacle_rows(const Input& in, Output& out);
   void add_static_rows(const Input& in, Output& out);
   void add_workspace_rows(const Input& in, Output& out);
+  void add_lean_rows(const Input& in);
   /// Face `face` of the workspace as a slab just outside it, wider than the workspace along the
   /// other axes, so that the folded-box barrier measures the distance to that face.
   static Box face_slab(const Box& workspace, int face);
@@ -379,6 +390,7 @@ void SafetyFilter<T, DIM>::add_rows(const Input& in, Output& out) {
   add_dynamic_obstacle_rows(in, out);
   add_static_rows(in, out);
   add_workspace_rows(in, out);
+  add_lean_rows(in);
   out.rows = static_cast<int>(rows_.size());
   for (const Row& r : rows_)
     if (!r.recovery) out.min_barrier = std::min(out.min_barrier, r.h);
@@ -464,6 +476,42 @@ void SafetyFilter<T, DIM>::add_workspace_rows(const Input& in, Output& out) {
                                                                      alpha_, margin_);
     if (s.distance > radius || !admits_row(s, out)) continue;
     add_row(s, pair_rhs(s, alpha_), RowKind::Workspace, face);
+  }
+}
+
+template <typename T, unsigned DIM>
+void SafetyFilter<T, DIM>::add_lean_rows(const Input& in) {
+  // Along a row's normal n the lean adds (c_x|a_x| + c_y|a_y|)/(g + a_z), c_x = |n_x| h_z + |n_z| h_x
+  // (c_y alike). Keeping it within the row's clearance d, less kLeanMarginM (teammates: half of
+  // it, the other body leans too), is linear in u for each pair of signs:
+  //   ±c_x u_x ± c_y u_y − room·u_z <= g·room.
+  // u = (0, 0, u_z) meets every such row, so they never empty the bounds. A row that cannot bind
+  // anywhere within them (|u_x| = |u_y| = α, u_z = −α) is left out.
+  if constexpr (DIM == 3) {
+    if (!params_.lean_rows) return;
+    const Vector h = in.half_extents.cwiseAbs();
+    const T g = static_cast<T>(kGravity), margin = static_cast<T>(kLeanMarginM);
+    const int barriers = static_cast<int>(rows_.size());
+    ensure_capacity(5 * barriers, team_rows_);
+    for (int i = 0; i < barriers; ++i) {
+      const Vector n = rows_[i].a.cwiseAbs();
+      const T share = rows_[i].kind == RowKind::Teammate ? T(0.5) : T(1);
+      const T room = std::max(T(0), share * (rows_[i].distance - margin));
+      const T cx = n[0] * h[2] + n[2] * h[0], cy = n[1] * h[2] + n[2] * h[1];
+      if (!std::isfinite(room) || (cx + cy) * alpha_ <= (g - alpha_) * room) continue;
+      for (int signs = 0; signs < 4; ++signs) {
+        Row r;
+        r.a = Vector((signs & 1) ? -cx : cx, (signs & 2) ? -cy : cy, -room);
+        r.rhs = g * room;
+        r.kind = RowKind::Lean;
+        r.source = i;
+        r.distance = rows_[i].distance;
+        r.h = std::numeric_limits<T>::infinity();
+        rows_.push_back(r);
+      }
+    }
+  } else {
+    (void)in;
   }
 }
 
@@ -607,6 +655,7 @@ typename SafetyFilter<T, DIM>::Box SafetyFilter<T, DIM>::row_box(const Input& in
       return Box(a.position - a.half_extents.cwiseAbs(), a.position + a.half_extents.cwiseAbs());
     }
     case RowKind::DynamicObstacle: break;
+    case RowKind::Lean: return row_box(in, rows_[r.source], velocity);
   }
   const Agent<T, DIM>& o = in.dynamic_obstacles[r.source];
   velocity = o.velocity;
@@ -625,7 +674,7 @@ int SafetyFilter<T, DIM>::escape(const Input& in) {
   escape_search_.begin({in.position, in.velocity, ego, in.workspace, acceleration, escape_anchor_},
                        {alpha_, static_cast<T>(params_.max_speed_mps), margin_, response});
   for (const Row& r : rows_) {
-    if (r.kind == RowKind::Workspace) continue;
+    if (r.kind == RowKind::Workspace || r.kind == RowKind::Lean) continue;
     MovingBox<T, DIM> box;
     const Box b = row_box(in, r, box.velocity);
     box.centre = b.center();
