@@ -183,17 +183,49 @@ TEST(EscapeSearch, LaggedRollOutKeepsTheWayAlreadyTaken) {
   EXPECT_EQ(Search::direction(go_on).x(), 1.0);
 }
 
+TEST(EscapeSearch, AHeldAxisSettlesOnALaggingVehicleWithoutRinging) {
+  // The escape's command re-solved every 5 ms tick on a vehicle whose acceleration follows it
+  // through a first-order lag τ and a 10 ms delay (the attitude loop), from 0.1 m/s along y with
+  // d_y = 0. The held axis settles: its command never reverses more than once, and the speed
+  // falls below 1 cm/s within a second.
+  const double tau = 0.1 / 0.7, dt = 0.005;
+  Search::Limits limits = kLimits;
+  limits.response_s = Vec(tau, tau, 0.025);
+  const int along_x = candidate_index(Vec(1, 0, 0));
+  double v = 0.1, a = 0.0;
+  std::vector<double> sent(3, 0.0);  // commands in flight: the delay
+  int reversals = 0;
+  double last = 0.0, speed_at_1s = 0.0;
+  for (int n = 0; n < 400; ++n) {
+    Search s;
+    s.begin({Vec(0, 0, 1), Vec(0, v, 0), kEgoHalf, Box::empty(), Vec(0, a, 0)}, limits);
+    const double u = s.acceleration(along_x).y();
+    if (u * last < 0.0) ++reversals;
+    if (u != 0.0) last = u;
+    sent.push_back(u);
+    a += (sent[sent.size() - 3] - a) * dt / tau;
+    v += a * dt;
+    if (n == 199) speed_at_1s = std::abs(v);
+  }
+  EXPECT_LE(reversals, 1);
+  EXPECT_LT(speed_at_1s, 0.01);
+}
+
 TEST(EscapeSearch, HoldingAnAxisCountersTheAccelerationUnderWay) {
   // At rest and accelerating at 3 m/s² along +y: a candidate with d_y = 0 brakes the lead speed
-  // ṽ = v + τa = 0.43 m/s, so it commands full α along -y although the robot is not moving yet.
-  // Answering at once, the robot at rest is held at rest.
+  // ṽ = v + τa = 0.43 m/s with time constant 2τ, so it commands ṽ/(2τ) = 1.5 m/s² along -y
+  // although the robot is not moving yet; at 1 m/s the brake is the whole α. Answering at once,
+  // the robot at rest is held at rest.
   Search s;
   Search::Limits limits = kLimits;
-  limits.response_s = Vec(0.1 / 0.7, 0.1 / 0.7, 0.025);
+  const double tau = 0.1 / 0.7;
+  limits.response_s = Vec(tau, tau, 0.025);
   const int along_x = candidate_index(Vec(1, 0, 0));
   s.begin({Vec(0, 0, 1), Vec::Zero(), kEgoHalf, Box::empty(), Vec(0, 3.0, 0)}, limits);
-  EXPECT_NEAR(s.acceleration(along_x).y(), -3.0, 1e-9);
+  EXPECT_NEAR(s.acceleration(along_x).y(), -3.0 * tau / (2.0 * tau), 1e-9);
   EXPECT_NEAR(s.acceleration(along_x).x(), 3.0, 1e-9);
+  s.begin({Vec(0, 0, 1), Vec(0, 1.0, 0), kEgoHalf, Box::empty(), Vec::Zero()}, limits);
+  EXPECT_NEAR(s.acceleration(along_x).y(), -3.0, 1e-9);
   s.begin({Vec(0, 0, 1), Vec::Zero(), kEgoHalf, Box::empty(), Vec(0, 3.0, 0)}, kLimits);
   EXPECT_NEAR(s.acceleration(along_x).y(), 0.0, 1e-12);
 }

@@ -37,7 +37,8 @@ struct MovingBox {
 /// filter, not thread-safe.
 ///
 /// The roll-out of a candidate lasts kHorizonS and is sampled kSamples times. Along each axis the
-/// ego's command accelerates at d_k·α up to v_max (brakes to rest where d_k = 0), a step's never
+/// ego's command accelerates at d_k·α up to v_max (where d_k = 0 it brakes towards rest with time
+/// constant 2τ, at most α), a step's never
 /// faster towards its end than braking at α stops it there, and none faster towards a workspace
 /// face than braking at α stops it D_s short of that face, as the face's row does in the closed
 /// loop; so the axes roll out separately, and (1 + 2·(1 + kSteps.size()))·DIM axis roll-outs make
@@ -258,7 +259,10 @@ T EscapeSearch<T, DIM>::next_velocity(unsigned k, int sign, int kind, T p, T v) 
     if (kind > 0 && static_cast<T>(sign) * next > T(0))
       next = stop_limited(ego_.anchor[k] + static_cast<T>(sign) * static_cast<T>(kSteps[kind - 1]), p, v, next);
   } else {
-    next = std::abs(v) <= a * dt ? T(0) : v - (v > T(0) ? a : -a) * dt;
+    // Braking to rest no faster than time constant 2τ: re-solved every tick, a stop within one
+    // sample is a feedback gain of 1/dt = 40/s through the vehicle's lag, and rings at ±α.
+    const T brake_s = std::max(dt, T(2) * limits_.response_s[k]);
+    next = v - std::clamp(v * dt / brake_s, -a * dt, a * dt);
   }
   return face_limited(k, p, v, next);
 }
