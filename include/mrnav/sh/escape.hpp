@@ -38,10 +38,9 @@ struct MovingBox {
 ///
 /// The roll-out of a candidate lasts kHorizonS and is sampled kSamples times. Along each axis the
 /// ego's command accelerates at d_k·α up to v_max (where d_k = 0 it brakes towards rest with time
-/// constant 2τ, at most α), a step's never
-/// faster towards its end than braking at α stops it there, and none faster towards a workspace
-/// face than braking at α stops it D_s short of that face, as the face's row does in the closed
-/// loop; so the axes roll out separately, and (1 + 2·(1 + kSteps.size()))·DIM axis roll-outs make
+/// constant 2τ, at most α), a step's never faster towards its end than braking at α stops it
+/// there, and none faster towards a workspace face than braking at α stops it D_s short of that
+/// face, as the face's row does in the closed loop; so the axes roll out separately, and (1 + 2·(1 + kSteps.size()))·DIM axis roll-outs make
 /// every candidate. Its clearance at a sample is the smallest signed distance of the ego's box to
 /// any box at that time, or to the workspace, capped at kClearanceCapM. In 3-D the ego's box is
 /// the one of the body tilted to its realised horizontal acceleration (as the checker tilts it):
