@@ -224,7 +224,8 @@ class SafetyFilter {
   using Input = SafetyFilterInput<T, DIM>;
   using Output = SafetyFilterOutput<T, DIM>;
   using Row = BarrierRow<T, DIM>;
-  static constexpr double kGravity = 9.81;      ///< [m/s²]: the lean's scale
+  /// The lean's scale [m/s²], the one the escape's roll-outs tilt by.
+  static constexpr double kGravity = EscapeSearch<T, DIM>::kGravity;
   /// Clearance the lean rows keep [m]: what the escape counts as touching nothing.
   static constexpr double kLeanMarginM = EscapeSearch<T, DIM>::kStayOutM;
 
