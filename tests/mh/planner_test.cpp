@@ -266,6 +266,60 @@ TEST(MediumHorizonPlanner, PlansInOpenSpace) {
   EXPECT_LT((out.reference.eval(out.reference.duration()) - out.goal).norm(), 0.2);
 }
 
+TEST(GoalSelection, StraightMoveClearIsTheSweptBoxAgainstEachBox) {
+  using B = AlignedBox<double, 3>;
+  using V = Eigen::Vector3d;
+  const std::vector<B> wall = {B(V(1.0, -1.0, 0.0), V(1.2, 1.0, 3.0))};
+  const V h(0.25, 0.25, 0.15);
+  EXPECT_FALSE((straight_move_clear<double, 3>(V(0, 0, 1), V(2, 0, 1), h, wall)));
+  // Past the wall's end: the box misses it by 0.05 m; 0.05 m less and it touches.
+  EXPECT_TRUE((straight_move_clear<double, 3>(V(0, 1.3, 1), V(2, 1.3, 1), h, wall)));
+  EXPECT_FALSE((straight_move_clear<double, 3>(V(0, 1.25, 1), V(2, 1.25, 1), h, wall)));
+  // A diagonal whose swept bounding box touches the wall while the moving box never does.
+  EXPECT_TRUE((straight_move_clear<double, 3>(V(0.0, 1.0, 1), V(2.0, 3.0, 1), h, wall)));
+  // Stopping short of the wall, and a move along no axis.
+  EXPECT_TRUE((straight_move_clear<double, 3>(V(0, 0, 1), V(0.7, 0, 1), h, wall)));
+  EXPECT_TRUE((straight_move_clear<double, 3>(V(0, 0, 1), V(0, 0, 1), h, wall)));
+  EXPECT_FALSE((straight_move_clear<double, 3>(V(1.1, 0, 1), V(1.1, 0, 1), h, wall)));
+}
+
+// A door: the desired trajectory goes up, through the gap above a wall and down behind it. A
+// robot that lags far behind gets the goal behind the wall, and a search budget too small to go
+// round (a long maze detour, in small) leaves it a partial path along the wall. The search is
+// then made again towards the latest point of the trajectory the robot can fly to straight,
+// and reaches it.
+TEST(GoalSelection, AGoalBehindAWallMovesBackIntoSight) {
+  using B = AlignedBox<double, 3>;
+  using V = Eigen::Vector3d;
+  Simple s;
+  s.boxes = {B(V(1.4, -5.0, 0.0), V(1.6, 2.4, 3.0))};
+  s.in.static_boxes = s.boxes;
+  s.desired = PiecewiseCurve<double, 3>::piecewise_linear_at_speed({V(0, 0, 1), V(0, 3, 1), V(3, 3, 1), V(3, 0, 1)}, 1.0);
+  MediumHorizonParams p;
+  p.lookahead_s = 8.0;
+  p.max_expansions = 40;
+  p.goal_in_sight = false;
+  MediumHorizonOutput<double, 3> out;
+  MediumHorizonPlanner<double, 3> blind(p);
+  const Status first = blind.plan(s.in, out);
+  EXPECT_NEAR((out.goal - V(3, 1, 1)).norm(), 0.0, 1e-9);
+  EXPECT_FALSE(out.goal_selection.brought_into_sight);
+  EXPECT_TRUE(first != Status::Ok || out.search.partial);
+
+  p.goal_in_sight = true;
+  MediumHorizonPlanner<double, 3> planner(p);
+  ASSERT_EQ(planner.plan(s.in, out), Status::Ok);
+  EXPECT_TRUE(out.goal_selection.brought_into_sight);
+  // In sight up to x = 1.3 on the top leg (t = 4.3 s): the line from the robot passes the
+  // wall's grown top corner (1.15, 2.65) there.
+  EXPECT_LE(out.goal_time, 4.3 + 1e-9);
+  EXPECT_GT(out.goal_time, 4.3 - 0.05 - 1e-9);
+  EXPECT_NEAR(out.goal.y(), 3.0, 1e-9);
+  EXPECT_TRUE((straight_move_clear<double, 3>(s.in.position, out.goal, s.in.half_extents, s.boxes)));
+  EXPECT_FALSE(out.search.partial);
+  EXPECT_EQ(out.search.cost.static_probability, 0.0);
+}
+
 TEST(MediumHorizonPlanner, InvalidInput) {
   Simple s;
   MediumHorizonPlanner<double, 3> planner(MediumHorizonParams{});
@@ -298,6 +352,7 @@ TEST(MediumHorizonPlanner, BudgetOfOneFailsAtSearch) {
   s.in.static_boxes = s.boxes;
   MediumHorizonParams p;
   p.max_expansions = 1;
+  p.goal_in_sight = false;  // (the desired trajectory crosses the box: the goal would move before it)
   MediumHorizonPlanner<double, 3> planner(p);
   MediumHorizonOutput<double, 3> out;
   EXPECT_EQ(planner.plan(s.in, out), Status::IterationLimit);
@@ -322,6 +377,7 @@ TEST(MediumHorizonPlanner, EnclosedGoalFails) {
   MediumHorizonParams p;
   p.max_expansions = 20000;
   p.partial_paths = false;
+  p.goal_in_sight = false;  // (the goal would move out of the enclosure)
   MediumHorizonPlanner<double, 3> planner(p);
   MediumHorizonOutput<double, 3> out;
   EXPECT_NE(planner.plan(s.in, out), Status::Ok);

@@ -44,6 +44,10 @@ struct MediumHorizonParams {
   // ---- goal selection ----
   double lookahead_s = 2.5;         ///< goal = desired(t_now + lookahead) when safe [s], > 0
   double goal_search_step_s = 0.05; ///< step when moving an unsafe goal along the desired trajectory [s], > 0
+  /// When the search does not reach a goal behind a static obstacle, it searches again towards
+  /// the latest point of the desired trajectory the robot can fly to in a straight line
+  /// (MediumHorizonPlanner's search_in_sight), and keeps that path when it reaches it.
+  bool goal_in_sight = true;
   double planning_radius_m = 5.0;   ///< half width of the planning region (box around the robot) the static boxes must cover [m], > 0
 
   // ---- obstacles ----
@@ -157,6 +161,8 @@ struct MediumHorizonParams {
     v.field("replan_period_s", replan_period_s, "re-planning period; the first piece lasts at least this [s]", range::in(1e-3, 1e4));
     v.field("lookahead_s", lookahead_s, "goal = desired trajectory at now + lookahead when safe [s]", range::in_open_closed(0.0, 1e3));
     v.field("goal_search_step_s", goal_search_step_s, "step when moving an unsafe goal along the desired trajectory [s]", range::in(1e-3, 1e3));
+    v.field("goal_in_sight", goal_in_sight, "when the search does not reach a goal behind a static obstacle, search "
+            "again towards the latest point of the desired trajectory the robot can fly to in a straight line");
     v.field("planning_radius_m", planning_radius_m, "half width of the planning region around the robot (static boxes must cover it) [m]", range::in_open_closed(0.0, 1e3));
     v.field("obstacle_margin_m", obstacle_margin_m, "clearance kept from static obstacles [m]", range::in(0.0, 1e3));
     v.field("teammate_margin_m", teammate_margin_m, "clearance kept from teammates' current boxes [m]", range::in(0.0, 1e3));

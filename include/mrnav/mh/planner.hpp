@@ -300,17 +300,18 @@ class MediumHorizonPlanner {
 
     // ---- 1. goal ----
     begin(Stage::Goal);
-    out.goal_selection = select_goal<T, DIM>(*in.desired, in.desired_time, static_cast<T>(params_.lookahead_s),
-                                             static_cast<T>(params_.goal_search_step_s), h, bounds, obstacles);
-    end(Stage::Goal, out.goal_selection.status);
-    if (out.goal_selection.status != Status::Ok) return fail(out, Stage::Goal, out.goal_selection.status);
-    out.goal = out.goal_selection.goal;
-    out.goal_time = out.goal_selection.goal_time;
-    out.horizon_s = out.goal_selection.horizon_s;
+    const GoalSelection<T, DIM> goal = select_goal<T, DIM>(*in.desired, in.desired_time, static_cast<T>(params_.lookahead_s),
+                                                           static_cast<T>(params_.goal_search_step_s), h, bounds, obstacles);
+    end(Stage::Goal, goal.status);
+    if (goal.status != Status::Ok) {
+      out.goal_selection = goal;
+      return fail(out, Stage::Goal, goal.status);
+    }
 
     // ---- 2. search ----
     begin(Stage::Search);
-    const Status ss = run_search(in, bounds, obstacles, out);
+    Status ss = search_towards(goal, in, bounds, obstacles, out);
+    if (params_.goal_in_sight && (ss != Status::Ok || out.search.partial)) ss = search_in_sight(goal, ss, in, bounds, obstacles, out);
     end(Stage::Search, ss);
     if (ss != Status::Ok) return fail(out, Stage::Search, ss);
 
@@ -324,7 +325,10 @@ class MediumHorizonPlanner {
     rq.position_bounds = bounds;
     rq.segments = View<PathSegment<T, DIM>>(out.path);
     rq.obstacles = obstacles;
-    rq.stop_at_end = (out.goal_selection.at_end && !out.search.truncated) || out.search.partial;
+    // A goal brought into sight may be a corner or the face of a wall: the plan must be able to
+    // hold there, as at the end of a partial path.
+    rq.stop_at_end = (out.goal_selection.at_end && !out.search.truncated) || out.search.partial ||
+                     out.goal_selection.brought_into_sight;
     rq.timed_planes = in.timed_planes;
     if (dynamic_active_) {
       provider_.reset(&dynamic_, &out.path, h, static_cast<T>(params_.corridor_margin_m));
@@ -361,6 +365,7 @@ class MediumHorizonPlanner {
     dynamic_.release_scratch(r);
     optimizer_.release_scratch(r);
     solver_->release_scratch(r);
+    r.all(sight_boxes_);
   }
 
   static MediumHorizonParams checked(const MediumHorizonParams& p) {
@@ -429,6 +434,49 @@ class MediumHorizonPlanner {
       add(Box(tm.position - tm.half_extents, tm.position + tm.half_extents), static_cast<T>(params_.teammate_margin_m),
           T(1), ObstacleSource::Teammate, static_cast<std::uint32_t>(i));
     }
+  }
+
+  // run_search towards goal selection g, with the search's statistics of this plan reset.
+  Status search_towards(const GoalSelection<T, DIM>& g, const MediumHorizonInput<T, DIM>& in, const Box& bounds,
+                        View<PlanningObstacle<T, DIM>> obstacles, MediumHorizonOutput<T, DIM>& out) {
+    out.goal_selection = g;
+    out.goal = g.goal;
+    out.goal_time = g.goal_time;
+    out.horizon_s = g.horizon_s;
+    out.search = SearchStats<T, DIM>{};
+    out.dynamic = DynamicStats{};
+    out.dynamic.obstacles = static_cast<int>(in.dynamic_obstacles.size);
+    return run_search(in, bounds, obstacles, out);
+  }
+
+  // The search towards `goal` did not reach it (outcome `first`). When that goal is behind a
+  // static obstacle, the latest point of the desired trajectory in sight is searched for instead:
+  // the desired trajectory knows the doors, while a goal across a wall draws the search, and its
+  // partial paths ranked by straight distance, into the wall's dead end. That search is kept when
+  // it reaches its goal; otherwise the first is run again (same result: the search is
+  // deterministic), so that the evaluators hold the state the optimisation reads.
+  Status search_in_sight(const GoalSelection<T, DIM>& goal, Status first, const MediumHorizonInput<T, DIM>& in,
+                         const Box& bounds, View<PlanningObstacle<T, DIM>> obstacles, MediumHorizonOutput<T, DIM>& out) {
+    const GoalSight<T, DIM> sight = goal_sight(in, obstacles);
+    const GoalSelection<T, DIM> seen = select_goal<T, DIM>(*in.desired, in.desired_time, static_cast<T>(params_.lookahead_s),
+                                                           static_cast<T>(params_.goal_search_step_s), in.half_extents,
+                                                           bounds, obstacles, &sight);
+    if (!seen.brought_into_sight) return first;
+    const Status s = search_towards(seen, in, bounds, obstacles, out);
+    if (s == Status::Ok && !out.search.partial) return s;
+    return search_towards(goal, in, bounds, obstacles, out);
+  }
+
+  // The robot's position and the certain static boxes in the planning region, not grown: what a
+  // goal must be in sight of.
+  GoalSight<T, DIM> goal_sight(const MediumHorizonInput<T, DIM>& in, View<PlanningObstacle<T, DIM>> obstacles) {
+    sight_boxes_.clear();
+    for (const auto& o : obstacles)
+      if (o.source == ObstacleSource::Static && o.probability >= T(1)) sight_boxes_.push_back(in.static_boxes[o.source_index]);
+    GoalSight<T, DIM> s;
+    s.from = in.position;
+    s.static_boxes = View<Box>(sight_boxes_);
+    return s;
   }
 
   // A search result as run_search judges it.
@@ -755,6 +803,7 @@ class MediumHorizonPlanner {
   bool dsht_active_ = false;
   SpatioTemporalSearch<T, DIM> search_;
   WallDistance<T, DIM> wall_;  ///< partial-path ranking around the walls (run_search)
+  std::vector<Box> sight_boxes_;  ///< the static boxes goal selection looks past (goal_sight)
   SearchResult<T, DIM> result_, escape_result_, wait_result_;
   std::vector<std::uint32_t> scratch_a_, scratch_b_;
 };

@@ -17,6 +17,7 @@ struct MhCounters {
   std::uint64_t soft_used = 0;  ///< successful plans whose QP needed the soft retry
   std::uint64_t partial = 0;    ///< successful plans along a partial search path (goal not reached)
   std::uint64_t truncated = 0;  ///< successful plans truncated to max_pieces
+  std::uint64_t goals_in_sight = 0;  ///< plans whose search could not reach a goal behind a static obstacle and reached one moved back into sight
   // moving obstacles, summed over plans
   std::uint64_t dynamic_obstacles = 0;   ///< predicted obstacles passed to the planner
   std::uint64_t dynamic_considered = 0;  ///< of which could reach the planning region
@@ -37,6 +38,7 @@ struct MhCounters {
     v.field("soft_used", soft_used, "successful plans that needed the soft QP");
     v.field("partial", partial, "successful plans along a partial search path");
     v.field("truncated", truncated, "successful plans truncated to max_pieces");
+    v.field("goals_in_sight", goals_in_sight, "plans whose search could not reach a goal behind a static obstacle and reached one moved back into sight");
     v.field("dynamic_obstacles", dynamic_obstacles, "predicted obstacles given to the planner, summed over plans");
     v.field("dynamic_considered", dynamic_considered, "of which could reach the planning region");
     v.field("hypotheses_considered", hypotheses_considered, "(obstacle, hypothesis) pairs the search rolled out");

@@ -728,6 +728,7 @@ class OnboardStack {
     mh_counters_.dynamic_considered += static_cast<std::uint64_t>(dyn.obstacles_considered);
     mh_counters_.hypotheses_considered += static_cast<std::uint64_t>(dyn.hypotheses_considered);
     mh_counters_.unseparable += static_cast<std::uint64_t>(dyn.unseparable);
+    if (mh_out_->goal_selection.brought_into_sight) ++mh_counters_.goals_in_sight;
     bool accepted = st == Status::Ok;
     if (accepted && dsht_ && dsht_->on_plan_success(mh_out_->reference, start_ns, now) != mh::PlanVerdict::Accepted) {
       accepted = false;
