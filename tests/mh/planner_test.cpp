@@ -310,10 +310,10 @@ TEST(GoalSelection, AGoalBehindAWallMovesBackIntoSight) {
   MediumHorizonPlanner<double, 3> planner(p);
   ASSERT_EQ(planner.plan(s.in, out), Status::Ok);
   EXPECT_TRUE(out.goal_selection.brought_into_sight);
-  // In sight up to x = 1.3 on the top leg (t = 4.3 s): the line from the robot passes the
-  // wall's grown top corner (1.15, 2.65) there.
-  EXPECT_LE(out.goal_time, 4.3 + 1e-9);
-  EXPECT_GT(out.goal_time, 4.3 - 0.05 - 1e-9);
+  // In sight up to x = 3 · 1.05 / 2.75 = 1.145 on the top leg (t = 4.145 s): the line from the
+  // robot passes the top corner (1.05, 2.75) of the wall grown by the margin and the robot box.
+  EXPECT_LE(out.goal_time, 4.145 + 1e-3);
+  EXPECT_GT(out.goal_time, 4.145 - 0.05);
   EXPECT_NEAR(out.goal.y(), 3.0, 1e-9);
   EXPECT_TRUE((straight_move_clear<double, 3>(s.in.position, out.goal, s.in.half_extents, s.boxes)));
   EXPECT_FALSE(out.search.partial);

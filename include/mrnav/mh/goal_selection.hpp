@@ -52,8 +52,8 @@ bool straight_move_clear(const VectorDIM<T, DIM>& a, const VectorDIM<T, DIM>& b,
   return true;
 }
 
-/// Where goal selection looks from: the robot's position and the static obstacles (not grown)
-/// that a straight flight to the goal must miss. Without it the goal is not checked for sight.
+/// Where goal selection looks from: the robot's position and the static obstacles that a
+/// straight flight to the goal must miss. Without it the goal is not checked for sight.
 template <typename T, unsigned DIM>
 struct GoalSight {
   VectorDIM<T, DIM> from = VectorDIM<T, DIM>::Zero();

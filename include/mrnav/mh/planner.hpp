@@ -311,7 +311,7 @@ class MediumHorizonPlanner {
     // ---- 2. search ----
     begin(Stage::Search);
     Status ss = search_towards(goal, in, bounds, obstacles, out);
-    if (params_.goal_in_sight && (ss != Status::Ok || out.search.partial)) ss = search_in_sight(goal, ss, in, bounds, obstacles, out);
+    if (params_.goal_in_sight && (ss != Status::Ok || out.search.partial)) ss = search_in_sight(ss, in, bounds, obstacles, out);
     end(Stage::Search, ss);
     if (ss != Status::Ok) return fail(out, Stage::Search, ss);
 
@@ -365,7 +365,7 @@ class MediumHorizonPlanner {
     dynamic_.release_scratch(r);
     optimizer_.release_scratch(r);
     solver_->release_scratch(r);
-    r.all(sight_boxes_);
+    r.all(sight_boxes_, first_.path);
   }
 
   static MediumHorizonParams checked(const MediumHorizonParams& p) {
@@ -449,30 +449,61 @@ class MediumHorizonPlanner {
     return run_search(in, bounds, obstacles, out);
   }
 
-  // The search towards `goal` did not reach it (outcome `first`). When that goal is behind a
+  // The search towards the goal did not reach it (outcome `first`). When that goal is behind a
   // static obstacle, the latest point of the desired trajectory in sight is searched for instead:
   // the desired trajectory knows the doors, while a goal across a wall draws the search, and its
   // partial paths ranked by straight distance, into the wall's dead end. That search is kept when
-  // it reaches its goal; otherwise the first is run again (same result: the search is
-  // deterministic), so that the evaluators hold the state the optimisation reads.
-  Status search_in_sight(const GoalSelection<T, DIM>& goal, Status first, const MediumHorizonInput<T, DIM>& in,
+  // it reaches its goal; otherwise the first one's outcome is put back.
+  Status search_in_sight(Status first, const MediumHorizonInput<T, DIM>& in,
                          const Box& bounds, View<PlanningObstacle<T, DIM>> obstacles, MediumHorizonOutput<T, DIM>& out) {
     const GoalSight<T, DIM> sight = goal_sight(in, obstacles);
     const GoalSelection<T, DIM> seen = select_goal<T, DIM>(*in.desired, in.desired_time, static_cast<T>(params_.lookahead_s),
                                                            static_cast<T>(params_.goal_search_step_s), in.half_extents,
                                                            bounds, obstacles, &sight);
     if (!seen.brought_into_sight) return first;
+    first_.keep(out);
     const Status s = search_towards(seen, in, bounds, obstacles, out);
     if (s == Status::Ok && !out.search.partial) return s;
-    return search_towards(goal, in, bounds, obstacles, out);
+    first_.put_back(out);
+    // The moving-obstacle evaluator as prepared for the first goal (the optimiser's planes read
+    // it); its statistics are the first search's.
+    prepare_dynamic_obstacles(in, out);
+    out.dynamic = first_.dynamic;
+    return first;
   }
 
-  // The robot's position and the certain static boxes in the planning region, not grown: what a
-  // goal must be in sight of.
+  // What a search left in the plan's output (search_towards), while another is tried.
+  struct SearchOutcome {
+    GoalSelection<T, DIM> goal;
+    SearchStats<T, DIM> search;
+    DynamicStats dynamic;
+    DshtPlanStats dsht;
+    std::vector<PathSegment<T, DIM>> path;
+    void keep(const MediumHorizonOutput<T, DIM>& out) {
+      goal = out.goal_selection;
+      search = out.search;
+      dynamic = out.dynamic;
+      dsht = out.dsht;
+      path = out.path;
+    }
+    void put_back(MediumHorizonOutput<T, DIM>& out) const {
+      out.goal_selection = goal;
+      out.goal = goal.goal;
+      out.goal_time = goal.goal_time;
+      out.horizon_s = goal.horizon_s;
+      out.search = search;
+      out.dynamic = dynamic;
+      out.dsht = dsht;
+      out.path = path;
+    }
+  };
+
+  // The robot's position and the certain static boxes in the planning region as planned against
+  // (grown by the margin): a goal in sight is one the search reaches along the straight line.
   GoalSight<T, DIM> goal_sight(const MediumHorizonInput<T, DIM>& in, View<PlanningObstacle<T, DIM>> obstacles) {
     sight_boxes_.clear();
     for (const auto& o : obstacles)
-      if (o.source == ObstacleSource::Static && o.probability >= T(1)) sight_boxes_.push_back(in.static_boxes[o.source_index]);
+      if (o.source == ObstacleSource::Static && o.probability >= T(1)) sight_boxes_.push_back(o.box);
     GoalSight<T, DIM> s;
     s.from = in.position;
     s.static_boxes = View<Box>(sight_boxes_);
@@ -804,6 +835,7 @@ class MediumHorizonPlanner {
   SpatioTemporalSearch<T, DIM> search_;
   WallDistance<T, DIM> wall_;  ///< partial-path ranking around the walls (run_search)
   std::vector<Box> sight_boxes_;  ///< the static boxes goal selection looks past (goal_sight)
+  SearchOutcome first_;           ///< the first search's outcome while search_in_sight tries another
   SearchResult<T, DIM> result_, escape_result_, wait_result_;
   std::vector<std::uint32_t> scratch_a_, scratch_b_;
 };
