@@ -72,11 +72,15 @@ bool goal_is_safe(const VectorDIM<T, DIM>& p, const VectorDIM<T, DIM>& half_exte
   return true;
 }
 
-/// select_goal without the sight: the safe point nearest the look-ahead time.
+/// Selects the goal on `desired` (time since its start): t* = min(max(desired_time, 0) +
+/// lookahead, duration); if the robot is not safe at desired(t*), the times t* - k·step and
+/// t* + k·step (k = 1, 2, ...) are tried alternately within [0, duration] (earlier than now too:
+/// a robot that lags behind its desired trajectory, or is stuck, gets a goal inside its region).
+/// Ok, NoPath (no safe point) or InvalidInput (empty trajectory, non-finite time, step <= 0).
 template <typename T, unsigned DIM>
-GoalSelection<T, DIM> select_safe_goal(const PiecewiseCurve<T, DIM>& desired, T desired_time, T lookahead_s, T step_s,
-                                       const VectorDIM<T, DIM>& half_extents, const AlignedBox<T, DIM>& position_bounds,
-                                       View<PlanningObstacle<T, DIM>> obstacles) {
+GoalSelection<T, DIM> select_goal(const PiecewiseCurve<T, DIM>& desired, T desired_time, T lookahead_s, T step_s,
+                                  const VectorDIM<T, DIM>& half_extents, const AlignedBox<T, DIM>& position_bounds,
+                                  View<PlanningObstacle<T, DIM>> obstacles) {
   GoalSelection<T, DIM> g;
   if (desired.empty() || !std::isfinite(desired_time) || !(step_s > T(0)) || !(lookahead_s >= T(0))) {
     g.status = Status::InvalidInput;
@@ -113,24 +117,19 @@ GoalSelection<T, DIM> select_safe_goal(const PiecewiseCurve<T, DIM>& desired, T 
   return g;
 }
 
-/// Selects the goal on `desired` (time since its start): t* = min(max(desired_time, 0) +
-/// lookahead, duration); if the robot is not safe at desired(t*), the times t* - k·step and
-/// t* + k·step (k = 1, 2, ...) are tried alternately within [0, duration] (earlier than now too:
-/// a robot that lags behind its desired trajectory, or is stuck, gets a goal inside its region).
-/// With `sight`, a safe goal the robot cannot fly to in a straight line (a wall or pillar in the
-/// way) is moved back to the latest safe point before it, at the same steps, that it can. When
-/// no earlier point is in sight, the safe goal stays. (The planner asks for this only after a
-/// search failed to reach the goal: planner.hpp, search_in_sight.)
-/// Ok, NoPath (no safe point) or InvalidInput (empty trajectory, non-finite time, step <= 0).
+/// A goal selection `g` (select_goal's, Ok) whose goal the robot cannot fly to in a straight line
+/// from sight.from (a wall or pillar in the way) moved back along `desired`, at steps of step_s,
+/// to the latest safe point before it that it can; brought_into_sight says so. When no earlier
+/// point is in sight, g comes back unchanged. (The planner asks for this only after a search
+/// failed to reach the goal: planner.hpp, search_in_sight.)
 template <typename T, unsigned DIM>
-GoalSelection<T, DIM> select_goal(const PiecewiseCurve<T, DIM>& desired, T desired_time, T lookahead_s, T step_s,
-                                  const VectorDIM<T, DIM>& half_extents, const AlignedBox<T, DIM>& position_bounds,
-                                  View<PlanningObstacle<T, DIM>> obstacles, const GoalSight<T, DIM>* sight = nullptr) {
-  GoalSelection<T, DIM> g = select_safe_goal<T, DIM>(desired, desired_time, lookahead_s, step_s, half_extents,
-                                                     position_bounds, obstacles);
-  if (g.status != Status::Ok || !sight) return g;
+GoalSelection<T, DIM> bring_into_sight(GoalSelection<T, DIM> g, const PiecewiseCurve<T, DIM>& desired, T desired_time,
+                                       T step_s, const VectorDIM<T, DIM>& half_extents,
+                                       const AlignedBox<T, DIM>& position_bounds,
+                                       View<PlanningObstacle<T, DIM>> obstacles, const GoalSight<T, DIM>& sight) {
+  if (g.status != Status::Ok) return g;
   auto in_sight = [&](const VectorDIM<T, DIM>& p) {
-    return straight_move_clear<T, DIM>(sight->from, p, half_extents, sight->static_boxes);
+    return straight_move_clear<T, DIM>(sight.from, p, half_extents, sight.static_boxes);
   };
   if (in_sight(g.goal)) return g;
   for (long k = 1;; ++k) {

@@ -456,10 +456,9 @@ class MediumHorizonPlanner {
   // it reaches its goal; otherwise the first one's outcome is put back.
   Status search_in_sight(Status first, const MediumHorizonInput<T, DIM>& in,
                          const Box& bounds, View<PlanningObstacle<T, DIM>> obstacles, MediumHorizonOutput<T, DIM>& out) {
-    const GoalSight<T, DIM> sight = goal_sight(in, obstacles);
-    const GoalSelection<T, DIM> seen = select_goal<T, DIM>(*in.desired, in.desired_time, static_cast<T>(params_.lookahead_s),
-                                                           static_cast<T>(params_.goal_search_step_s), in.half_extents,
-                                                           bounds, obstacles, &sight);
+    const GoalSelection<T, DIM> seen =
+        bring_into_sight<T, DIM>(out.goal_selection, *in.desired, in.desired_time, static_cast<T>(params_.goal_search_step_s),
+                                 in.half_extents, bounds, obstacles, goal_sight(in, obstacles));
     if (!seen.brought_into_sight) return first;
     first_.keep(out);
     const Status s = search_towards(seen, in, bounds, obstacles, out);
