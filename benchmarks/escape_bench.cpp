@@ -1,5 +1,5 @@
 // One escape search of SH's least-violation stage (sh::EscapeSearch: begin, the boxes, choose) on
-// seeded pinch scenes: the ego at rest or drifting with the Hummingbird's lag, a pillar and a
+// seeded pinch scenes: the ego at rest or drifting with the Hummingbird's response, a pillar and a
 // moving box closing on it from either side, and 0–10 more moving boxes within a metre or two.
 // This search runs only on ticks where every QP of the filter is infeasible (well under 1 % of
 // them in the shipped scenarios), so its figure is per such tick.
@@ -62,6 +62,7 @@ void BM_EscapeSearch(benchmark::State& state) {
   search.reserve(16);
   Search::Limits limits{3.0, 3.0, 0.13};
   limits.response_s = Vec(0.1 / 0.7, 0.1 / 0.7, 0.025);
+  limits.response2_s2 = Vec::Constant(0.007 / 0.7);
   std::size_t i = 0;
   for (auto _ : state) {
     const Scene& sc = all[i++ % all.size()];

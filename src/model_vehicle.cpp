@@ -180,6 +180,10 @@ double horizontal_response_s(const VehicleParams& p) {
   return std::max(p.gains.k_rate.x() / p.gains.k_attitude.x(), p.gains.k_rate.y() / p.gains.k_attitude.y());
 }
 
+double tilt_response_s2(const VehicleParams& p) {
+  return std::max(p.inertia_kgm2.x() / p.gains.k_attitude.x(), p.inertia_kgm2.y() / p.gains.k_attitude.y());
+}
+
 double vertical_response_s(const VehicleParams& p) { return std::max(p.time_constant_up_s, p.time_constant_down_s); }
 
 double max_box_acceleration(const VehicleParams& p, double g) {

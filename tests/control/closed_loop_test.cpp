@@ -1,5 +1,6 @@
 // Closed-loop tests: ODE rigid body at 1 ms + motor model + Lee controller at 5 ms (commands held
-// between ticks, SH off: safe = desired). Hover, 1 m steps, a circle, and no heap use in the loop.
+// between ticks, SH off: safe = desired). Hover, 1 m steps, a circle, no heap use in the loop, and
+// the escape roll-outs' vehicle model (sh::VehicleResponse) against the loop.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -9,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "mrnav/control/lee_controller.hpp"
+#include "mrnav/sh/escape.hpp"
+#include "mrnav/sh/vehicle_response.hpp"
 #include "mrnav/sim/quadrotor_dynamics.hpp"
 
 // Counts malloc calls (operator new, Eigen and ODE all end there) to check that the loop does not
@@ -58,6 +61,22 @@ class Loop {
         const ControlOutput out = controller_.compute(s, r);
         dynamics_.set_rotor_commands(index_, out.rotor_speed_cmd);
         on_control(t, s, r, out);
+      }
+      dynamics_.step(kDt);
+    }
+  }
+
+  /// Runs for `steps` physics steps with the acceleration command(t, state) (gravity removed) in
+  /// place of the position loop's; calls on_control(t, state, out) at every control tick.
+  template <typename CommandFn, typename OnControl>
+  void run_commanded(long steps, CommandFn&& command, OnControl&& on_control) {
+    for (long k = 0; k < steps; ++k, ++step_) {
+      if (step_ % kControlEvery == 0) {
+        const double t = static_cast<double>(step_) * kDt;
+        const QuadState s = dynamics_.state(index_);
+        const ControlOutput out = controller_.finish(s, ReferenceSample{}, command(t, s));
+        dynamics_.set_rotor_commands(index_, out.rotor_speed_cmd);
+        on_control(t, s, out);
       }
       dynamics_.step(kDt);
     }
@@ -162,6 +181,106 @@ TEST(ClosedLoop, CircleTrackingRmsBelowTenCentimetres) {
     EXPECT_LT(rms, 0.10);
     EXPECT_LT(worst, 0.15);
   }
+}
+
+TEST(ClosedLoop, VehicleResponsePredictsAReversalUnderAVerticalBrake) {
+  // Hovering, the vehicle is commanded (−3, 0, −3) m/s² for 0.2 s, then (3, 0, 3): the escape's
+  // step that stops on both axes at once. From the state at the reversal (the realised
+  // acceleration and its rate), sh::VehicleResponse predicts the next 0.4 s of x within 5 mm. A
+  // per-axis first-order lag of the acceleration (τ = k_Ω/k_R, the thrust's 25 ms) misses the
+  // thrust raised while the axis still leans back, and the attitude loop's slow start: it is
+  // 13.5 cm off.
+  const model::VehicleParams p = model::hummingbird();
+  const double g = 9.81, m = p.mass_kg, reversal = 2.2, end = 2.6;
+  Loop loop(p, Eigen::Vector3d(0, 0, 2), true);
+  const Eigen::Vector3d down_back(-3, 0, -3), up_forward(3, 0, 3);
+  auto command = [&](double t, const QuadState&) -> Eigen::Vector3d {
+    if (t < 2.0) return Eigen::Vector3d(0, 0, 0);
+    return t < reversal - 1e-9 ? down_back : up_forward;
+  };
+  using Response = sh::VehicleResponse<double, 3>;
+  const Response model(Eigen::Vector3d(model::horizontal_response_s(p), model::horizontal_response_s(p),
+                                       model::vertical_response_s(p)),
+                       Eigen::Vector3d::Constant(model::tilt_response_s2(p)), 0.005);
+  Response::State predicted;
+  Eigen::Vector3d first_p, first_v, first_a;
+  const sh::SecondOrderLag<double> lag_xy = sh::SecondOrderLag<double>::over(model::horizontal_response_s(p), 0.0, 0.005);
+  double worst = 0.0, worst_first_order = 0.0, last_thrust = 0.0;
+  loop.run_commanded(static_cast<long>(end / kDt), command, [&](double t, const QuadState& s, const ControlOutput& out) {
+    if (t >= reversal - 1e-9) {
+      if (t < reversal + 1e-9) {
+        const Eigen::Vector3d b3 = s.rotation().col(2);
+        const Eigen::Vector3d a = last_thrust / m * b3 - g * Eigen::Vector3d::UnitZ();
+        const Eigen::Vector3d jerk = last_thrust / m * (s.rotation() * s.omega.cross(Eigen::Vector3d::UnitZ()));
+        predicted = Response::start(s.p, s.v, a, jerk);
+        first_p = s.p, first_v = s.v, first_a = a;
+      } else {
+        worst = std::max(worst, std::abs(predicted.p.x() - s.p.x()));
+        worst_first_order = std::max(worst_first_order, std::abs(first_p.x() - s.p.x()));
+      }
+      model.advance(predicted, up_forward);
+      double rate = 0.0;
+      const double a0 = first_a.x();
+      lag_xy.advance(first_a.x(), rate, up_forward.x());
+      first_p.x() += 0.005 * (first_v.x() + 0.25 * 0.005 * (a0 + first_a.x()));
+      first_v.x() += 0.5 * 0.005 * (a0 + first_a.x());
+    }
+    last_thrust = out.thrust_N;
+  });
+  EXPECT_LT(worst, 0.005);
+  EXPECT_GT(worst_first_order, 0.1);
+}
+
+TEST(ClosedLoop, AnEscapeHoldingAnAxisSettlesItWithoutRinging) {
+  // The escape's way out along +x, re-solved at every control tick from the vehicle's state,
+  // drifting at 0.3 m/s along y (held, d_y = 0): y's command reverses at most once and the drift
+  // is below 2 cm/s after 1.5 s, through the ODE body, the motors and the Lee controller.
+  using Search = sh::EscapeSearch<double, 3>;
+  const model::VehicleParams p = model::hummingbird();
+  const double m = p.mass_kg, g = 9.81;
+  Loop loop(p, Eigen::Vector3d(0, 0, 2), true);
+  loop.run(3000,
+           [&](double t) {
+             ReferenceSample r = fixed(Eigen::Vector3d(0, 0.3 * t, 2));
+             r.v = Eigen::Vector3d(0, 0.3, 0);
+             return r;
+           },
+           [](double, const QuadState&, const ReferenceSample&, const ControlOutput&) {});
+  Search::Limits limits{3.0, 3.0, 0.13};
+  limits.response_s = Eigen::Vector3d(model::horizontal_response_s(p), model::horizontal_response_s(p),
+                                      model::vertical_response_s(p));
+  limits.response2_s2 = Eigen::Vector3d::Constant(model::tilt_response_s2(p));
+  int along_x = 0;
+  while (Search::direction(along_x) != Eigen::Vector3d(1, 0, 0) || Search::step_length(along_x) != 0.0) ++along_x;
+  double last_thrust = m * g, last = 0.0, drift = 0.0, start = -1.0;
+  int reversals = 0;
+  Search search;
+  loop.run_commanded(
+      2000,
+      [&](double t, const QuadState& s) -> Eigen::Vector3d {
+        if (start < 0.0) start = t;
+        if (t == start) {
+          EXPECT_NEAR(s.v.y(), 0.3, 0.01);
+        }
+        const Eigen::Vector3d b3 = s.rotation().col(2);
+        Search::Ego ego;
+        ego.position = s.p;
+        ego.velocity = s.v;
+        ego.half_extents = Eigen::Vector3d(0.25, 0.25, 0.15);
+        ego.acceleration = last_thrust / m * b3 - g * Eigen::Vector3d::UnitZ();
+        ego.jerk = last_thrust / m * (s.rotation() * s.omega.cross(Eigen::Vector3d::UnitZ()));
+        search.begin(ego, limits);
+        const Eigen::Vector3d u = search.acceleration(along_x);
+        if (u.y() * last < 0.0) ++reversals;
+        if (u.y() != 0.0) last = u.y();
+        return u;
+      },
+      [&](double t, const QuadState& s, const ControlOutput& out) {
+        last_thrust = out.thrust_N;
+        if (start >= 0.0 && t >= start + 1.5 && drift == 0.0) drift = std::abs(s.v.y()) + 1e-12;
+      });
+  EXPECT_LE(reversals, 1);
+  EXPECT_LT(drift, 0.02);
 }
 
 TEST(ClosedLoop, LoopDoesNotAllocateAfterWarmUp) {

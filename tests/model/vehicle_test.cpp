@@ -126,10 +126,12 @@ TEST(VehicleParams, MaxBoxAccelerationIsTight) {
 }
 
 TEST(VehicleParams, ResponseTimesComeFromTheGainsAndTheMotors) {
-  // Horizontal: k_Ω/k_R of the attitude loop; vertical: the slower rotor time constant.
+  // Horizontal: k_Ω/k_R of the attitude loop and its second-order term J/k_R; vertical: the
+  // slower rotor time constant.
   const VehicleParams h = hummingbird();
   EXPECT_NEAR(horizontal_response_s(h), 0.1 / 0.7, 1e-12);
   EXPECT_NEAR(vertical_response_s(h), 0.025, 1e-12);
+  EXPECT_NEAR(tilt_response_s2(h), 0.007 / 0.7, 1e-12);
   VehicleParams slow_pitch = h;
   slow_pitch.gains.k_rate.y() = 0.2;  // body y twice as damped: the larger ratio wins
   EXPECT_NEAR(horizontal_response_s(slow_pitch), 0.2 / 0.7, 1e-12);

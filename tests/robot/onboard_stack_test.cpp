@@ -136,6 +136,7 @@ TEST(OnboardStack, FilterParametersComeFromTheVehicleAndTheControlPeriod) {
   EXPECT_EQ(stack.sh_params().max_speed_mps, 2.0);
   EXPECT_EQ(stack.sh_params().control_period_s, 0.01);
   EXPECT_EQ(stack.sh_params().horizontal_response_s, model::horizontal_response_s(v));
+  EXPECT_EQ(stack.sh_params().horizontal_response2_s2, model::tilt_response_s2(v));
   EXPECT_EQ(stack.sh_params().vertical_response_s, 0.03);
 }
 

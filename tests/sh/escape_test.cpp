@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <set>
+#include <utility>
 #include <vector>
 
 #include "mrnav/sh/escape.hpp"
@@ -181,6 +182,29 @@ TEST(EscapeSearch, LaggedRollOutKeepsTheWayAlreadyTaken) {
   EXPECT_TRUE(lagged.stays_out(go_on));
   EXPECT_GT(lagged.min_clearance(go_on), lagged.min_clearance(turn_back));
   EXPECT_EQ(Search::direction(go_on).x(), 1.0);
+}
+
+TEST(EscapeSearch, AVerticalBrakeIsChargedTheThrustOnTheOldTilt) {
+  // Accelerating at (−3, 0, −3) m/s² towards a tall pillar 0.3 m away along −x: turning back along
+  // +x while also braking the descent (+z) raises the thrust at once on an axis that still leans
+  // towards the pillar, and comes nearer it than turning back while still descending (−z).
+  // Answering at once the order is the other way: the larger thrust leans the body less.
+  const Vec accelerating(-3.0, 0, -3.0);
+  const MovingBox pillar{Vec(-0.25 - 0.3 - 0.3, 0, 3), Vec::Zero(), Vec(0.3, 0.3, 3.0) + kEgoHalf};
+  auto clearances = [&](const Search::Limits& limits) {
+    Search s;
+    s.begin({Vec(0, 0, 3), Vec::Zero(), kEgoHalf, Box::empty(), accelerating}, limits);
+    s.add_box(pillar);
+    s.choose(-1);
+    return std::make_pair(s.min_clearance(candidate_index(Vec(1, 0, 1))), s.min_clearance(candidate_index(Vec(1, 0, -1))));
+  };
+  Search::Limits hummingbird = kLimits;
+  hummingbird.response_s = Vec(0.1 / 0.7, 0.1 / 0.7, 0.025);
+  hummingbird.response2_s2 = Vec::Constant(0.007 / 0.7);
+  const auto [braking, descending] = clearances(hummingbird);
+  EXPECT_LT(braking, descending - 0.01);
+  const auto [braking_at_once, descending_at_once] = clearances(kLimits);
+  EXPECT_GT(braking_at_once, descending_at_once);
 }
 
 TEST(EscapeSearch, AHeldAxisSettlesOnALaggingVehicleWithoutRinging) {

@@ -143,6 +143,10 @@ Eigen::Vector3d attitude_envelope(const VehicleParams& params, double gravity_mp
 /// constant loses the same speed to the step as the loop does (the horizontal acceleration is
 /// g·tan θ). Hummingbird: 0.1/0.7 = 0.143 s.
 double horizontal_response_s(const VehicleParams& params);
+/// The second-order term τ₂ of the tilt's lag, τ₂θ̈ + τθ̇ + θ = θ_d with τ = horizontal_response_s:
+/// J/k_R of the closed attitude loop [s²], the larger of body x and y. Hummingbird: 0.007/0.7 =
+/// 0.01 s² (natural frequency 10 rad/s, damping 0.71).
+double tilt_response_s2(const VehicleParams& params);
 /// Time constant of the lag of the vertical acceleration [s]: the collective thrust follows the
 /// rotor speeds, which rise with τ_up and fall with τ_down; the slower of the two.
 double vertical_response_s(const VehicleParams& params);

@@ -446,6 +446,7 @@ class OnboardStack {
       in.position = state.p;
       in.velocity = state.v;
       in.acceleration = realised_acceleration(state, t.output);
+      in.jerk = realised_jerk(state, t.output);
       in.half_extents = half_extents_;
       in.teammates = perception.teammates;
       in.dynamic_obstacles = perception.dynamic_obstacles;
@@ -484,6 +485,7 @@ class OnboardStack {
     p.control_period_s = control_period_s;
     p.horizontal_response_s = model::horizontal_response_s(v);
     p.vertical_response_s = model::vertical_response_s(v);
+    p.horizontal_response2_s2 = model::tilt_response_s2(v);
     return p;
   }
 
@@ -497,6 +499,14 @@ class OnboardStack {
     if (!(last.thrust_N > 0.0)) return Eigen::Vector3d::Zero();
     const double g = controller_.gravity_mps2();
     return last.thrust_N / controller_.params().mass_kg * state.rotation().col(2) - g * Eigen::Vector3d::UnitZ();
+  }
+
+  /// That acceleration's rate as the body turns: the thrust times the rate of the body's z axis,
+  /// R (ω × e_z) (the thrust's own rate left out) [m/s³]; zero before the first command.
+  Eigen::Vector3d realised_jerk(const model::QuadState& state, const control::ControlOutput& last) const {
+    if (!(last.thrust_N > 0.0)) return Eigen::Vector3d::Zero();
+    const Eigen::Vector3d axis_rate = state.rotation() * state.omega.cross(Eigen::Vector3d::UnitZ());
+    return last.thrust_N / controller_.params().mass_kg * axis_rate;
   }
 
   void report_to_lh(const TickInput& in) {

@@ -1,8 +1,8 @@
 // SH's escape from a conflict of obstacle rows (docs/safety-filter.md, "Pinches"): every direction
 // of the cube {−1, 0, 1}^DIM but its centre, at full α or as a short step that stops, is rolled
 // forward against every row's box, each moving at its velocity, and the workspace, with the
-// vehicle's acceleration lagging the command; the first that gets clear wins, else the one that
-// keeps the largest clearance.
+// vehicle following the command through its attitude loop and its motors; the first that gets
+// clear wins, else the one that keeps the largest clearance.
 #pragma once
 
 #include <algorithm>
@@ -13,6 +13,7 @@
 
 #include "mrnav/core/box.hpp"
 #include "mrnav/core/types.hpp"
+#include "mrnav/sh/vehicle_response.hpp"
 
 namespace mrnav::sh {
 
@@ -40,18 +41,27 @@ struct MovingBox {
 /// ego's command accelerates at d_k·α up to v_max (where d_k = 0 it brakes towards rest with time
 /// constant 2τ, at most α), a step's never faster towards its end than braking at α stops it
 /// there, and none faster towards a workspace face than braking at α stops it D_s short of that
-/// face, as the face's row does in the closed loop; so the axes roll out separately, and (1 + 2·(1 + kSteps.size()))·DIM axis roll-outs make
-/// every candidate. Its clearance at a sample is the smallest signed distance of the ego's box to
-/// any box at that time, or to the workspace, capped at kClearanceCapM. In 3-D the ego's box is
-/// the one of the body tilted to its realised horizontal acceleration (as the checker tilts it):
-/// to first order in the tilt, a quadrotor accelerating at a_x leans its thrust axis by a_x/g,
-/// which widens its box by |a_x|/g·h_z along x and by (|a_x|·h_x + |a_y|·h_y)/g vertically.
+/// face, as the face's row does in the closed loop. These limits are per axis, so the commands
+/// are planned axis by axis: (1 + 2·(1 + kSteps.size()))·DIM command profiles make every
+/// candidate. The rule commands a *lead state* p̃ = p + τv + τ₂a, ṽ = v + τa + τ₂ȧ (τ_k =
+/// Limits::response_s, τ₂_k = Limits::response2_s2): for a vehicle whose acceleration follows the
+/// command as τ₂ä + τȧ + a = u it is a double integrator of the command (dp̃/dt = ṽ, dṽ/dt = u),
+/// so the rule plans as it would for an ego that answered at once.
 ///
-/// The vehicle's acceleration a_k follows the command u_k with a first-order lag of time constant
-/// τ_k (Limits::response_s), starting from the acceleration it has now (Ego::acceleration). Then
-/// the lead state p̃ = p + τv, ṽ = v + τa is a double integrator of the command (dp̃/dt = ṽ,
-/// dṽ/dt = u), and the rule above commands it as it would an ego that answered at once; the ego
-/// itself, p = p̃ − τṽ + τ²a, trails it. With τ = 0 the two are one.
+/// What the vehicle does with each candidate's commands is then simulated (kSubsteps per sample).
+/// In 3-D that is a quadrotor: its thrust axis b tilts towards the commanded specific force
+/// f = u + g·e_z as τ₂b̈ + τḃ + b = f/|f| per horizontal component (the closed attitude loop
+/// J θ̈ = k_R(θ_d − θ) − k_Ω θ̇, so τ = k_Ω/k_R and τ₂ = J/k_R), its thrust follows f·b (the Lee
+/// controller's projection on the current axis) with the motors' time constant τ_z, and it
+/// accelerates at thrust·b − g·e_z. While the axis still leans the old way, a thrust raised at
+/// once (a vertical brake) pushes harder the old way: the axes do not answer separately. In 2-D
+/// each axis's acceleration follows its command through the same linear lag. The roll-out starts
+/// from the acceleration realised now and its rate (Ego::acceleration, Ego::jerk).
+///
+/// A candidate's clearance at a sample is the smallest signed distance of the ego's box to any
+/// box at that time, or to the workspace, capped at kClearanceCapM. In 3-D the ego's box is the
+/// one of the body tilted as simulated (as the checker tilts it): to first order a thrust axis
+/// leaning by b_x widens the box by |b_x|·h_z along x and by |b_x|·h_x + |b_y|·h_y vertically.
 ///
 /// The rule. A candidate *gets clear* when its clearance is at least D_s from some sample to the
 /// end of the roll-out and never falls, on the way, more than kDipM below the smaller of D_s and
@@ -85,6 +95,7 @@ class EscapeSearch {
   static constexpr double kHysteresisM = 0.05;   ///< [m] of clearance
   static constexpr double kStayOutM = 0.01;  ///< [m]: the smallest clearance of a candidate that stays out
   static constexpr double kGravity = 9.81;   ///< [m/s²]: the tilt's scale
+  static constexpr int kSubsteps = 5;        ///< vehicle steps per sample (5 ms, a control tick)
 
   /// The ego at the start of the roll-out.
   struct Ego {
@@ -95,12 +106,16 @@ class EscapeSearch {
     Vector acceleration = Vector::Zero();  ///< what the vehicle realises now, gravity removed [m/s²]
     /// where the steps are measured from [m] (not finite: the position)
     Vector anchor = Vector::Constant(std::numeric_limits<T>::quiet_NaN());
+    Vector jerk = Vector::Zero();          ///< the realised acceleration's rate now [m/s³]
   };
   struct Limits {
     T max_accel = T(3);        ///< α [m/s²], > 0
     T max_speed = T(3);        ///< v_max [m/s], >= 0
     T safety_distance = T(0);  ///< D_s [m], >= 0
     Vector response_s = Vector::Zero();  ///< τ_k, per axis: time constant of the acceleration's lag [s], >= 0 (0: at once)
+    /// τ₂_k, per axis: the lag's second-order term [s²], >= 0 (0: a first-order lag). In 3-D the
+    /// horizontal axes' τ and τ₂ are the tilt's, the vertical τ the thrust's (its τ₂ is unused).
+    Vector response2_s2 = Vector::Zero();
   };
 
   void reserve(int boxes) {
@@ -142,18 +157,22 @@ class EscapeSearch {
   static constexpr int kProfiles = 1 + 2 * kKinds;
   static constexpr int profile(int sign, int kind) { return sign == 0 ? 0 : 1 + 2 * kind + (sign > 0 ? 1 : 0); }
   static int profile(int c, unsigned k) { return profile(signs(c)[k], c / kDirections); }
-  /// The lead state of one axis (p̃, ṽ) and the realised acceleration a.
+  /// The lead state of one axis: p̃, ṽ.
   struct AxisState {
-    T lead_p, lead_v, a;
+    T lead_p, lead_v;
   };
   static std::size_t at(int n, unsigned k, int prof) { return (static_cast<std::size_t>(n) * DIM + k) * kProfiles + prof; }
-  T& axis(int n, unsigned k, int prof) { return axis_[at(n, k, prof)]; }
-  T axis(int n, unsigned k, int prof) const { return axis_[at(n, k, prof)]; }
+  static std::size_t at_candidate(int n, int c, unsigned k) { return (static_cast<std::size_t>(n) * kCandidates + c) * DIM + k; }
+  T& command(int n, unsigned k, int prof) { return command_[at(n, k, prof)]; }
+  T command(int n, unsigned k, int prof) const { return command_[at(n, k, prof)]; }
+  T position(int n, int c, unsigned k) const { return position_[at_candidate(n, c, k)]; }
   T step() const { return static_cast<T>(kHorizonS) / T(kSamples); }
   T cap() const { return static_cast<T>(kClearanceCapM); }
 
   AxisState axis_start(unsigned k) const;
   void roll_axis(unsigned k, int sign, int kind);
+  typename VehicleResponse<T, DIM>::State vehicle_start() const;
+  void roll_candidate(const VehicleResponse<T, DIM>& vehicle, int c);
   T next_velocity(unsigned k, int sign, int kind, T p, T v) const;
   T face_limited(unsigned k, T p, T v, T next) const;
   T stop_limited(T stop, T p, T v, T next) const;
@@ -168,11 +187,12 @@ class EscapeSearch {
 
   Ego ego_;
   Limits limits_;
-  std::array<T, static_cast<std::size_t>(kSamples) * DIM * kProfiles> axis_{};  // the ego's coordinate [sample][axis][profile]
-  std::array<T, static_cast<std::size_t>(kSamples) * DIM * kProfiles> lean_{};  // |a_k|/g of the realised acceleration, same index
+  std::array<T, static_cast<std::size_t>(kSamples) * DIM * kProfiles> command_{};  // [sample][axis][profile]
+  std::array<T, static_cast<std::size_t>(kSamples) * kCandidates * DIM> position_{};  // the ego's centre [sample][candidate][axis]
+  std::array<T, static_cast<std::size_t>(kSamples) * kCandidates * DIM> lean_{};  // |b_k| of the thrust axis (3-D), same index
   Vector reach_lo_ = Vector::Zero(), reach_hi_ = Vector::Zero();     // the region every roll-out covers
   std::vector<MovingBox<T, DIM>> boxes_;
-  Vector decay_ = Vector::Zero();  // exp(−step/τ_k): the lag's decay over one step (0 where τ_k = 0)
+  Vector lean_now_ = Vector::Zero();  // |b_k| now
   std::array<Score, kCandidates> scores_{};
   std::array<Vector, kCandidates> grow_{};  // each candidate's tilt growth at the sample being scored
   T floor_ = T(0);  // a candidate that gets clear stays at least this clear
@@ -204,46 +224,63 @@ void EscapeSearch<T, DIM>::begin(const Ego& ego, const Limits& limits) {
   ego_ = ego;
   ego_.half_extents = ego.half_extents.cwiseAbs();
   if (!ego.anchor.allFinite()) ego_.anchor = ego.position;
+  if (!ego.jerk.allFinite()) ego_.jerk = Vector::Zero();
   limits_ = limits;
   boxes_.clear();
-  for (unsigned k = 0; k < DIM; ++k)
-    decay_[k] = limits.response_s[k] > T(0) ? std::exp(-step() / limits.response_s[k]) : T(0);
-  reach_lo_ = reach_hi_ = ego.position;
   for (unsigned k = 0; k < DIM; ++k) {
     roll_axis(k, 0, 0);
     for (int kind = 0; kind < kKinds; ++kind) {
       roll_axis(k, -1, kind);
       roll_axis(k, 1, kind);
     }
-    for (int prof = 0; prof < kProfiles; ++prof)
-      for (int n = 0; n < kSamples; ++n) {
-        reach_lo_[k] = std::min(reach_lo_[k], axis(n, k, prof));
-        reach_hi_[k] = std::max(reach_hi_[k], axis(n, k, prof));
-      }
   }
+  lean_now_ = vehicle_start().tilt.cwiseAbs();
+  reach_lo_ = reach_hi_ = ego.position;
+  const VehicleResponse<T, DIM> vehicle(limits.response_s, limits.response2_s2, step() / T(kSubsteps));
+  for (int c = 0; c < kCandidates; ++c) roll_candidate(vehicle, c);
 }
 
 template <typename T, unsigned DIM>
 typename EscapeSearch<T, DIM>::AxisState EscapeSearch<T, DIM>::axis_start(unsigned k) const {
   const T tau = limits_.response_s[k];
-  return {ego_.position[k] + tau * ego_.velocity[k], ego_.velocity[k] + tau * ego_.acceleration[k], ego_.acceleration[k]};
+  const T tau2 = DIM == 3 && k == DIM - 1 ? T(0) : limits_.response2_s2[k];
+  return {ego_.position[k] + tau * ego_.velocity[k] + tau2 * ego_.acceleration[k],
+          ego_.velocity[k] + tau * ego_.acceleration[k] + tau2 * ego_.jerk[k]};
 }
 
 template <typename T, unsigned DIM>
 void EscapeSearch<T, DIM>::roll_axis(unsigned k, int sign, int kind) {
   // The lead state at sign·α up to v_max (without cutting a speed already above it), or braking
   // to rest; then held back by a step's end and by the face ahead. Trapezoidal positions, so the
-  // command, constant over a step, is integrated exactly; so is the lag, a ← u + (a − u)·exp(−dt/τ).
-  const T dt = step(), tau = limits_.response_s[k], beta = decay_[k];
+  // command, constant over a step, is integrated exactly.
+  const T dt = step();
   AxisState s = axis_start(k);
   for (int n = 0; n < kSamples; ++n) {
     const T next = next_velocity(k, sign, kind, s.lead_p, s.lead_v);
-    const T u = (next - s.lead_v) / dt;
+    command(n, k, profile(sign, kind)) = (next - s.lead_v) / dt;
     s.lead_p += T(0.5) * (s.lead_v + next) * dt;
     s.lead_v = next;
-    s.a = u + (s.a - u) * beta;
-    axis(n, k, profile(sign, kind)) = s.lead_p - tau * s.lead_v + tau * tau * s.a;
-    lean_[at(n, k, profile(sign, kind))] = std::abs(s.a) / static_cast<T>(kGravity);
+  }
+}
+
+template <typename T, unsigned DIM>
+typename VehicleResponse<T, DIM>::State EscapeSearch<T, DIM>::vehicle_start() const {
+  return VehicleResponse<T, DIM>::start(ego_.position, ego_.velocity, ego_.acceleration, ego_.jerk);
+}
+
+template <typename T, unsigned DIM>
+void EscapeSearch<T, DIM>::roll_candidate(const VehicleResponse<T, DIM>& vehicle, int c) {
+  typename VehicleResponse<T, DIM>::State s = vehicle_start();
+  for (int n = 0; n < kSamples; ++n) {
+    Vector u;
+    for (unsigned k = 0; k < DIM; ++k) u[k] = command(n, k, profile(c, k));
+    for (int i = 0; i < kSubsteps; ++i) vehicle.advance(s, u);
+    for (unsigned k = 0; k < DIM; ++k) {
+      position_[at_candidate(n, c, k)] = s.p[k];
+      lean_[at_candidate(n, c, k)] = std::abs(s.tilt[k]);
+      reach_lo_[k] = std::min(reach_lo_[k], s.p[k]);
+      reach_hi_[k] = std::max(reach_hi_[k], s.p[k]);
+    }
   }
 }
 
@@ -268,12 +305,8 @@ T EscapeSearch<T, DIM>::next_velocity(unsigned k, int sign, int kind, T p, T v) 
 
 template <typename T, unsigned DIM>
 typename EscapeSearch<T, DIM>::Vector EscapeSearch<T, DIM>::acceleration(int c) const {
-  const Signs& s = signs(c);
   Vector u;
-  for (unsigned k = 0; k < DIM; ++k) {
-    const AxisState a = axis_start(k);
-    u[k] = (next_velocity(k, s[k], c / kDirections, a.lead_p, a.lead_v) - a.lead_v) / step();
-  }
+  for (unsigned k = 0; k < DIM; ++k) u[k] = command(0, k, profile(c, k));
   return u;
 }
 
@@ -360,7 +393,7 @@ typename EscapeSearch<T, DIM>::Vector EscapeSearch<T, DIM>::tilt_growth(const st
 template <typename T, unsigned DIM>
 T EscapeSearch<T, DIM>::clearance_now() const {
   std::array<T, DIM> lean;
-  for (unsigned k = 0; k < DIM; ++k) lean[k] = std::abs(ego_.acceleration[k]) / static_cast<T>(kGravity);
+  for (unsigned k = 0; k < DIM; ++k) lean[k] = lean_now_[k];
   const Vector grow = tilt_growth(lean);
   T c = cap();
   for (unsigned k = 0; k < DIM; ++k) c = std::min(c, face_clearance(k, ego_.position[k]) - grow[k]);
@@ -374,27 +407,23 @@ T EscapeSearch<T, DIM>::clearance_now() const {
 
 template <typename T, unsigned DIM>
 void EscapeSearch<T, DIM>::score_sample(int n) {
-  // Each box's per-axis excess for every axis roll-out, then every candidate from them (less its
-  // tilt's growth).
+  // Every candidate's distance to the faces and to each box at the sample, less its tilt's growth.
   const T t = step() * static_cast<T>(n + 1);
   std::array<T, kCandidates> clearance;
   for (int c = 0; c < kCandidates; ++c) {
     std::array<T, DIM> lean;
-    for (unsigned k = 0; k < DIM; ++k) lean[k] = lean_[at(n, k, profile(c, k))];
+    for (unsigned k = 0; k < DIM; ++k) lean[k] = lean_[at_candidate(n, c, k)];
     grow_[c] = tilt_growth(lean);
     T v = cap();
-    for (unsigned k = 0; k < DIM; ++k) v = std::min(v, face_clearance(k, axis(n, k, profile(c, k))) - grow_[c][k]);
+    for (unsigned k = 0; k < DIM; ++k) v = std::min(v, face_clearance(k, position(n, c, k)) - grow_[c][k]);
     clearance[c] = v;
   }
   for (const MovingBox<T, DIM>& b : boxes_) {
-    std::array<std::array<T, kProfiles>, DIM> q;
-    for (unsigned k = 0; k < DIM; ++k) {
-      const T centre = b.centre[k] + b.velocity[k] * t;
-      for (int prof = 0; prof < kProfiles; ++prof) q[k][prof] = std::abs(axis(n, k, prof) - centre) - b.half_extents[k];
-    }
+    Vector centre;
+    for (unsigned k = 0; k < DIM; ++k) centre[k] = b.centre[k] + b.velocity[k] * t;
     for (int c = 0; c < kCandidates; ++c) {
       std::array<T, DIM> qc;
-      for (unsigned k = 0; k < DIM; ++k) qc[k] = q[k][profile(c, k)] - grow_[c][k];
+      for (unsigned k = 0; k < DIM; ++k) qc[k] = std::abs(position(n, c, k) - centre[k]) - b.half_extents[k] - grow_[c][k];
       clearance[c] = std::min(clearance[c], capped_box_distance<T, DIM>(qc, cap()));
     }
   }

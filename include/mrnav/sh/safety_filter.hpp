@@ -37,11 +37,16 @@ struct SafetyFilterParams {
   double safety_margin_m = 0.1;       ///< δ: clearance kept between the (folded) boxes [m], >= 0
   double control_period_s = 0.005;    ///< Δt of the filter loop (zero-order hold) [s], > 0
   double max_speed_mps = 3.0;         ///< v_max, for the sampled-data inflation [m/s], >= 0
-  /// Time constants of the lag with which the vehicle's acceleration follows the command, for the
-  /// escape's roll-outs: horizontal (x, y; every axis in 2-D) and vertical (z) [s], >= 0 (0: at
-  /// once). Defaults: the Hummingbird's, model::horizontal_response_s / vertical_response_s.
+  /// Time constants with which the vehicle follows the command, for the escape's roll-outs
+  /// (VehicleResponse): horizontal (in 3-D the tilt's; every axis in 2-D) and vertical (the
+  /// thrust's) [s], >= 0 (0: at once). Defaults: the Hummingbird's, model::horizontal_response_s /
+  /// vertical_response_s.
   double horizontal_response_s = 0.1 / 0.7;
   double vertical_response_s = 0.025;
+  /// The second-order term τ₂ of the horizontal lag, τ₂ä + τȧ + a = u (in 3-D the tilt's: J/k_R
+  /// of the attitude loop) [s²], >= 0 (0: first order). Default: the Hummingbird's,
+  /// model::tilt_response_s2.
+  double horizontal_response2_s2 = 0.007 / 0.7;
   double sampled_data_factor = 2.0;   ///< D_s = δ + factor · v_max · Δt (2: two agents at v_max), >= 0
   double teammate_slack_weight = 1e4; ///< ρ: penalty ½ρσ² per softened teammate row against ½|u − u_des|² (σ in m/s², ρ dimensionless), > 0
   int max_static_boxes = 16;          ///< K: at most this many static boxes (the nearest) get a row, >= 0
@@ -144,6 +149,9 @@ struct SafetyFilterInput {
   /// the safe acceleration with a lag (SafetyFilterParams::horizontal_response_s), and the escape
   /// rolls out from it.
   VectorDIM<T, DIM> acceleration = VectorDIM<T, DIM>::Zero();
+  /// The rate of that acceleration now [m/s³] (for a quadrotor, the thrust times the rate of its
+  /// thrust axis), where the escape's roll-out starts from; zero when unknown.
+  VectorDIM<T, DIM> jerk = VectorDIM<T, DIM>::Zero();
   VectorDIM<T, DIM> half_extents = VectorDIM<T, DIM>::Zero();  ///< ego box half extents [m]
   View<Agent<T, DIM>> teammates;          ///< sensed teammates (cooperative)
   View<Agent<T, DIM>> dynamic_obstacles;  ///< sensed dynamic obstacles (full responsibility)
@@ -253,6 +261,8 @@ class SafetyFilter {
     if (!(p.control_period_s > 0.0 && p.control_period_s <= 1.0)) bad("control_period_s", "Δt in (0, 1] s");
     if (!(p.horizontal_response_s >= 0.0 && p.horizontal_response_s <= 10.0)) bad("horizontal_response_s", "τ in [0, 10] s");
     if (!(p.vertical_response_s >= 0.0 && p.vertical_response_s <= 10.0)) bad("vertical_response_s", "τ in [0, 10] s");
+    if (!(p.horizontal_response2_s2 >= 0.0 && p.horizontal_response2_s2 <= 10.0))
+      bad("horizontal_response2_s2", "τ₂ in [0, 10] s²");
   }
 
   /// Pre-sizes the buffers (optional: they also grow on first use).
@@ -670,10 +680,13 @@ int SafetyFilter<T, DIM>::escape(const Input& in) {
   const Vector ego = in.half_extents.cwiseAbs();
   Vector response = Vector::Constant(static_cast<T>(params_.horizontal_response_s));
   if (DIM == 3) response[DIM - 1] = static_cast<T>(params_.vertical_response_s);
-  const Vector acceleration = in.acceleration.allFinite() ? in.acceleration : Vector::Zero();
+  const Vector response2 = Vector::Constant(static_cast<T>(params_.horizontal_response2_s2));
+  const bool known = in.acceleration.allFinite() && in.jerk.allFinite();
+  const Vector acceleration = known ? in.acceleration : Vector::Zero();
+  const Vector jerk = known ? in.jerk : Vector::Zero();
   if (escaped_ < 0) escape_anchor_ = in.position;
-  escape_search_.begin({in.position, in.velocity, ego, in.workspace, acceleration, escape_anchor_},
-                       {alpha_, static_cast<T>(params_.max_speed_mps), margin_, response});
+  escape_search_.begin({in.position, in.velocity, ego, in.workspace, acceleration, escape_anchor_, jerk},
+                       {alpha_, static_cast<T>(params_.max_speed_mps), margin_, response, response2});
   for (const Row& r : rows_) {
     if (r.kind == RowKind::Workspace || r.kind == RowKind::Lean) continue;
     MovingBox<T, DIM> box;
