@@ -53,38 +53,40 @@ class Loop {
   /// Runs for `steps` physics steps; calls on_control(t, state, ref) at every control tick.
   template <typename RefFn, typename OnControl>
   void run(long steps, RefFn&& ref, OnControl&& on_control) {
-    for (long k = 0; k < steps; ++k, ++step_) {
-      if (step_ % kControlEvery == 0) {
-        const double t = static_cast<double>(step_) * kDt;
-        const QuadState s = dynamics_.state(index_);
-        const ReferenceSample r = ref(t);
-        const ControlOutput out = controller_.compute(s, r);
-        dynamics_.set_rotor_commands(index_, out.rotor_speed_cmd);
-        on_control(t, s, r, out);
-      }
-      dynamics_.step(kDt);
-    }
+    run_ticks(steps, [&](double t, const QuadState& s) {
+      const ReferenceSample r = ref(t);
+      const ControlOutput out = controller_.compute(s, r);
+      on_control(t, s, r, out);
+      return out;
+    });
   }
 
   /// Runs for `steps` physics steps with the acceleration command(t, state) (gravity removed) in
   /// place of the position loop's; calls on_control(t, state, out) at every control tick.
   template <typename CommandFn, typename OnControl>
   void run_commanded(long steps, CommandFn&& command, OnControl&& on_control) {
-    for (long k = 0; k < steps; ++k, ++step_) {
-      if (step_ % kControlEvery == 0) {
-        const double t = static_cast<double>(step_) * kDt;
-        const QuadState s = dynamics_.state(index_);
-        const ControlOutput out = controller_.finish(s, ReferenceSample{}, command(t, s));
-        dynamics_.set_rotor_commands(index_, out.rotor_speed_cmd);
-        on_control(t, s, out);
-      }
-      dynamics_.step(kDt);
-    }
+    run_ticks(steps, [&](double t, const QuadState& s) {
+      const ControlOutput out = controller_.finish(s, ReferenceSample{}, command(t, s));
+      on_control(t, s, out);
+      return out;
+    });
   }
 
   QuadState state() const { return dynamics_.state(index_); }
 
  private:
+  /// Steps the body; at every control tick, tick(t, state) gives the rotor commands to hold.
+  template <typename TickFn>
+  void run_ticks(long steps, TickFn&& tick) {
+    for (long k = 0; k < steps; ++k, ++step_) {
+      if (step_ % kControlEvery == 0) {
+        const double t = static_cast<double>(step_) * kDt;
+        dynamics_.set_rotor_commands(index_, tick(t, dynamics_.state(index_)).rotor_speed_cmd);
+      }
+      dynamics_.step(kDt);
+    }
+  }
+
   sim::QuadrotorDynamics dynamics_;
   LeeController controller_;
   int index_ = 0;
