@@ -94,7 +94,7 @@ class EscapeSearch {
   static constexpr double kDipM = 0.01;      ///< [m]: the dip a candidate that gets clear may have on the way
   static constexpr double kHysteresisM = 0.05;   ///< [m] of clearance
   static constexpr double kStayOutM = 0.01;  ///< [m]: the smallest clearance of a candidate that stays out
-  static constexpr double kGravity = 9.81;   ///< [m/s²]: the tilt's scale
+  static constexpr double kGravity = VehicleResponse<T, DIM>::kGravity;  ///< [m/s²]: the tilt's scale
   static constexpr int kSubsteps = 5;        ///< vehicle steps per sample (5 ms, a control tick)
 
   /// The ego at the start of the roll-out.
@@ -177,7 +177,7 @@ class EscapeSearch {
   T face_limited(unsigned k, T p, T v, T next) const;
   T stop_limited(T stop, T p, T v, T next) const;
   T face_clearance(unsigned k, T p) const;
-  /// What the tilt adds to the ego's half extent along each axis at accelerations `lean_k` = |a_k|/g.
+  /// What the tilt adds to the ego's half extent along each axis, `lean_k` = |b_k| of the thrust axis.
   Vector tilt_growth(const std::array<T, DIM>& lean) const;
   T clearance_now() const;
   void score_sample(int n);
@@ -226,6 +226,7 @@ void EscapeSearch<T, DIM>::begin(const Ego& ego, const Limits& limits) {
   if (!ego.anchor.allFinite()) ego_.anchor = ego.position;
   if (!ego.jerk.allFinite()) ego_.jerk = Vector::Zero();
   limits_ = limits;
+  if (DIM == 3) limits_.response2_s2[DIM - 1] = T(0);  // the thrust's lag is first order
   boxes_.clear();
   for (unsigned k = 0; k < DIM; ++k) {
     roll_axis(k, 0, 0);
@@ -236,14 +237,13 @@ void EscapeSearch<T, DIM>::begin(const Ego& ego, const Limits& limits) {
   }
   lean_now_ = vehicle_start().tilt.cwiseAbs();
   reach_lo_ = reach_hi_ = ego.position;
-  const VehicleResponse<T, DIM> vehicle(limits.response_s, limits.response2_s2, step() / T(kSubsteps));
+  const VehicleResponse<T, DIM> vehicle(limits_.response_s, limits_.response2_s2, step() / T(kSubsteps));
   for (int c = 0; c < kCandidates; ++c) roll_candidate(vehicle, c);
 }
 
 template <typename T, unsigned DIM>
 typename EscapeSearch<T, DIM>::AxisState EscapeSearch<T, DIM>::axis_start(unsigned k) const {
-  const T tau = limits_.response_s[k];
-  const T tau2 = DIM == 3 && k == DIM - 1 ? T(0) : limits_.response2_s2[k];
+  const T tau = limits_.response_s[k], tau2 = limits_.response2_s2[k];
   return {ego_.position[k] + tau * ego_.velocity[k] + tau2 * ego_.acceleration[k],
           ego_.velocity[k] + tau * ego_.acceleration[k] + tau2 * ego_.jerk[k]};
 }
