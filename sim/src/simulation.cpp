@@ -227,6 +227,7 @@ void Simulation::Impl::add_robots(const std::vector<Eigen::Vector3d>& starts) {
     // Stagger the periodic reports so that robots do not all talk in the same tick.
     st.set_first_state_report(seconds_to_ns(sc.robot.state_report_period_s * (1.0 + static_cast<double>(i) / n)));
     st.set_goal_tolerance(sc.tasks.goal_tolerance_m);
+    st.set_sensor_noise(sc.sensing.position_noise_std_m, sc.sensing.velocity_noise_std_mps);
     st.reserve(static_cast<std::size_t>(n), obstacles.size());
   }
   if (modules.mh && sc.robot.teammates == robot::TeammateMode::Dsht) {

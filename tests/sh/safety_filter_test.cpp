@@ -488,6 +488,54 @@ TEST(SafetyFilter, PinchEscapeAimsAcrossTheConflictTowardsTheNearerOpenEdge) {
   EXPECT_EQ(g.counters().pinch_escapes, 0u);
 }
 
+TEST(SafetyFilter, AnEscapeUnderWayGoesOnThroughATickWhereTheQpSolves) {
+  // The pinch of PinchEscapeAimsAcrossTheConflictTowardsTheNearerOpenEdge with the robot 0.1 m
+  // from the pillar, inside D_s. Once the box stops, the hard QP (its recovery row) solves, and a
+  // filter with no escape under way answers with it; the filter escaping since the previous call
+  // goes on along its way out, which still passes within D_s of the pillar.
+  Scene s;
+  s.in.position = Vec(0.05, 0, 1);
+  s.in.half_extents = Vec(0.25, 0.25, 0.15);
+  s.statics = {Box(Vec(0.4, -0.1, 0), Vec(0.8, 0.6, 4))};
+  const Agent closing{Vec(-0.8, 0.1, 1), Vec(0.3, 0, 0), Vec(0.4, 0.4, 2.0), 0.0};
+  Agent stopped = closing;
+  stopped.velocity = Vec::Zero();
+  s.dynamics = {closing};
+  s.bind();
+  Filter f;
+  auto out = f.filter(s.in);
+  ASSERT_EQ(out.outcome, Outcome::LeastViolation);
+  const double way_out = out.safe_acceleration.y();
+  EXPECT_NEAR(std::abs(way_out), f.params().max_accel_mps2, 1e-9);
+  s.dynamics = {stopped};
+  s.bind();
+  Filter fresh;
+  const auto qp = fresh.filter(s.in);
+  EXPECT_NE(qp.outcome, Outcome::LeastViolation);
+  EXPECT_EQ(fresh.counters().pinch_escapes, 0u);
+  out = f.filter(s.in);
+  EXPECT_EQ(out.outcome, Outcome::LeastViolation);
+  EXPECT_EQ(f.counters().pinch_escapes, 2u);
+  EXPECT_NEAR(out.safe_acceleration.y(), way_out, 1e-9);
+  // Once the hard QP has solved for one response time (⌈τ/Δt⌉ calls in a row), the conflict is
+  // gone and the QP answers again.
+  const auto& p = f.params();
+  const int release = static_cast<int>(std::ceil(p.horizontal_response_s / p.control_period_s));
+  ASSERT_GT(release, 2);
+  int escaping = 1;  // the call above
+  for (int call = 2; call <= release + 5; ++call)
+    if (f.filter(s.in).outcome == Outcome::LeastViolation) ++escaping;
+  EXPECT_EQ(escaping, release - 1);
+  EXPECT_EQ(f.filter(s.in).outcome, qp.outcome);
+  // A new conflict starts a new escape; far from everything it ends at once.
+  s.dynamics = {closing};
+  s.bind();
+  EXPECT_EQ(f.filter(s.in).outcome, Outcome::LeastViolation);
+  s.in.position = Vec(0, -2, 1);
+  out = f.filter(s.in);
+  EXPECT_NE(out.outcome, Outcome::LeastViolation);
+}
+
 TEST(SafetyFilter, PinchEscapeRollsEachExitOutAgainstTheMovingBoxes) {
   // The pinch of PinchEscapeAimsAcrossTheConflictTowardsTheNearerOpenEdge (exits 0.45 m to -y,
   // 0.85 m to +y, 1.28 m below), with a third box 0.75 m beyond -y. Coming at 1 m/s, it meets the

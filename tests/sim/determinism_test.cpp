@@ -64,13 +64,13 @@ TEST(Determinism, DifferentSeedsGiveDifferentLogs) {
 // test in the Release build and in the Debug ASan+UBSan build). If a change alters the simulated
 // behaviour on purpose, update the value and say so in the commit message.
 TEST(Determinism, GoldenHash) {
-  EXPECT_EQ(run_hash(kScenario), "d672323136ee5039");
+  EXPECT_EQ(run_hash(kScenario), "2e8d1607ff53fe24");
 }
 
 // The full stack (MH's search and QP solver, DSHTs, estimation), checked in every build type like
 // the others: the Release build is -O3, the sanitizer build -O1.
 TEST(Determinism, GoldenHashFullStack) {
-  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "21d356efb464c883");
+  EXPECT_EQ(run_hash(kScenario, "lh,mh,sh"), "f9c8625c3c393ee5");
 }
 
 // The robots' work in a control tick runs on a pool of threads; the log must not depend on how
@@ -78,8 +78,8 @@ TEST(Determinism, GoldenHashFullStack) {
 TEST(Determinism, GoldenHashesAtEveryThreadCount) {
   const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4, 6};
   for (int threads : counts) {
-    EXPECT_EQ(run_hash(kScenario, {}, threads), "d672323136ee5039") << threads << " threads";
-    EXPECT_EQ(run_hash(kScenario, "lh,mh,sh", threads), "21d356efb464c883") << threads << " threads";
+    EXPECT_EQ(run_hash(kScenario, {}, threads), "2e8d1607ff53fe24") << threads << " threads";
+    EXPECT_EQ(run_hash(kScenario, "lh,mh,sh", threads), "f9c8625c3c393ee5") << threads << " threads";
   }
 }
 
@@ -88,7 +88,7 @@ TEST(Determinism, OnePhaseGivesTheSameLogAtEveryThreadCount) {
   std::string one_phase = kScenario;
   one_phase += "timing: {mh_phase_slots: 1}\n";
   const std::string at_one = run_hash(one_phase, "lh,mh,sh", 1);
-  EXPECT_NE(at_one, "21d356efb464c883");  // the phases moved, so the plans did
+  EXPECT_NE(at_one, "f9c8625c3c393ee5");  // the phases moved, so the plans did
   const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4};
   for (int threads : counts) EXPECT_EQ(run_hash(one_phase, "lh,mh,sh", threads), at_one) << threads << " threads";
 }
@@ -99,7 +99,7 @@ TEST(Determinism, PlanningTimeGivesTheSameLogAtEveryThreadCount) {
   std::string with_latency = kScenario;
   with_latency += "timing: {mh_latency_s: 0.02}\n";
   const std::string at_one = run_hash(with_latency, "lh,mh,sh", 1);
-  EXPECT_NE(at_one, "21d356efb464c883");  // the plans take effect later
+  EXPECT_NE(at_one, "f9c8625c3c393ee5");  // the plans take effect later
   const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4};
   for (int threads : counts) EXPECT_EQ(run_hash(with_latency, "lh,mh,sh", threads), at_one) << threads << " threads";
 }
@@ -136,9 +136,9 @@ std::string with_imperfect_prior() {
 
 TEST(Determinism, ImperfectPriorGivesTheSameLogAtEveryThreadCount) {
   const std::string text = with_imperfect_prior();
-  EXPECT_EQ(run_hash(text, "lh,mh,sh"), "3fc8dc36c756fb4b");
+  EXPECT_EQ(run_hash(text, "lh,mh,sh"), "2d25d66b021ddbcb");
   const std::vector<int> counts = test::kSanitized ? std::vector<int>{2} : std::vector<int>{2, 4};
-  for (int threads : counts) EXPECT_EQ(run_hash(text, "lh,mh,sh", threads), "3fc8dc36c756fb4b") << threads << " threads";
+  for (int threads : counts) EXPECT_EQ(run_hash(text, "lh,mh,sh", threads), "2d25d66b021ddbcb") << threads << " threads";
 }
 
 TEST(Determinism, GoldenHashWithoutSafetyFilter) {

@@ -27,6 +27,7 @@
 #include "mrnav/robot/mh_counters.hpp"
 #include "mrnav/robot/modules.hpp"
 #include "mrnav/robot/tick.hpp"
+#include "mrnav/robot/tracker.hpp"
 #include "mrnav/sh/safety_filter.hpp"
 
 namespace mrnav::robot {
@@ -81,6 +82,7 @@ struct OnboardParams {
   /// lead into the dead end nearest to that goal.
   double max_schedule_lag_s = 2.0;
   mh::DshtParams dsht;                  ///< DSHTs (teammates = dsht); every robot must use the same values
+  TrackerParams tracking;               ///< the tracks of the moving bodies SH reads
   sh::SafetyFilterParams sh;            ///< the SBC filter (its α, v_max and Δt are taken from the vehicle and the control period)
 
   template <class V>
@@ -100,6 +102,8 @@ struct OnboardParams {
     v.field("max_schedule_lag_s", max_schedule_lag_s, "MH's goal selection treats the robot as at most this far "
                                                       "behind the desired trajectory's schedule [s]; 0 = no cap", range::in(0.0, 1e7));
     v.field("dsht", dsht, "DSHT parameters (teammates = dsht)");
+    v.field("tracking", tracking, "tracks of the sensed teammates and moving obstacles that SH reads "
+                                  "(the sensor's noise figures are the measurement noise)");
     v.field("sh", sh, "SH safety filter (α and v_max are the vehicle's, Δt the control period)");
   }
 };
@@ -152,7 +156,9 @@ class OnboardStack {
         modules_(modules),
         controller_(vehicle, gravity_mps2),
         filter_(complete(params.sh, vehicle, control_period_s)),
-        deadlock_(params.deadlock) {
+        deadlock_(params.deadlock),
+        teammate_tracks_(vehicle.max_accel_mps2, params.tracking.forget_s),
+        obstacle_tracks_(params.tracking.obstacle_accel_std_mps2, params.tracking.forget_s) {
     half_extents_ = vehicle.box_size_m / 2.0;
     // Obstacles and teammates are kept from the level box, as DREAM and the barriers assume; the
     // ground and the faces from the box at every attitude the robot flies, whose lowest corner
@@ -232,6 +238,14 @@ class OnboardStack {
     perception_.dynamic_obstacles.reserve(obstacles);
     perception_.static_boxes.reserve(static_cast<std::size_t>(std::max(16, params_.sh.max_static_boxes)));
     mh_teammates_.reserve(robots);
+    teammate_tracks_.reserve(robots);
+    obstacle_tracks_.reserve(obstacles);
+  }
+  /// The sensor's noise std per component (position [m], velocity [m/s]), the measurement noise
+  /// of the tracks SH reads; 0 and 0 (the default): SH reads each observation as sensed.
+  void set_sensor_noise(double position_std_m, double velocity_std_mps) {
+    teammate_tracks_.set_noise(position_std_m, velocity_std_mps);
+    obstacle_tracks_.set_noise(position_std_m, velocity_std_mps);
   }
 
   // ---- the control tick ----
@@ -606,10 +620,17 @@ class OnboardStack {
     perception_.clear();
     if (modules_.sh && in.surroundings) {
       const SensedScene& scene = in.surroundings->scene();
-      for (const auto& t : scene.teammates)
-        perception_.teammates.push_back({t.position, t.velocity, t.box.half_extents(), vehicle_.max_accel_mps2});
-      for (const auto& o : scene.obstacles)
-        perception_.dynamic_obstacles.push_back({o.position, o.velocity, o.box.half_extents(), 0.0});
+      const double now = ns_to_seconds(in.now);
+      for (const auto& t : scene.teammates) {
+        sh::Agent<double, 3>& a = perception_.teammates.emplace_back(
+            sh::Agent<double, 3>{t.position, t.velocity, t.box.half_extents(), vehicle_.max_accel_mps2});
+        teammate_tracks_.update(t.id, now, a.position, a.velocity);
+      }
+      for (const auto& o : scene.obstacles) {
+        sh::Agent<double, 3>& a =
+            perception_.dynamic_obstacles.emplace_back(sh::Agent<double, 3>{o.position, o.velocity, o.box.half_extents(), 0.0});
+        obstacle_tracks_.update(o.id, now, a.position, a.velocity);
+      }
       const double radius = sh::static_query_radius<double, 3>(filter_.params(), in.state.v.norm(), half_extents_);
       in.surroundings->nearest_static_boxes(in.state.p, radius, static_cast<std::size_t>(filter_.params().max_static_boxes),
                                             perception_.static_boxes);
@@ -654,6 +675,7 @@ class OnboardStack {
   control::LeeController controller_;
   sh::SafetyFilter<double, 3> filter_;
   lh::DeadlockDetector deadlock_;
+  Tracker teammate_tracks_, obstacle_tracks_;  // what SH reads of the sensed bodies
   Eigen::Vector3d half_extents_;
   Eigen::Vector3d tilt_margin_;  ///< how far the tilted body reaches past the level box, per axis
 

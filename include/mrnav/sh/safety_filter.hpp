@@ -329,6 +329,11 @@ class SafetyFilter {
   bool solve_hard(const Vector& desired, Output& out, Vector& u);
   bool solve_softened(const Vector& desired, Output& out, Vector& u);
   bool solve_least_violation(const Input& in, Output& out, Vector& u);
+  bool continue_escape(const Input& in, Vector& u);
+  /// Consecutive feasible hard QPs that end an escape under way: one response time of the vehicle.
+  int release_ticks() const {
+    return std::max(1, static_cast<int>(std::ceil(params_.horizontal_response_s / params_.control_period_s)));
+  }
   /// The escape candidate (EscapeSearch) of this call, rolled out against every row's box.
   int escape(const Input& in);
   /// The box of a row's source (a face's slab for the workspace), not grown; its velocity.
@@ -361,6 +366,7 @@ class SafetyFilter {
   SlackQp least_violation_;  // a slack per row, weights set per call
   EscapeSearch<T, DIM> escape_search_;
   int escaping_ = -1, escaped_ = -1;  // this call's escape candidate; the previous call's (< 0: none)
+  int hard_streak_ = 0;                // consecutive calls whose hard QP solved
   Vector escape_anchor_ = Vector::Zero();  // where the escape under way began (its steps' origin)
 };
 
@@ -379,7 +385,11 @@ typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::filter(const Input& 
   if (desired_is_safe(desired)) return finish(in, Outcome::Unchanged, desired, out);
   const bool recovering = out.undefined_rows > 0;
   Vector u;
-  if (solve_hard(desired, out, u)) return finish(in, recovering ? Outcome::Recovering : Outcome::Modified, u, out);
+  const bool hard = solve_hard(desired, out, u);
+  hard_streak_ = hard ? hard_streak_ + 1 : 0;
+  if (!(hard && hard_streak_ >= release_ticks()) && continue_escape(in, u))
+    return finish(in, Outcome::LeastViolation, u, out);
+  if (hard) return finish(in, recovering ? Outcome::Recovering : Outcome::Modified, u, out);
   if (solve_softened(desired, out, u))
     return finish(in, recovering ? Outcome::Recovering : Outcome::SoftenedTeammates, u, out);
   if (solve_least_violation(in, out, u)) return finish(in, Outcome::LeastViolation, u, out);
@@ -652,6 +662,27 @@ bool SafetyFilter<T, DIM>::solve_least_violation(const Input& in, Output& out, V
   if (!solve_qp(least_violation_, out, u) || !u.allFinite()) return false;
   if (escaping_ >= 0) ++counters_.pinch_escapes;
   return true;
+}
+
+template <typename T, unsigned DIM>
+bool SafetyFilter<T, DIM>::continue_escape(const Input& in, Vector& u) {
+  // An escape under way goes on, ahead of a hard QP that has solved for less than one response
+  // time, until its way out keeps D_s from everything over the whole roll-out (the pinch is
+  // behind it) or no way out gets clear or stays out. Near the edge of feasibility the hard QP
+  // solves on one tick and fails on the next; its answer there only brakes, so alternating with
+  // the escape realises neither, and the escape would start afresh each time it came back,
+  // without its hysteresis and its anchor. A conflict gone for a response time is gone: the
+  // rows take over again, rather than an escape sliding on along a wall.
+  if (escaped_ < 0 || !params_.least_violation_fallback || !params_.pinch_escape || rows_.empty()) return false;
+  escaping_ = escape(in);
+  if (escaping_ >= 0 && escape_search_.min_clearance(escaping_) < margin_ &&
+      (escape_search_.gets_clear(escaping_) || escape_search_.stays_out(escaping_))) {
+    u = escape_search_.acceleration(escaping_).cwiseMax(-alpha_).cwiseMin(alpha_);
+    ++counters_.pinch_escapes;
+    return true;
+  }
+  escaping_ = -1;
+  return false;
 }
 
 template <typename T, unsigned DIM>
