@@ -58,8 +58,9 @@ class Tracker {
   }
   bool passthrough() const { return passthrough_; }
 
+  /// Room for ids below `ids` (none is needed while observations pass through).
   void reserve(std::size_t ids) {
-    if (tracks_.size() < ids) tracks_.resize(ids);
+    if (!passthrough_ && tracks_.size() < ids) tracks_.resize(ids);
   }
 
   /// Filters the observation (p, v) of body `id` at time `t` [s] in place: on return they hold

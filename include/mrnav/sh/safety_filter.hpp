@@ -367,6 +367,7 @@ class SafetyFilter {
   EscapeSearch<T, DIM> escape_search_;
   int escaping_ = -1, escaped_ = -1;  // this call's escape candidate; the previous call's (< 0: none)
   int hard_streak_ = 0;                // consecutive calls whose hard QP solved
+  int searched_ = -2;                  // this call's escape search, when it already ran (-2: not yet)
   Vector escape_anchor_ = Vector::Zero();  // where the escape under way began (its steps' origin)
 };
 
@@ -377,6 +378,7 @@ typename SafetyFilter<T, DIM>::Output SafetyFilter<T, DIM>::filter(const Input& 
   ++counters_.calls;
   escaped_ = escaping_;  // the previous call's escape, kept while it lasts (EscapeSearch::choose)
   escaping_ = -1;
+  searched_ = -2;
   Output out;
   out.safe_acceleration = in.desired_acceleration;
   add_rows(in, out);
@@ -640,7 +642,7 @@ bool SafetyFilter<T, DIM>::solve_least_violation(const Input& in, Output& out, V
   constexpr int n = static_cast<int>(DIM);
   const int m = static_cast<int>(rows_.size());
   if (!params_.least_violation_fallback || m == 0) return false;
-  escaping_ = params_.pinch_escape ? escape(in) : -1;
+  escaping_ = !params_.pinch_escape ? -1 : searched_ != -2 ? searched_ : escape(in);
   if (escaping_ >= 0 && (escape_search_.gets_clear(escaping_) || escape_search_.stays_out(escaping_))) {
     // The roll-out keeps D_s from every box, or at least touches none, where the rows, each a
     // linearisation at the current state, conflict: follow it rather than trade the rows, whose
@@ -674,7 +676,7 @@ bool SafetyFilter<T, DIM>::continue_escape(const Input& in, Vector& u) {
   // without its hysteresis and its anchor. A conflict gone for a response time is gone: the
   // rows take over again, rather than an escape sliding on along a wall.
   if (escaped_ < 0 || !params_.least_violation_fallback || !params_.pinch_escape || rows_.empty()) return false;
-  escaping_ = escape(in);
+  escaping_ = searched_ = escape(in);
   if (escaping_ >= 0 && escape_search_.min_clearance(escaping_) < margin_ &&
       (escape_search_.gets_clear(escaping_) || escape_search_.stays_out(escaping_))) {
     u = escape_search_.acceleration(escaping_).cwiseMax(-alpha_).cwiseMin(alpha_);
